@@ -1,0 +1,33 @@
+//! icepic-solver: broken-ice forces on offshore structures by the model of Sayed, Frederking &
+//! Barker (ISOPE 2000): Particle-In-Cell advection of ice area and volume, a viscous-plastic
+//! Mohr-Coulomb rheology, and the Zhang-Hibler implicit momentum solve.
+//!
+//! The step is in [`simulation`]; each stage has its own module, named for the paper's terms.
+//! No I/O: callers read scenes and write results.
+
+pub mod advection;
+pub mod error;
+pub mod force;
+pub mod grid;
+pub mod linear;
+pub mod momentum;
+pub mod particle_to_grid;
+pub mod particles;
+pub mod pressure;
+pub mod rheology;
+pub mod ridging;
+pub mod scene;
+pub mod settings;
+pub mod simulation;
+pub mod stress_divergence;
+pub mod structure;
+pub mod weights;
+
+pub use error::{RunError, SceneError};
+pub use force::ForceSample;
+pub use scene::Scene;
+pub use settings::{LinearMethod, SolverSettings};
+pub use simulation::{RunOutput, Simulation, State, StepDiagnostics, Summary};
+
+/// The solver's version, recorded with every result.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

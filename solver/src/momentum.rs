@@ -1,0 +1,262 @@
+//! The momentum solve of App. B (Zhang & Hibler 1997), inside a pseudo-time loop.
+//!
+//! Each pseudo-time iteration k, from the latest iterate u^(k-1) (u^(0) = u^n):
+//! 1. level 1: eta and the water-drag coefficient D = c_w rho_w |U_w - u| from u^(k-1); solve
+//!    the u equation with v^(k-1) in the cross terms, then the v equation with the new u;
+//! 2. u^c = (u_1 + u^(k-1)) / 2 (Eq. B.2); eta and D from u^c;
+//! 3. level 2: the same two solves give u^(k).
+//! The loop stops when the nonlinear residual of Eq. 2.1 at u^(k), with eta and D from u^(k)
+//! itself, scaled to a velocity by area (M/dt + D), is below `pseudo_tolerance` at every free
+//! node, or after `max_pseudo_iterations`. At k = 1 this is the paper's scheme (eta from u^n,
+//! then from u^c); the later iterations relinearise on the latest iterate, so that the fixed
+//! point is the backward-Euler solution of Eq. 2.1.
+//!
+//! Per node and component, in force units (N), with A_n the node's dual area:
+//!   A_n [M (u - u^n)/dt + M (u u_x + v u_y)^n + D u - D U_w - tau_a] + (K u)_n = f^expl_n,
+//! where K is the implicit viscous operator and f^expl the pressure gradient and cross terms
+//! (see [`crate::stress_divergence`]). NOTES.md: B.1's cross term d_y[eta d_x u^n] is read as
+//! d_y[eta d_x v^n], and the advection terms carry the mass so the units agree.
+
+use crate::grid::Grid;
+use crate::linear::{banded, sor, LinearOutcome, NodeSystem, StopReason};
+use crate::rheology::{viscosities, MohrCoulomb};
+use crate::settings::{LinearMethod, SolverSettings};
+use crate::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component, CENTRE};
+
+/// Per-node quantities that are fixed during one step's momentum solve.
+#[derive(Debug, Clone)]
+pub struct NodeData {
+    /// Dual-cell area inside the domain (m^2).
+    pub area: Vec<f64>,
+    /// Ice mass per unit area rho_i max(mean thickness, min_thickness) (kg/m^2).
+    pub mass: Vec<f64>,
+    /// Dirichlet nodes for u (structure) and v (structure and walls).
+    pub fixed_u: Vec<bool>,
+    pub fixed_v: Vec<bool>,
+    /// Momentum advection force per unit area at u^n, M (u u_x + v u_y) (N/m^2).
+    pub adv_u: Vec<f64>,
+    pub adv_v: Vec<f64>,
+}
+
+/// Drag forcing (Eq. 2.2, 2.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Forcing {
+    /// Water velocity U_w (m/s).
+    pub water: [f64; 2],
+    /// c_w rho_w (kg/m^3).
+    pub water_drag: f64,
+    /// Air stress c_a rho_a |U_a| U_a (N/m^2); `None` when there is no wind.
+    pub air_stress: Option<[f64; 2]>,
+}
+
+/// What the momentum solve of one step did.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MomentumReport {
+    pub pseudo_iterations: u32,
+    pub converged: bool,
+    /// Final scaled nonlinear residual (m/s) and the flat node index where it is largest.
+    pub residual: f64,
+    pub residual_node: usize,
+    /// Scaled nonlinear residual before the first and after every pseudo-time iteration.
+    pub residual_history: Vec<f64>,
+    pub linear_solves: u32,
+    /// Largest and total SOR sweeps (0 for the direct solver).
+    pub max_sweeps: u32,
+    pub total_sweeps: u64,
+    /// Linear solves that hit `max_sor_sweeps`.
+    pub linear_unconverged: u32,
+    /// Largest scaled residual a linear solve ended with (m/s).
+    pub max_linear_residual: f64,
+}
+
+/// The pieces of one step's momentum problem.
+pub struct Momentum<'a> {
+    pub grid: &'a Grid,
+    pub rheology: &'a MohrCoulomb,
+    pub settings: &'a SolverSettings,
+    pub dt: f64,
+    pub pressure: &'a [f64],
+    pub nodes: &'a NodeData,
+    pub forcing: Forcing,
+    pub u_old: &'a [f64],
+    pub v_old: &'a [f64],
+}
+
+/// Error from a linear solve that could not proceed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NotPositiveDefinite {
+    pub node: usize,
+}
+
+impl<'a> Momentum<'a> {
+    fn drag(&self, u: f64, v: f64) -> f64 {
+        let [wx, wy] = self.forcing.water;
+        self.forcing.water_drag * (wx - u).hypot(wy - v)
+    }
+
+    /// Nonlinear residual of Eq. 2.1 at (u, v), with eta and D from (u, v): the largest scaled
+    /// value (m/s) and its node. Also leaves eta(u, v) in `eta`.
+    pub fn residual(&self, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
+        let g = self.grid;
+        viscosities(g, self.rheology, self.pressure, u, v, eta);
+        nodal_forces(g, self.pressure, eta, u, v, &mut work.fu, &mut work.fv);
+        let nd = self.nodes;
+        let [wx, wy] = self.forcing.water;
+        let [ax, ay] = self.forcing.air_stress.unwrap_or([0.0; 2]);
+        let mut worst = (0.0, 0);
+        for n in 0..g.nodes() {
+            let (m, a) = (nd.mass[n], nd.area[n]);
+            let d = self.drag(u[n], v[n]);
+            let scale = a * (m / self.dt + d);
+            let mut r: f64 = 0.0;
+            if !nd.fixed_u[n] {
+                let ru = a * (m * (u[n] - self.u_old[n]) / self.dt + nd.adv_u[n] + d * (u[n] - wx) - ax) - work.fu[n];
+                r = r.max(ru.abs() / scale);
+            }
+            if !nd.fixed_v[n] {
+                let rv = a * (m * (v[n] - self.v_old[n]) / self.dt + nd.adv_v[n] + d * (v[n] - wy) - ay) - work.fv[n];
+                r = r.max(rv.abs() / scale);
+            }
+            if r > worst.0 || r.is_nan() {
+                worst = (r, n);
+            }
+        }
+        worst
+    }
+
+    /// Assemble the system for one component with eta and D from `(ul, vl)` (the linearisation
+    /// point) and the other component taken from `(u, v)`.
+    fn assemble(&self, comp: Component, eta: &[f64], ul: &[f64], vl: &[f64], u: &[f64], v: &[f64], sys: &mut NodeSystem, work: &mut Work) {
+        let g = self.grid;
+        let nd = self.nodes;
+        explicit_forces(g, self.pressure, eta, u, v, comp, &mut work.expl);
+        let (old, adv, fixed, w, air) = match comp {
+            Component::U => (self.u_old, &nd.adv_u, &nd.fixed_u, self.forcing.water[0], self.forcing.air_stress.map_or(0.0, |a| a[0])),
+            Component::V => (self.v_old, &nd.adv_v, &nd.fixed_v, self.forcing.water[1], self.forcing.air_stress.map_or(0.0, |a| a[1])),
+        };
+        for n in 0..g.nodes() {
+            let (m, a) = (nd.mass[n], nd.area[n]);
+            let d = self.drag(ul[n], vl[n]);
+            sys.fixed[n] = fixed[n];
+            sys.scale[n] = a * (m / self.dt + d);
+            sys.stencil[n] = work.stencil[n];
+            sys.stencil[n][CENTRE] += sys.scale[n];
+            sys.rhs[n] = a * (m * old[n] / self.dt - adv[n] + d * w + air) + work.expl[n];
+        }
+    }
+
+    fn linear_solve(&self, sys: &NodeSystem, x: &mut [f64], active: Option<(usize, usize)>) -> Result<LinearOutcome, NotPositiveDefinite> {
+        let s = self.settings;
+        match s.linear {
+            LinearMethod::Direct => banded::solve(sys, x, active).map_err(|node| NotPositiveDefinite { node }),
+            LinearMethod::Sor => Ok(sor::solve(sys, x, s.sor_omega, s.linear_tolerance, s.max_sor_sweeps, None)),
+        }
+    }
+
+    /// One level of App. B: eta and D from (ul, vl); u then v solved, each with the newest other.
+    fn level(&self, ul: &[f64], vl: &[f64], u: &mut [f64], v: &mut [f64], work: &mut Work, report: &mut MomentumReport) -> Result<(), NotPositiveDefinite> {
+        let g = self.grid;
+        let mut eta = std::mem::take(&mut work.eta_lin);
+        viscosities(g, self.rheology, self.pressure, ul, vl, &mut eta);
+        viscous_stencil(g, &eta, &mut work.stencil);
+        let active = active_columns(g, &eta);
+        let mut sys = std::mem::replace(&mut work.sys, NodeSystem::empty(*g));
+        for comp in [Component::U, Component::V] {
+            self.assemble(comp, &eta, ul, vl, u, v, &mut sys, work);
+            let x = match comp {
+                Component::U => &mut *u,
+                Component::V => &mut *v,
+            };
+            let out = self.linear_solve(&sys, x, active)?;
+            report.linear_solves += 1;
+            report.max_sweeps = report.max_sweeps.max(out.sweeps);
+            report.total_sweeps += out.sweeps as u64;
+            report.max_linear_residual = report.max_linear_residual.max(out.residual);
+            if out.reason == StopReason::IterationLimit {
+                report.linear_unconverged += 1;
+            }
+        }
+        work.sys = sys;
+        work.eta_lin = eta;
+        Ok(())
+    }
+
+    /// Solve for u^{n+1}, v^{n+1} in place (they enter holding u^n, v^n) and leave eta(u^{n+1})
+    /// in `eta`.
+    pub fn solve(&self, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: &mut Work) -> Result<MomentumReport, NotPositiveDefinite> {
+        let s = self.settings;
+        let mut report = MomentumReport::default();
+        let (mut res, mut node) = self.residual(u, v, eta, work);
+        report.residual_history.push(res);
+        let (mut u1, mut v1) = (u.to_vec(), v.to_vec());
+        let (mut uc, mut vc) = (u.to_vec(), v.to_vec());
+        while res >= s.pseudo_tolerance && report.pseudo_iterations < s.max_pseudo_iterations {
+            u1.copy_from_slice(u);
+            v1.copy_from_slice(v);
+            self.level(u, v, &mut u1, &mut v1, work, &mut report)?;
+            for n in 0..u.len() {
+                uc[n] = 0.5 * (u1[n] + u[n]);
+                vc[n] = 0.5 * (v1[n] + v[n]);
+            }
+            // Level 2 starts from level 1's answer and takes its cross terms from it.
+            self.level(&uc, &vc, &mut u1, &mut v1, work, &mut report)?;
+            u.copy_from_slice(&u1);
+            v.copy_from_slice(&v1);
+            report.pseudo_iterations += 1;
+            (res, node) = self.residual(u, v, eta, work);
+            report.residual_history.push(res);
+            if !res.is_finite() {
+                break;
+            }
+        }
+        report.converged = res < s.pseudo_tolerance;
+        report.residual = res;
+        report.residual_node = node;
+        Ok(report)
+    }
+}
+
+/// The node columns touched by any cell with viscosity, or `None` if there is none.
+pub fn active_columns(g: &Grid, eta: &[f64]) -> Option<(usize, usize)> {
+    let mut lo = usize::MAX;
+    let mut hi = 0;
+    for i in 0..g.nx {
+        if (0..g.ny).any(|j| eta[g.cell(i, j)] > 0.0) {
+            lo = lo.min(i);
+            hi = hi.max(i + 1);
+        }
+    }
+    (lo != usize::MAX).then_some((lo, hi))
+}
+
+/// Scratch buffers reused across steps (the solver holds no state of its own).
+#[derive(Debug, Clone)]
+pub struct Work {
+    pub fu: Vec<f64>,
+    pub fv: Vec<f64>,
+    pub expl: Vec<f64>,
+    pub stencil: Vec<[f64; 9]>,
+    pub eta_lin: Vec<f64>,
+    pub sys: NodeSystem,
+}
+
+impl Work {
+    pub fn new(g: &Grid) -> Work {
+        let n = g.nodes();
+        Work {
+            fu: vec![0.0; n],
+            fv: vec![0.0; n],
+            expl: vec![0.0; n],
+            stencil: vec![[0.0; 9]; n],
+            eta_lin: vec![0.0; g.cells()],
+            sys: NodeSystem::empty(*g),
+        }
+    }
+}
+
+impl NodeSystem {
+    pub fn empty(grid: Grid) -> NodeSystem {
+        let n = grid.nodes();
+        NodeSystem { grid, stencil: vec![[0.0; 9]; n], rhs: vec![0.0; n], fixed: vec![false; n], scale: vec![1.0; n] }
+    }
+}

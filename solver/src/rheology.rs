@@ -1,0 +1,106 @@
+//! Viscous-plastic Mohr-Coulomb rheology, Eq. 2.4-2.7, evaluated at cell centres.
+//!
+//! With zeta = 0 (Eq. 2.4) the stress is sigma = -p I + eta (2 e - tr(e) I), so the principal
+//! stresses are -p +- eta Delta with Delta = |e1 - e2| = sqrt((e_xx - e_yy)^2 + 4 e_xy^2).
+//! With eta = p sin(phi)/Delta (Eq. 2.6) they are -p (1 -+ sin phi): their ratio is the passive
+//! ratio (1 + sin phi)/(1 - sin phi) wherever Delta exceeds the threshold (Eq. 2.7).
+
+use crate::grid::Grid;
+use crate::scene::Rheology;
+
+/// Strain-rate gradients at a cell centre from its four corner velocities (central
+/// differences on the B-grid).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Gradients {
+    pub ux: f64,
+    pub uy: f64,
+    pub vx: f64,
+    pub vy: f64,
+}
+
+impl Gradients {
+    #[inline]
+    pub fn of_cell(grid: &Grid, i: usize, j: usize, u: &[f64], v: &[f64]) -> Gradients {
+        let [n00, n10, n01, n11] = grid.corners(i, j);
+        let h = 0.5 / grid.dx;
+        Gradients {
+            ux: (u[n10] + u[n11] - u[n00] - u[n01]) * h,
+            uy: (u[n01] + u[n11] - u[n00] - u[n10]) * h,
+            vx: (v[n10] + v[n11] - v[n00] - v[n01]) * h,
+            vy: (v[n01] + v[n11] - v[n00] - v[n10]) * h,
+        }
+    }
+    /// |e1 - e2|, the difference of the principal strain rates (Eq. 2.7 before the max).
+    #[inline]
+    pub fn delta(&self) -> f64 {
+        (self.ux - self.vy).hypot(self.uy + self.vx)
+    }
+    pub fn divergence(&self) -> f64 {
+        self.ux + self.vy
+    }
+}
+
+/// The rheology's constants for a run, with the solver's numerical floor on Delta folded in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MohrCoulomb {
+    pub sin_phi: f64,
+    /// max(e0, delta_min): the smallest Delta used in Eq. 2.6.
+    pub delta_floor: f64,
+    pub tension_cutoff: bool,
+}
+
+impl MohrCoulomb {
+    pub fn new(r: &Rheology, delta_min: f64) -> MohrCoulomb {
+        MohrCoulomb { sin_phi: r.sin_phi(), delta_floor: r.e0.max(delta_min), tension_cutoff: r.tension_cutoff }
+    }
+
+    /// Shear viscosity, Eq. 2.6-2.7 (N s/m).
+    #[inline]
+    pub fn eta(&self, p: f64, delta: f64) -> f64 {
+        p * self.sin_phi / delta.max(self.delta_floor)
+    }
+
+    /// Whether a cell deforms plastically: Delta above the floor by `margin` (a factor).
+    pub fn is_plastic(&self, delta: f64, margin: f64) -> bool {
+        delta > margin * self.delta_floor
+    }
+
+    /// Stress (N/m, tension positive) from pressure, viscosity and strain rates, with the
+    /// tension cut-off of section 2.2: if the larger principal stress -p + eta Delta would be
+    /// tensile, eta is lowered to p / Delta so that it is zero. With eta evaluated from the same
+    /// velocities this never binds (eta Delta <= p sin phi < p); it acts when eta is lagged, as
+    /// in the iterations of App. B (NOTES.md).
+    #[inline]
+    pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
+        let delta = g.delta();
+        let eta = if self.tension_cutoff && eta * delta > p { if delta > 0.0 { p / delta } else { 0.0 } } else { eta };
+        Stress { xx: -p + eta * (g.ux - g.vy), yy: -p + eta * (g.vy - g.ux), xy: eta * (g.uy + g.vx) }
+    }
+}
+
+/// A 2-D stress tensor (N/m), tension positive.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Stress {
+    pub xx: f64,
+    pub yy: f64,
+    pub xy: f64,
+}
+
+impl Stress {
+    /// Principal stresses (larger, smaller), tension positive.
+    pub fn principal(&self) -> (f64, f64) {
+        let mean = 0.5 * (self.xx + self.yy);
+        let r = (0.5 * (self.xx - self.yy)).hypot(self.xy);
+        (mean + r, mean - r)
+    }
+}
+
+/// Viscosity in every cell from velocities and pressure.
+pub fn viscosities(grid: &Grid, mc: &MohrCoulomb, p: &[f64], u: &[f64], v: &[f64], eta: &mut [f64]) {
+    for i in 0..grid.nx {
+        for j in 0..grid.ny {
+            let c = grid.cell(i, j);
+            eta[c] = if p[c] > 0.0 { mc.eta(p[c], Gradients::of_cell(grid, i, j, u, v).delta()) } else { 0.0 };
+        }
+    }
+}

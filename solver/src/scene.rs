@@ -1,0 +1,449 @@
+//! A scene says what is there: domain, structure(s), ice, drift, rheology, time span, and what
+//! to record. How we compute it lives in [`crate::settings::SolverSettings`] (the `[solver]`
+//! table of the same file).
+//!
+//! Units are SI throughout. Stresses are vertically integrated (N/m), as in Eq. 2.5 where
+//! p = P* h exp(-K(1-A)) with P* in N/m^2 and h in m; for h = 1 m the paper's "kPa" and our
+//! kN/m coincide. The drift is along -x (the paper's Fig. 1): speeds are measured along the
+//! drift, so a negative `wind_speed` is wind opposing the current.
+//!
+//! Defaults are the paper's base case (section 3) and, where the paper is silent, the values in
+//! `shared/reference/NOTES.md` with their sources given on each field.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SceneError;
+use crate::settings::SolverSettings;
+
+/// A whole scene file. Unknown keys are rejected (`deny_unknown_fields`) so that a typo never
+/// silently falls back to a default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scene {
+    pub domain: Domain,
+    /// One structure (`[structure]`) or several (`[[structure]]`).
+    pub structure: Structures,
+    pub ice: Ice,
+    pub drift: Drift,
+    pub rheology: Rheology,
+    pub time: Time,
+    pub record: Record,
+    pub solver: SolverSettings,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            domain: Domain::default(),
+            structure: Structures::One(Structure::default()),
+            ice: Ice::default(),
+            drift: Drift::default(),
+            rheology: Rheology::default(),
+            time: Time::default(),
+            record: Record::default(),
+            solver: SolverSettings::default(),
+        }
+    }
+}
+
+/// The rectangular channel: x along the drift axis, y across it. Walls at y = 0 and y = width
+/// (full slip); open edges at x = 0 and x = length.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Domain {
+    /// Extent along x (m). Paper: 130 cells of 10 m.
+    pub length: f64,
+    /// Extent along y (m). Paper: 50 cells of 10 m.
+    pub width: f64,
+    /// Square cell size (m). Paper: 10 m.
+    pub cell_size: f64,
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Domain { length: 1300.0, width: 500.0, cell_size: 10.0 }
+    }
+}
+
+/// Structure plan shapes (section 3). Each is sized by its width across the drift, except the
+/// rotated square, whose `width` is the side of the square before rotation (the paper's 100 m
+/// square rotated 45 degrees presents 141 m to the ice).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// Diameter = width.
+    Circle,
+    /// Side = width, one face normal to the drift.
+    Square,
+    /// Regular octagon, flat to flat = width, one flat normal to the drift.
+    Octagon,
+    /// A square rotated 45 degrees whose diagonal is the width.
+    Diamond,
+    /// A square of side `width` rotated 45 degrees (presents sqrt(2) * width).
+    RotatedSquare,
+}
+
+impl Shape {
+    pub const ALL: [Shape; 5] =
+        [Shape::Square, Shape::Octagon, Shape::Circle, Shape::Diamond, Shape::RotatedSquare];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Circle => "circle",
+            Shape::Square => "square",
+            Shape::Octagon => "octagon",
+            Shape::Diamond => "diamond",
+            Shape::RotatedSquare => "rotated_square",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Structure {
+    pub shape: Shape,
+    /// Width across the drift (m); see [`Shape`] for the rotated square.
+    pub width: f64,
+    /// Centre (x, y) in m. Paper: the upstream face of the 100 m circle at node 51 (x = 510 m).
+    pub center: [f64; 2],
+}
+
+impl Default for Structure {
+    fn default() -> Self {
+        Structure { shape: Shape::Circle, width: 100.0, center: [460.0, 250.0] }
+    }
+}
+
+/// `[structure]` (one table) or `[[structure]]` (an array of tables).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Structures {
+    One(Structure),
+    Many(Vec<Structure>),
+}
+
+/// Hand-written so that an error inside `[structure]` (an unknown key, a wrong type) is
+/// reported as such, not as "did not match any variant".
+impl<'de> Deserialize<'de> for Structures {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Structures;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [structure] table or an array of [[structure]] tables")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Structures, A::Error> {
+                Structure::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(Structures::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Structures, A::Error> {
+                Vec::<Structure>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq)).map(Structures::Many)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Structures {
+    pub fn as_slice(&self) -> &[Structure] {
+        match self {
+            Structures::One(s) => std::slice::from_ref(s),
+            Structures::Many(v) => v,
+        }
+    }
+}
+
+/// The broken-ice cover at t = 0: a rectangle of uniform thickness and concentration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ice {
+    /// Floe thickness h (m). Paper base case: 1 m.
+    pub thickness: f64,
+    /// Initial concentration A (area fraction, 0 < A <= 1). Paper: 0.8.
+    pub concentration: f64,
+    /// Upstream-most and downstream-most x of the initial cover (m). Paper: node 30 to node 130.
+    pub x_min: f64,
+    pub x_max: f64,
+    /// Extent across the channel (m); defaults to the full width (`null` = wall to wall).
+    pub y_min: Option<f64>,
+    pub y_max: Option<f64>,
+    /// Particles per cell at concentration 1 (section 3: "approximately 30").
+    pub particles_per_cell: f64,
+    /// Ice density (kg/m^3). Not in the paper; MITgcm's 910 (NOTES.md, range 900-917).
+    pub density: f64,
+}
+
+impl Default for Ice {
+    fn default() -> Self {
+        Ice {
+            thickness: 1.0,
+            concentration: 0.8,
+            x_min: 300.0,
+            x_max: 1300.0,
+            y_min: None,
+            y_max: None,
+            particles_per_cell: 30.0,
+            density: 910.0,
+        }
+    }
+}
+
+/// What drives the ice: a uniform water current toward -x (the ice starts at the same speed)
+/// and an optional uniform wind. Quadratic drag, Eq. 2.2 and 2.3.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Drift {
+    /// Water current speed V toward -x (m/s); the ice starts at this velocity. Paper: 0.5.
+    pub speed: f64,
+    /// Wind speed toward -x (m/s); negative opposes the current; 0 = no wind term at all.
+    pub wind_speed: f64,
+    /// Water drag coefficient c_w. Not in the paper; 0.0055 (MITgcm, neXtSIM; NOTES.md).
+    pub water_drag: f64,
+    /// Water density rho_w (kg/m^3); 1026 (NOTES.md).
+    pub water_density: f64,
+    /// Air drag coefficient c_a; 0.0012 (neXtSIM, CICE; NOTES.md).
+    pub air_drag: f64,
+    /// Air density rho_a (kg/m^3); 1.3 (NOTES.md).
+    pub air_density: f64,
+}
+
+impl Default for Drift {
+    fn default() -> Self {
+        Drift {
+            speed: 0.5,
+            wind_speed: 0.0,
+            water_drag: 0.0055,
+            water_density: 1026.0,
+            air_drag: 0.0012,
+            air_density: 1.3,
+        }
+    }
+}
+
+/// Viscous-plastic Mohr-Coulomb rheology (Eq. 2.4-2.7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Rheology {
+    /// Angle of internal friction phi (degrees, 0 < phi < 90). Paper base case: 40.
+    pub friction_angle_deg: f64,
+    /// Reference strength P* (N/m^2) in Eq. 2.5. Paper: 15 kPa.
+    pub p_star: f64,
+    /// Concentration exponent K in Eq. 2.5. Not in the paper; Hibler's C = 20 (NOTES.md).
+    pub k: f64,
+    /// Threshold strain rate e0 in Eq. 2.7 (1/s). Paper: 1e-20.
+    pub e0: f64,
+    /// Tension cut-off (section 2.2): eta reduced so that the largest principal stress is zero.
+    pub tension_cutoff: bool,
+}
+
+impl Default for Rheology {
+    fn default() -> Self {
+        Rheology { friction_angle_deg: 40.0, p_star: 15_000.0, k: 20.0, e0: 1e-20, tension_cutoff: true }
+    }
+}
+
+impl Rheology {
+    pub fn sin_phi(&self) -> f64 {
+        self.friction_angle_deg.to_radians().sin()
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// Time step (s). Not in the paper; 1 s (NOTES.md: ran where 5 s diverged).
+    pub dt: f64,
+    /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.
+    pub duration: f64,
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Time { dt: 1.0, duration: 300.0 }
+    }
+}
+
+/// What to record. The force history is always kept (it is the product); the rest costs only
+/// when asked for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Record {
+    /// Keep per-step solver diagnostics (iterations, residuals, volumes).
+    pub diagnostics: bool,
+    /// Keep a snapshot of the grid fields every this many steps (0 = never).
+    pub fields_every: u32,
+}
+
+impl Default for Record {
+    fn default() -> Self {
+        Record { diagnostics: true, fields_every: 0 }
+    }
+}
+
+/// Largest grid we agree to allocate, in velocity nodes (about 100 MB of solver state).
+pub const MAX_NODES: usize = 4_000_000;
+/// Largest particle count we agree to allocate.
+pub const MAX_PARTICLES: f64 = 2.0e7;
+
+impl Scene {
+    /// Parse a TOML scene. Syntax errors carry line and column; unknown keys are errors.
+    pub fn from_toml(text: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::from_toml_in(e, text))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scene always serializes")
+    }
+
+    pub fn structures(&self) -> &[Structure] {
+        self.structure.as_slice()
+    }
+
+    /// Number of cells along x and y.
+    pub fn cells(&self) -> (usize, usize) {
+        let d = &self.domain;
+        ((d.length / d.cell_size).round() as usize, (d.width / d.cell_size).round() as usize)
+    }
+
+    pub fn steps(&self) -> usize {
+        (self.time.duration / self.time.dt).round() as usize
+    }
+
+    /// Check every value against its allowed range; the error names the key.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
+        let d = &self.domain;
+        positive("domain.cell_size", d.cell_size)?;
+        positive("domain.length", d.length)?;
+        positive("domain.width", d.width)?;
+        for (key, len) in [("domain.length", d.length), ("domain.width", d.width)] {
+            let n = len / d.cell_size;
+            if n < 2.0 - 1e-9 || (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+                return Err(SceneError::range(
+                    key,
+                    len,
+                    format!("a whole multiple (>= 2) of domain.cell_size = {}", d.cell_size),
+                ));
+            }
+        }
+        let (nx, ny) = self.cells();
+        let nodes = (nx + 1) * (ny + 1);
+        if nodes > MAX_NODES {
+            return Err(SceneError::TooLarge {
+                what: format!("{} x {} cells ({} velocity nodes)", nx, ny, nodes),
+                limit: format!("at most {MAX_NODES} nodes: raise domain.cell_size or shrink the domain"),
+            });
+        }
+
+        let shapes = self.structures();
+        for (n, s) in shapes.iter().enumerate() {
+            let key = |f: &str| {
+                if shapes.len() == 1 { format!("structure.{f}") } else { format!("structure[{n}].{f}") }
+            };
+            positive(&key("width"), s.width)?;
+            let half = crate::structure::half_extent(s);
+            let [cx, cy] = s.center;
+            finite(&key("center"), cx)?;
+            finite(&key("center"), cy)?;
+            if cx - half[0] < 0.0 || cx + half[0] > d.length || cy - half[1] < 0.0 || cy + half[1] > d.width {
+                return Err(SceneError::range(
+                    &key("center"),
+                    format!("[{cx}, {cy}] with half-extent [{:.1}, {:.1}]", half[0], half[1]),
+                    format!(
+                        "the whole structure inside the domain: x in [{:.1}, {:.1}], y in [{:.1}, {:.1}]",
+                        half[0],
+                        d.length - half[0],
+                        half[1],
+                        d.width - half[1]
+                    ),
+                ));
+            }
+        }
+
+        let i = &self.ice;
+        positive("ice.thickness", i.thickness)?;
+        in_range_open_closed("ice.concentration", i.concentration, 0.0, 1.0)?;
+        positive("ice.particles_per_cell", i.particles_per_cell)?;
+        positive("ice.density", i.density)?;
+        within("ice.x_min", i.x_min, 0.0, d.length)?;
+        within("ice.x_max", i.x_max, 0.0, d.length)?;
+        if i.x_max < i.x_min {
+            return Err(SceneError::range("ice.x_max", i.x_max, format!(">= ice.x_min = {}", i.x_min)));
+        }
+        let (y0, y1) = self.ice_y_range();
+        within("ice.y_min", y0, 0.0, d.width)?;
+        within("ice.y_max", y1, 0.0, d.width)?;
+        if y1 < y0 {
+            return Err(SceneError::range("ice.y_max", y1, format!(">= ice.y_min = {y0}")));
+        }
+        let particles = (i.x_max - i.x_min) * (y1 - y0) / (d.cell_size * d.cell_size)
+            * i.particles_per_cell
+            * i.concentration;
+        if particles > MAX_PARTICLES {
+            return Err(SceneError::TooLarge {
+                what: format!("about {particles:.3e} particles"),
+                limit: format!("at most {MAX_PARTICLES:.0e}: lower ice.particles_per_cell or raise domain.cell_size"),
+            });
+        }
+
+        let r = &self.drift;
+        non_negative("drift.speed", r.speed)?;
+        finite("drift.wind_speed", r.wind_speed)?;
+        non_negative("drift.water_drag", r.water_drag)?;
+        positive("drift.water_density", r.water_density)?;
+        non_negative("drift.air_drag", r.air_drag)?;
+        positive("drift.air_density", r.air_density)?;
+
+        let h = &self.rheology;
+        in_range_open("rheology.friction_angle_deg", h.friction_angle_deg, 0.0, 90.0)?;
+        positive("rheology.p_star", h.p_star)?;
+        non_negative("rheology.k", h.k)?;
+        positive("rheology.e0", h.e0)?;
+
+        let t = &self.time;
+        positive("time.dt", t.dt)?;
+        positive("time.duration", t.duration)?;
+        if t.duration < t.dt {
+            return Err(SceneError::range("time.duration", t.duration, format!(">= time.dt = {}", t.dt)));
+        }
+        self.solver.validate()?;
+        Ok(())
+    }
+
+    /// The ice cover's extent across the channel (m).
+    pub fn ice_y_range(&self) -> (f64, f64) {
+        (self.ice.y_min.unwrap_or(0.0), self.ice.y_max.unwrap_or(self.domain.width))
+    }
+
+    /// Set one key from a dotted path and a TOML value, e.g. `rheology.friction_angle_deg=35`.
+    /// The result is parsed again, so the override meets the same checks as the file.
+    pub fn with_override(&self, assignment: &str) -> Result<Scene, SceneError> {
+        let (path, value) = assignment.split_once('=').ok_or_else(|| SceneError::Override {
+            assignment: assignment.to_string(),
+            reason: "expected KEY=VALUE, e.g. rheology.friction_angle_deg=35".into(),
+        })?;
+        let path = path.trim();
+        let value_text = value.trim();
+        let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value_text}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(value_text.to_string()));
+        let mut root = toml::Value::try_from(self).expect("a scene always converts to TOML");
+        let mut node = &mut root;
+        let parts: Vec<&str> = path.split('.').collect();
+        for (n, part) in parts.iter().enumerate() {
+            let table = node.as_table_mut().ok_or_else(|| SceneError::Override {
+                assignment: assignment.to_string(),
+                reason: format!("'{}' is not a table", parts[..n].join(".")),
+            })?;
+            if n + 1 == parts.len() {
+                table.insert(part.to_string(), parsed.clone());
+                break;
+            }
+            node = table.entry(part.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
+        }
+        let text = toml::to_string(&root).expect("TOML value serializes");
+        Scene::from_toml(&text).map_err(|e| e.in_override(assignment))
+    }
+}

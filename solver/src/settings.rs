@@ -1,0 +1,79 @@
+//! How we compute a scene: the `[solver]` table. None of these is physics; each is a numerical
+//! choice the paper leaves open (NOTES.md, "Unspecified in the paper"), documented here once.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SceneError;
+
+/// Linear solver for each decoupled system of App. B (one velocity component, one level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearMethod {
+    /// Banded Cholesky factorisation of the symmetric positive definite system: solves to
+    /// round-off, so the pseudo-time loop alone decides convergence. Default.
+    Direct,
+    /// The paper's point successive over-relaxation (App. B), stopped on the scaled residual.
+    Sor,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Linear solver for each level of App. B.
+    pub linear: LinearMethod,
+    /// Pseudo-time iterations (App. B's outer loop) at most per step.
+    pub max_pseudo_iterations: u32,
+    /// Pseudo-time loop stops when the nonlinear residual of Eq. 2.1, scaled to a velocity by
+    /// the node's inertia and drag (|R| / (M/dt + D), m/s), is below this everywhere.
+    pub pseudo_tolerance: f64,
+    /// Point SOR relaxation factor (paper silent; 1 < omega < 2 over-relaxes).
+    pub sor_omega: f64,
+    /// Point SOR sweeps at most per linear solve.
+    pub max_sor_sweeps: u32,
+    /// Point SOR stops when the linear residual scaled the same way is below this (m/s).
+    pub linear_tolerance: f64,
+    /// Mean ice thickness floor (m) for the mass of open-water nodes (section 2.3: "a minimum
+    /// value of ice thickness at such nodes"); 0.05 m as MITgcm's HICE_reg (NOTES.md).
+    pub min_thickness: f64,
+    /// Numerical floor on Delta (1/s) beside the rheology's e0: Delta = max(|e1 - e2|, e0,
+    /// delta_min). It bounds eta = p sin(phi)/Delta at p sin(phi)/delta_min so that the linear
+    /// systems stay solvable in double precision; 0 turns it off. The threshold-rate check
+    /// varies it together with e0.
+    pub delta_min: f64,
+    /// Keep the momentum advection terms of App. B (u du/dx + v du/dy, lagged on u^n).
+    pub momentum_advection: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            linear: LinearMethod::Direct,
+            max_pseudo_iterations: 200,
+            pseudo_tolerance: 1e-4,
+            sor_omega: 1.5,
+            max_sor_sweeps: 2000,
+            linear_tolerance: 1e-7,
+            min_thickness: 0.05,
+            delta_min: 1e-10,
+            momentum_advection: true,
+        }
+    }
+}
+
+impl SolverSettings {
+    pub fn validate(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
+        if self.max_pseudo_iterations == 0 {
+            return Err(SceneError::range("solver.max_pseudo_iterations", 0, "an integer >= 1"));
+        }
+        positive("solver.pseudo_tolerance", self.pseudo_tolerance)?;
+        in_range_open("solver.sor_omega", self.sor_omega, 0.0, 2.0)?;
+        if self.max_sor_sweeps == 0 {
+            return Err(SceneError::range("solver.max_sor_sweeps", 0, "an integer >= 1"));
+        }
+        positive("solver.linear_tolerance", self.linear_tolerance)?;
+        positive("solver.min_thickness", self.min_thickness)?;
+        non_negative("solver.delta_min", self.delta_min)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,378 @@
+//! One time step, in the order of section 2.3:
+//! 1. advect the particles with the last grid velocity (App. A, Eq. A.3-A.5);
+//! 2. particles to grid: concentration and thickness (Eq. A.6, A.7);
+//! 3. ridging correction (App. A);
+//! 4. pressure (Eq. 2.5);
+//! 5. momentum solve (Eq. 2.1 by App. B) for the new grid velocity;
+//! 6. the force on the structure (see [`crate::force`]).
+//! Step 1 of the next step maps the new velocities back to the particles (Eq. A.3).
+//!
+//! [`State`] is plain data (time, particles, velocities, tallies); [`Simulation`] holds the
+//! scene, what is derived from it, and scratch buffers.
+
+use std::time::Instant;
+
+use crate::advection;
+use crate::error::RunError;
+use crate::force::{self, ForceSample};
+use crate::grid::Grid;
+use crate::momentum::{Forcing, Momentum, MomentumReport, NodeData, Work};
+use crate::particle_to_grid::{particles_to_grid, IceFields};
+use crate::particles::Particles;
+use crate::pressure::pressure;
+use crate::rheology::MohrCoulomb;
+use crate::ridging;
+use crate::scene::Scene;
+use crate::structure;
+
+/// Everything that evolves: enough to continue a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub step: usize,
+    pub time: f64,
+    pub particles: Particles,
+    /// Node velocities (m/s).
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Ice volume that has left through the open edges (m^3).
+    pub outflow_volume: f64,
+    /// Particle volume at t = 0 (m^3).
+    pub initial_volume: f64,
+}
+
+/// Wall-clock seconds per stage of one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StageTimes {
+    pub advect: f64,
+    pub particles_to_grid: f64,
+    pub ridging: f64,
+    pub pressure: f64,
+    pub momentum: f64,
+    pub force: f64,
+}
+
+/// What one step did, beside the force.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StepDiagnostics {
+    pub step: usize,
+    pub t: f64,
+    pub momentum: MomentumReport,
+    /// Ice volume on the particles and on the grid (sum h A dx dy), and the outflow so far (m^3).
+    pub particle_volume: f64,
+    pub grid_volume: f64,
+    pub outflow_volume: f64,
+    /// Total particle area (m^2) and the largest grid concentration after ridging.
+    pub particle_area: f64,
+    pub max_concentration: f64,
+    /// Ridging in this step: cells capped and area removed (m^2); particle volume before and
+    /// after the correction (m^3).
+    pub ridged_cells: usize,
+    pub ridged_area: f64,
+    pub ridging_volume_change: f64,
+    pub particles: usize,
+    pub times: StageTimes,
+}
+
+/// One step's outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepRecord {
+    pub force: ForceSample,
+    pub diagnostics: StepDiagnostics,
+}
+
+pub struct Simulation {
+    pub scene: Scene,
+    pub grid: Grid,
+    pub rheology: MohrCoulomb,
+    /// Structure nodes (no slip).
+    pub mask: Vec<bool>,
+    pub nodes: NodeData,
+    pub forcing: Forcing,
+    pub fields: IceFields,
+    pub pressure: Vec<f64>,
+    /// Viscosity from the latest velocities (N s/m).
+    pub eta: Vec<f64>,
+    work: Work,
+}
+
+impl Simulation {
+    /// Build from a validated scene; returns the simulation and its initial state.
+    pub fn new(scene: &Scene) -> Result<(Simulation, State), RunError> {
+        scene.validate()?;
+        let (nx, ny) = scene.cells();
+        let grid = Grid::new(nx, ny, scene.domain.cell_size);
+        let mask = structure::node_mask(&grid, scene.structures());
+        let mut fixed_v = mask.clone();
+        for i in 0..=nx {
+            fixed_v[grid.node(i, 0)] = true;
+            fixed_v[grid.node(i, ny)] = true;
+        }
+        let n = grid.nodes();
+        let area = (0..n).map(|k| { let (i, j) = grid.node_ij(k); grid.node_area(i, j) }).collect();
+        let nodes = NodeData { area, mass: vec![0.0; n], fixed_u: mask.clone(), fixed_v, adv_u: vec![0.0; n], adv_v: vec![0.0; n] };
+        let d = &scene.drift;
+        let air_stress = (d.wind_speed != 0.0 && d.air_drag > 0.0).then(|| {
+            let ua = -d.wind_speed;
+            [d.air_drag * d.air_density * ua.abs() * ua, 0.0]
+        });
+        let forcing = Forcing { water: [-d.speed, 0.0], water_drag: d.water_drag * d.water_density, air_stress };
+        let particles = Particles::initial(scene);
+        let u = (0..n).map(|k| if mask[k] { 0.0 } else { -d.speed }).collect();
+        let state = State {
+            step: 0,
+            time: 0.0,
+            initial_volume: particles.total_volume(),
+            particles,
+            u,
+            v: vec![0.0; n],
+            outflow_volume: 0.0,
+        };
+        let sim = Simulation {
+            rheology: MohrCoulomb::new(&scene.rheology, scene.solver.delta_min),
+            scene: scene.clone(),
+            mask,
+            nodes,
+            forcing,
+            fields: IceFields::zeros(&grid),
+            pressure: vec![0.0; grid.cells()],
+            eta: vec![0.0; grid.cells()],
+            work: Work::new(&grid),
+            grid,
+        };
+        Ok((sim, state))
+    }
+
+    /// Advance `state` by one time step.
+    pub fn step(&mut self, state: &mut State) -> Result<StepRecord, RunError> {
+        let dt = self.scene.time.dt;
+        let step = state.step + 1;
+        let t = state.time + dt;
+        let g = self.grid;
+        let mut times = StageTimes::default();
+        let nonfinite = |stage, quantity, location: String| RunError::NonFinite { stage, step, time: t, quantity, location };
+
+        let clock = Instant::now();
+        state.outflow_volume += advection::advect(&g, &state.u, &state.v, dt, &mut state.particles);
+        if let Some(k) = (0..state.particles.len()).find(|&k| !(state.particles.x[k].is_finite() && state.particles.y[k].is_finite())) {
+            return Err(nonfinite("advect", "particle position", format!("particle {k}")));
+        }
+        times.advect = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        particles_to_grid(&g, &state.particles, &mut self.fields);
+        times.particles_to_grid = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        let volume_before = state.particles.total_volume();
+        let ridged = ridging::correct(&g, &mut self.fields, &mut state.particles);
+        let ridging_volume_change = state.particles.total_volume() - volume_before;
+        times.ridging = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        pressure(&self.scene.rheology, &self.fields, &mut self.pressure);
+        if let Some(c) = (0..g.cells()).find(|&c| !self.pressure[c].is_finite()) {
+            let (i, j) = g.cell_ij(c);
+            return Err(nonfinite("pressure", "pressure", format!("cell ({i}, {j})")));
+        }
+        times.pressure = clock.elapsed().as_secs_f64();
+
+        let clock = Instant::now();
+        self.update_nodes(state);
+        let momentum = Momentum {
+            grid: &g,
+            rheology: &self.rheology,
+            settings: &self.scene.solver,
+            dt,
+            pressure: &self.pressure,
+            nodes: &self.nodes,
+            forcing: self.forcing,
+            u_old: &state.u.clone(),
+            v_old: &state.v.clone(),
+        };
+        let report = momentum
+            .solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work)
+            .map_err(|e| {
+                let (i, j) = g.node_ij(e.node);
+                nonfinite("momentum", "linear system (not positive definite)", format!("node ({i}, {j})"))
+            })?;
+        if let Some(k) = (0..g.nodes()).find(|&k| !(state.u[k].is_finite() && state.v[k].is_finite())) {
+            let (i, j) = g.node_ij(k);
+            return Err(nonfinite("momentum", "velocity", format!("node ({i}, {j})")));
+        }
+        if !report.residual.is_finite() {
+            let (i, j) = g.node_ij(report.residual_node);
+            return Err(nonfinite("momentum", "residual", format!("node ({i}, {j})")));
+        }
+        times.momentum = clock.elapsed().as_secs_f64();
+
+        // The solve ended with the residual at the final velocities, so work.fu/fv hold the
+        // stress forces of eta(u^{n+1}) at u^{n+1}.
+        let clock = Instant::now();
+        let (fx, fy) = force::mask_reaction(&self.mask, &self.work.fu, &self.work.fv);
+        let (fx_line, fy_line, max_stress) = force::line_force_and_max_stress(
+            &g, &self.rheology, self.scene.structures(), &self.mask, &self.pressure, &self.eta, &state.u, &state.v,
+        );
+        let sample = ForceSample { t, fx, fy, fx_line, fy_line, max_stress };
+        if ![fx, fy, fx_line, fy_line, max_stress].iter().all(|f| f.is_finite()) {
+            return Err(nonfinite("force", "force", "structure".into()));
+        }
+        times.force = clock.elapsed().as_secs_f64();
+
+        state.step = step;
+        state.time = t;
+        let p = &state.particles;
+        let diagnostics = StepDiagnostics {
+            step,
+            t,
+            momentum: report,
+            particle_volume: p.total_volume(),
+            grid_volume: self.fields.volume(&g),
+            outflow_volume: state.outflow_volume,
+            particle_area: p.total_area(),
+            max_concentration: self.fields.concentration.iter().cloned().fold(0.0, f64::max),
+            ridged_cells: ridged.cells,
+            ridged_area: ridged.area_removed,
+            ridging_volume_change,
+            particles: p.len(),
+            times,
+        };
+        Ok(StepRecord { force: sample, diagnostics })
+    }
+
+    /// Node mass from the mean thickness of the adjacent cells, and the advection terms at u^n.
+    fn update_nodes(&mut self, state: &State) {
+        let g = self.grid;
+        let rho = self.scene.ice.density;
+        let hmin = self.scene.solver.min_thickness;
+        let nd = &mut self.nodes;
+        for i in 0..=g.nx {
+            for j in 0..=g.ny {
+                let n = g.node(i, j);
+                let (mut sum, mut count) = (0.0, 0.0);
+                for (ci, cj) in g.cells_around(i, j) {
+                    sum += self.fields.mean_thickness(g.cell(ci, cj));
+                    count += 1.0;
+                }
+                nd.mass[n] = rho * (sum / count).max(hmin);
+            }
+        }
+        if self.scene.solver.momentum_advection {
+            momentum_advection(&g, &nd.mass, &nd.fixed_u, &nd.fixed_v, &state.u, &state.v, &mut nd.adv_u, &mut nd.adv_v);
+        }
+    }
+
+    /// Run to the scene's duration, calling `progress(step, steps)` after each step.
+    pub fn run(scene: &Scene, mut progress: impl FnMut(usize, usize)) -> Result<RunOutput, RunError> {
+        let clock = Instant::now();
+        let (mut sim, mut state) = Simulation::new(scene)?;
+        let steps = scene.steps();
+        let mut out = RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
+        for _ in 0..steps {
+            let rec = sim.step(&mut state)?;
+            out.forces.push(rec.force);
+            out.diagnostics.push(rec.diagnostics);
+            progress(state.step, steps);
+        }
+        out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
+        Ok(out)
+    }
+}
+
+/// Momentum advection force per unit area M (u u_x + v u_y) at u^n (App. B), central
+/// differences on the node grid (one-sided at the edges); zero at fixed nodes.
+#[allow(clippy::too_many_arguments)]
+fn momentum_advection(g: &Grid, mass: &[f64], fixed_u: &[bool], fixed_v: &[bool], u: &[f64], v: &[f64], adv_u: &mut [f64], adv_v: &mut [f64]) {
+    let d = |f: &[f64], i: usize, j: usize, along_x: bool| -> f64 {
+        let (lo, hi) = if along_x {
+            (g.node(i.saturating_sub(1), j), g.node((i + 1).min(g.nx), j))
+        } else {
+            (g.node(i, j.saturating_sub(1)), g.node(i, (j + 1).min(g.ny)))
+        };
+        let span = if along_x { (i + 1).min(g.nx) - i.saturating_sub(1) } else { (j + 1).min(g.ny) - j.saturating_sub(1) };
+        (f[hi] - f[lo]) / (span as f64 * g.dx)
+    };
+    for i in 0..=g.nx {
+        for j in 0..=g.ny {
+            let n = g.node(i, j);
+            let (un, vn) = (u[n], v[n]);
+            adv_u[n] = if fixed_u[n] { 0.0 } else { mass[n] * (un * d(u, i, j, true) + vn * d(u, i, j, false)) };
+            adv_v[n] = if fixed_v[n] { 0.0 } else { mass[n] * (un * d(v, i, j, true) + vn * d(v, i, j, false)) };
+        }
+    }
+}
+
+/// The force history, the per-step diagnostics and the summary of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunOutput {
+    pub forces: Vec<ForceSample>,
+    pub diagnostics: Vec<StepDiagnostics>,
+    pub summary: Summary,
+}
+
+/// The headline numbers of a run (the keys of `icepic run --json`).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Summary {
+    /// Peak of Fx by the mask reaction, method (a) (N).
+    pub peak_fx_newtons: f64,
+    /// Peak of Fx by the face line, method (b) (N).
+    pub peak_fx_line_newtons: f64,
+    /// Time of the method (a) peak (s).
+    pub peak_time_seconds: f64,
+    /// Largest |Fy| by method (a) (N).
+    pub max_abs_fy_newtons: f64,
+    /// Largest compressive stress next to the structure (N/m).
+    pub max_stress_newtons_per_metre: f64,
+    pub final_time_seconds: f64,
+    pub steps: usize,
+    pub wall_seconds: f64,
+    /// (particle volume + outflow - initial) / initial at the end.
+    pub ice_volume_relative_drift: f64,
+    /// Largest |grid volume - particle volume| / particle volume over all steps.
+    pub grid_volume_max_relative_error: f64,
+    pub max_pseudo_iterations: u32,
+    pub mean_pseudo_iterations: f64,
+    pub max_sor_sweeps: u32,
+    /// Steps whose pseudo-time loop hit its iteration limit.
+    pub unconverged_solves: usize,
+    /// Linear solves that hit their sweep limit.
+    pub unconverged_linear_solves: u64,
+    /// Largest final nonlinear residual over all steps (m/s).
+    pub max_final_residual: f64,
+}
+
+impl Summary {
+    pub fn of(out: &RunOutput, initial_volume: f64, wall_seconds: f64) -> Summary {
+        let mut s = Summary { wall_seconds, steps: out.forces.len(), ..Default::default() };
+        for f in &out.forces {
+            if f.fx > s.peak_fx_newtons {
+                s.peak_fx_newtons = f.fx;
+                s.peak_time_seconds = f.t;
+            }
+            s.peak_fx_line_newtons = s.peak_fx_line_newtons.max(f.fx_line);
+            s.max_abs_fy_newtons = s.max_abs_fy_newtons.max(f.fy.abs());
+            s.max_stress_newtons_per_metre = s.max_stress_newtons_per_metre.max(f.max_stress);
+            s.final_time_seconds = f.t;
+        }
+        let mut iters = 0u64;
+        for d in &out.diagnostics {
+            let m = &d.momentum;
+            s.max_pseudo_iterations = s.max_pseudo_iterations.max(m.pseudo_iterations);
+            iters += m.pseudo_iterations as u64;
+            s.max_sor_sweeps = s.max_sor_sweeps.max(m.max_sweeps);
+            s.unconverged_solves += usize::from(!m.converged);
+            s.unconverged_linear_solves += m.linear_unconverged as u64;
+            s.max_final_residual = s.max_final_residual.max(m.residual);
+            if d.particle_volume > 0.0 {
+                s.grid_volume_max_relative_error =
+                    s.grid_volume_max_relative_error.max((d.grid_volume - d.particle_volume).abs() / d.particle_volume);
+            }
+        }
+        s.mean_pseudo_iterations = if out.diagnostics.is_empty() { 0.0 } else { iters as f64 / out.diagnostics.len() as f64 };
+        if let Some(d) = out.diagnostics.last() {
+            if initial_volume > 0.0 {
+                s.ice_volume_relative_drift = (d.particle_volume + d.outflow_volume - initial_volume) / initial_volume;
+            }
+        }
+        s
+    }
+}

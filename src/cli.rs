@@ -1,0 +1,141 @@
+//! Argument parsing and the subcommands. Exit codes: 0 success, 1 a failed check or run,
+//! 2 bad input (scene, override, arguments).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand};
+use icepic_solver::{RunError, Scene, Simulation};
+
+#[derive(Parser)]
+#[command(name = "icepic", version, about = "Broken-ice forces on offshore structures (Sayed, Frederking & Barker 2000)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (default: the paper's base case) and print its summary.
+    Run(RunArgs),
+    /// Print the built-in base-case scene as TOML.
+    Scene,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scene file (TOML); omit for the built-in base case.
+    scene: Option<PathBuf>,
+    /// Override one key, e.g. --set rheology.friction_angle_deg=35 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Write the force history and the resolved scene into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print one JSON object with the summary to stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    match cli.command {
+        Command::Run(args) => run(args),
+        Command::Scene => {
+            print!("{}", Scene::default().to_toml());
+            0
+        }
+    }
+}
+
+/// Load a scene file (or the default) and apply `--set` overrides.
+pub fn load_scene(path: Option<&Path>, set: &[String]) -> Result<Scene, String> {
+    let mut scene = match path {
+        None => Scene::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            Scene::from_toml(&text).map_err(|e| format!("{}: {e}", p.display()))?
+        }
+    };
+    for s in set {
+        scene = scene.with_override(s).map_err(|e| e.to_string())?;
+    }
+    Ok(scene)
+}
+
+fn run(args: RunArgs) -> i32 {
+    let scene = match load_scene(args.scene.as_deref(), &args.set) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    let bar = progress_bar(scene.steps() as u64);
+    let result = Simulation::run(&scene, |k, _| bar.set_position(k as u64));
+    bar.finish_and_clear();
+    let out = match result {
+        Ok(o) => o,
+        Err(RunError::Scene(e)) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
+    if let Some(dir) = &args.out {
+        if let Err(e) = write_outputs(dir, &scene, &out) {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    }
+    let s = &out.summary;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(s).expect("summary serializes"));
+    } else {
+        println!("peak Fx (mask reaction)  {:>10.4} MN at t = {} s", s.peak_fx_newtons / 1e6, s.peak_time_seconds);
+        println!("peak Fx (face line)      {:>10.4} MN", s.peak_fx_line_newtons / 1e6);
+        println!("max |Fy|                 {:>10.4} MN", s.max_abs_fy_newtons / 1e6);
+        println!("max stress at structure  {:>10.2} kN/m", s.max_stress_newtons_per_metre / 1e3);
+        println!("steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}", s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves);
+        println!("ice volume drift {:.2e}  max final residual {:.2e} m/s", s.ice_volume_relative_drift, s.max_final_residual);
+    }
+    if s.unconverged_solves > 0 {
+        eprintln!("warning: {} step(s) ended with the pseudo-time loop at its iteration limit (largest residual {:.3e} m/s)", s.unconverged_solves, s.max_final_residual);
+    }
+    0
+}
+
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] step {pos}/{len} eta {eta}").expect("valid template"));
+    bar
+}
+
+/// Write `force.csv` and `scene.toml` into `dir`, each through a temporary file and a rename.
+fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut csv = String::from("t_s,fx_n,fy_n,fx_line_n,fy_line_n,max_stress_n_per_m,pseudo_iterations,residual_m_per_s\n");
+    for (f, d) in out.forces.iter().zip(&out.diagnostics) {
+        csv.push_str(&format!("{},{:e},{:e},{:e},{:e},{:e},{},{:e}\n", f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual));
+    }
+    atomic_write(&dir.join("force.csv"), csv.as_bytes())?;
+    atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())
+}
+
+pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+}

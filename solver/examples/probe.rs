@@ -9,6 +9,6 @@ fn main() {
         let m = &r.diagnostics.momentum;
         let (i, j) = sim.grid.node_ij(m.residual_node);
         let h: Vec<String> = m.residual_history.iter().step_by((m.residual_history.len() / 12).max(1)).map(|x| format!("{x:.1e}")).collect();
-        println!("t={} fx={:.3e} line={:.3e} it={} res={:.2e} at ({i},{j}) u={:.3e} hist {}", r.force.t, r.force.fx, r.force.fx_line, m.pseudo_iterations, m.residual, state.u[m.residual_node], h.join(" "));
+        println!("ls={} t={} fx={:.3e} line={:.3e} it={} res={:.2e} at ({i},{j}) u={:.3e} hist {}", m.line_search_failures, r.force.t, r.force.fx, r.force.fx_line, m.pseudo_iterations, m.residual, state.u[m.residual_node], h.join(" "));
     }
 }

@@ -11,6 +11,7 @@ pub mod force;
 pub mod grid;
 pub mod linear;
 pub mod momentum;
+pub mod newton;
 pub mod particle_to_grid;
 pub mod particles;
 pub mod pressure;
@@ -26,7 +27,7 @@ pub mod weights;
 pub use error::{RunError, SceneError};
 pub use force::ForceSample;
 pub use scene::Scene;
-pub use settings::{LinearMethod, SolverSettings};
+pub use settings::{LinearMethod, NonlinearMethod, SolverSettings};
 pub use simulation::{RunOutput, Simulation, State, StepDiagnostics, Summary};
 
 /// The solver's version, recorded with every result.

@@ -20,7 +20,7 @@
 use crate::grid::Grid;
 use crate::linear::{banded, sor, LinearOutcome, NodeSystem, StopReason};
 use crate::rheology::{viscosities, MohrCoulomb};
-use crate::settings::{LinearMethod, SolverSettings};
+use crate::settings::{LinearMethod, NonlinearMethod, SolverSettings};
 use crate::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component, CENTRE};
 
 /// Per-node quantities that are fixed during one step's momentum solve.
@@ -65,6 +65,8 @@ pub struct MomentumReport {
     pub total_sweeps: u64,
     /// Linear solves that hit `max_sor_sweeps`.
     pub linear_unconverged: u32,
+    /// Newton line searches that found no decrease of the potential (the full step was taken).
+    pub line_search_failures: u32,
     /// Largest scaled residual a linear solve ended with (m/s).
     pub max_linear_residual: f64,
 }
@@ -89,13 +91,14 @@ pub struct NotPositiveDefinite {
 }
 
 impl<'a> Momentum<'a> {
-    fn drag(&self, u: f64, v: f64) -> f64 {
+    pub fn drag(&self, u: f64, v: f64) -> f64 {
         let [wx, wy] = self.forcing.water;
         self.forcing.water_drag * (wx - u).hypot(wy - v)
     }
 
     /// Nonlinear residual of Eq. 2.1 at (u, v), with eta and D from (u, v): the largest scaled
-    /// value (m/s) and its node. Also leaves eta(u, v) in `eta`.
+    /// value (m/s) and its node. Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
+    /// and the residual (N, the gradient of the step's potential) in `work.ru/rv`.
     pub fn residual(&self, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
         let g = self.grid;
         viscosities(g, self.rheology, self.pressure, u, v, eta);
@@ -108,15 +111,19 @@ impl<'a> Momentum<'a> {
             let (m, a) = (nd.mass[n], nd.area[n]);
             let d = self.drag(u[n], v[n]);
             let scale = a * (m / self.dt + d);
-            let mut r: f64 = 0.0;
-            if !nd.fixed_u[n] {
-                let ru = a * (m * (u[n] - self.u_old[n]) / self.dt + nd.adv_u[n] + d * (u[n] - wx) - ax) - work.fu[n];
-                r = r.max(ru.abs() / scale);
-            }
-            if !nd.fixed_v[n] {
-                let rv = a * (m * (v[n] - self.v_old[n]) / self.dt + nd.adv_v[n] + d * (v[n] - wy) - ay) - work.fv[n];
-                r = r.max(rv.abs() / scale);
-            }
+            let ru = if nd.fixed_u[n] {
+                0.0
+            } else {
+                a * (m * (u[n] - self.u_old[n]) / self.dt + nd.adv_u[n] + d * (u[n] - wx) - ax) - work.fu[n]
+            };
+            let rv = if nd.fixed_v[n] {
+                0.0
+            } else {
+                a * (m * (v[n] - self.v_old[n]) / self.dt + nd.adv_v[n] + d * (v[n] - wy) - ay) - work.fv[n]
+            };
+            work.ru[n] = ru;
+            work.rv[n] = rv;
+            let r = ru.abs().max(rv.abs()) / scale;
             if r > worst.0 || r.is_nan() {
                 worst = (r, n);
             }
@@ -181,9 +188,17 @@ impl<'a> Momentum<'a> {
         Ok(())
     }
 
-    /// Solve for u^{n+1}, v^{n+1} in place (they enter holding u^n, v^n) and leave eta(u^{n+1})
-    /// in `eta`.
+    /// Solve for u^{n+1}, v^{n+1} in place (they enter holding u^n, v^n) by the method the
+    /// settings name, and leave eta(u^{n+1}) in `eta`.
     pub fn solve(&self, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: &mut Work) -> Result<MomentumReport, NotPositiveDefinite> {
+        match self.settings.nonlinear {
+            NonlinearMethod::ZhangHibler => self.solve_zhang_hibler(u, v, eta, work),
+            NonlinearMethod::Newton => crate::newton::solve(self, u, v, eta, work),
+        }
+    }
+
+    /// The Zhang-Hibler pseudo-time loop described at the top of this module.
+    pub fn solve_zhang_hibler(&self, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: &mut Work) -> Result<MomentumReport, NotPositiveDefinite> {
         let s = self.settings;
         let mut report = MomentumReport::default();
         let (mut res, mut node) = self.residual(u, v, eta, work);
@@ -234,6 +249,8 @@ pub fn active_columns(g: &Grid, eta: &[f64]) -> Option<(usize, usize)> {
 pub struct Work {
     pub fu: Vec<f64>,
     pub fv: Vec<f64>,
+    pub ru: Vec<f64>,
+    pub rv: Vec<f64>,
     pub expl: Vec<f64>,
     pub stencil: Vec<[f64; 9]>,
     pub eta_lin: Vec<f64>,
@@ -246,6 +263,8 @@ impl Work {
         Work {
             fu: vec![0.0; n],
             fv: vec![0.0; n],
+            ru: vec![0.0; n],
+            rv: vec![0.0; n],
             expl: vec![0.0; n],
             stencil: vec![[0.0; 9]; n],
             eta_lin: vec![0.0; g.cells()],

@@ -16,10 +16,24 @@ pub enum LinearMethod {
     Sor,
 }
 
+/// The nonlinear iteration for each step's momentum equations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NonlinearMethod {
+    /// The paper's scheme (App. B, Zhang & Hibler 1997): two decoupled, linearised levels per
+    /// pseudo-time iteration, viscosities lagged (a Picard iteration).
+    ZhangHibler,
+    /// Newton's method with a line search on the step's convex potential (see
+    /// [`crate::newton`]); u and v solved together with the consistent tangent.
+    Newton,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverSettings {
-    /// Linear solver for each level of App. B.
+    /// Nonlinear iteration: `zhang_hibler` (the paper's) or `newton`.
+    pub nonlinear: NonlinearMethod,
+    /// Linear solver for each level of App. B (Newton always solves directly).
     pub linear: LinearMethod,
     /// Pseudo-time iterations (App. B's outer loop) at most per step.
     pub max_pseudo_iterations: u32,
@@ -47,6 +61,7 @@ pub struct SolverSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
+            nonlinear: NonlinearMethod::Newton,
             linear: LinearMethod::Direct,
             max_pseudo_iterations: 200,
             pseudo_tolerance: 1e-4,

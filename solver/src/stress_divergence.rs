@@ -13,7 +13,7 @@
 //! Corner k of a cell has signs (a_x, a_y) = (-,-), (+,-), (-,+), (+,+) and s = a_x a_y.
 
 use crate::grid::Grid;
-use crate::rheology::Gradients;
+use crate::rheology::{Gradients, HOURGLASS};
 
 const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
 const AY: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
@@ -34,14 +34,14 @@ pub fn nodal_forces(grid: &Grid, p: &[f64], eta: &[f64], u: &[f64], v: &[f64], f
             }
             let nodes = grid.corners(i, j);
             let g = Gradients::of_cell(grid, i, j, u, v);
-            let hu = u[nodes[0]] - u[nodes[1]] - u[nodes[2]] + u[nodes[3]];
-            let hv = v[nodes[0]] - v[nodes[1]] - v[nodes[2]] + v[nodes[3]];
+            // Hourglass force -e s (u00 - u10 - u01 + u11) / 6, from the scaled g.hu.
+            let (hu, hv) = (g.hu * grid.dx * HOURGLASS, g.hv * grid.dx * HOURGLASS);
             let shear = e * (g.uy + g.vx);
             let dxx = e * (g.ux - g.vy);
             for k in 0..4 {
                 let n = nodes[k];
-                fu[n] += half * (AX[k] * (pc - dxx) - AY[k] * shear) - e * S[k] * hu / 6.0;
-                fv[n] += half * (AY[k] * (pc + dxx) - AX[k] * shear) - e * S[k] * hv / 6.0;
+                fu[n] += half * (AX[k] * (pc - dxx) - AY[k] * shear) - e * S[k] * hu;
+                fv[n] += half * (AY[k] * (pc + dxx) - AX[k] * shear) - e * S[k] * hv;
             }
         }
     }

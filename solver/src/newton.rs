@@ -32,7 +32,7 @@ fn strain_vector(g: &Gradients) -> [f64; 4] {
 }
 
 /// B: d e / d (u_0..u_3, v_0..v_3) for a square cell of side dx.
-fn strain_operator(dx: f64) -> [[f64; 8]; 4] {
+pub fn strain_operator(dx: f64) -> [[f64; 8]; 4] {
     let (c, q) = (0.5 / dx, HOURGLASS / dx);
     let mut b = [[0.0; 8]; 4];
     for k in 0..4 {
@@ -239,10 +239,10 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
     Ok(report)
 }
 
-/// Phi(u + t d) - Phi(u), summed term by term so that a small change is not lost to the
+/// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small change is not lost to the
 /// round-off of the large totals.
 #[allow(clippy::too_many_arguments)]
-fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4], floor: f64, sin_phi: f64) -> f64 {
+pub fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4], floor: f64, sin_phi: f64) -> f64 {
     let g = m.grid;
     let nd = m.nodes;
     let [wx, wy] = m.forcing.water;

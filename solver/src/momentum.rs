@@ -49,11 +49,40 @@ pub struct Forcing {
     pub air_stress: Option<[f64; 2]>,
 }
 
+/// Why a step's nonlinear loop stopped.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NonlinearStop {
+    /// The scaled residual fell below `pseudo_tolerance`.
+    #[default]
+    Converged,
+    /// `max_pseudo_iterations` reached.
+    IterationLimit,
+    /// The residual stayed within 0.1 % of one value for `STALL_WINDOW` iterations: the
+    /// iteration has reached what double precision resolves and cannot progress. (Newton's
+    /// global phase can plateau for several iterations, but not to three digits.)
+    Stalled,
+}
+
+/// Iterations over which an unchanging residual counts as stalled.
+pub const STALL_WINDOW: usize = 6;
+
+/// Whether a residual history has stalled (see [`NonlinearStop::Stalled`]).
+pub fn stalled(history: &[f64]) -> bool {
+    let n = history.len();
+    if n <= STALL_WINDOW {
+        return false;
+    }
+    let last = history[n - 1];
+    history[n - 1 - STALL_WINDOW..].iter().all(|&r| (r - last).abs() <= 1e-3 * last)
+}
+
 /// What the momentum solve of one step did.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MomentumReport {
     pub pseudo_iterations: u32,
     pub converged: bool,
+    pub stop: NonlinearStop,
     /// Final scaled nonlinear residual (m/s) and the flat node index where it is largest.
     pub residual: f64,
     pub residual_node: usize,
@@ -82,6 +111,22 @@ pub struct Momentum<'a> {
     pub forcing: Forcing,
     pub u_old: &'a [f64],
     pub v_old: &'a [f64],
+}
+
+impl MomentumReport {
+    /// Record the final residual and why the loop stopped.
+    pub fn finish(&mut self, residual: f64, node: usize, s: &SolverSettings) {
+        self.converged = residual < s.pseudo_tolerance;
+        self.stop = if self.converged {
+            NonlinearStop::Converged
+        } else if self.pseudo_iterations >= s.max_pseudo_iterations {
+            NonlinearStop::IterationLimit
+        } else {
+            NonlinearStop::Stalled
+        };
+        self.residual = residual;
+        self.residual_node = node;
+    }
 }
 
 /// Error from a linear solve that could not proceed.
@@ -220,13 +265,11 @@ impl<'a> Momentum<'a> {
             report.pseudo_iterations += 1;
             (res, node) = self.residual(u, v, eta, work);
             report.residual_history.push(res);
-            if !res.is_finite() {
+            if !res.is_finite() || stalled(&report.residual_history) {
                 break;
             }
         }
-        report.converged = res < s.pseudo_tolerance;
-        report.residual = res;
-        report.residual_node = node;
+        report.finish(res, node, s);
         Ok(report)
     }
 }

@@ -15,7 +15,7 @@
 //! iteration where a lagged eta ~ p sin(phi)/f holds it still.
 
 use crate::linear::banded::BandMatrix;
-use crate::momentum::{Momentum, MomentumReport, NotPositiveDefinite, Work};
+use crate::momentum::{active_columns, stalled, Momentum, MomentumReport, NotPositiveDefinite, Work};
 use crate::rheology::{Gradients, HOURGLASS};
 
 /// Corner signs as in [`crate::stress_divergence`].
@@ -44,6 +44,20 @@ pub fn strain_operator(dx: f64) -> [[f64; 8]; 4] {
         b[3][4 + k] = S[k] * q;
     }
     b
+}
+
+/// Solve one node's 2 x 2 system [huu huv; huv hvv] x = b in place (fixed components are 0).
+fn solve_node_block(block: &[f64; 3], fixed_u: bool, fixed_v: bool, x: &mut [f64]) {
+    let [huu, hvv, huv] = *block;
+    match (fixed_u, fixed_v) {
+        (true, true) => x.iter_mut().for_each(|v| *v = 0.0),
+        (true, false) => (x[0], x[1]) = (0.0, x[1] / hvv),
+        (false, true) => (x[0], x[1]) = (x[0] / huu, 0.0),
+        (false, false) => {
+            let det = huu * hvv - huv * huv;
+            (x[0], x[1]) = ((hvv * x[0] - huv * x[1]) / det, (huu * x[1] - huv * x[0]) / det);
+        }
+    }
 }
 
 /// The primal-dual tangent T (4 x 4) of Chan, Golub & Mulet (1999): for a viscous cell
@@ -123,7 +137,13 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
     let cr = m.forcing.water_drag;
     let mut report = MomentumReport::default();
     let mut d = vec![0.0; 2 * nn];
-    let mut h = BandMatrix::zeros(2 * nn, bw);
+    // Only the node columns that touch ice are coupled; the others are 2 x 2 node systems.
+    let (lo, hi) = active_columns(g, m.pressure).unwrap_or((0, 0));
+    let base = 2 * lo * stride;
+    let len = 2 * (hi + 1 - lo) * stride;
+    let in_band = |dof: usize| dof >= base && dof < base + len;
+    let mut h = BandMatrix::zeros(len, bw);
+    let mut node_blocks = vec![[0.0; 3]; nn];
     let fixed = |dof: usize| if dof % 2 == 0 { nd.fixed_u[dof / 2] } else { nd.fixed_v[dof / 2] };
 
     let mut dual: Vec<[f64; 4]> = (0..g.cells())
@@ -149,10 +169,14 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
                 hvv += a * cr * (speed + ey * ey / speed);
                 huv += a * cr * ex * ey / speed;
             }
-            h.add(2 * n, 2 * n, huu);
-            h.add(2 * n + 1, 2 * n + 1, hvv);
-            if !nd.fixed_u[n] && !nd.fixed_v[n] {
-                h.add(2 * n + 1, 2 * n, huv);
+            node_blocks[n] = [huu, hvv, huv];
+            if in_band(2 * n) {
+                let r = 2 * n - base;
+                h.add(r, r, huu);
+                h.add(r + 1, r + 1, hvv);
+                if !nd.fixed_u[n] && !nd.fixed_v[n] {
+                    h.add(r + 1, r, huv);
+                }
             }
         }
         // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T (module docs).
@@ -184,24 +208,27 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
                         }
                         let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>();
                         if val != 0.0 {
-                            h.add(dofs[a], dofs[bb], val);
+                            h.add(dofs[a] - base, dofs[bb] - base, val);
                         }
                     }
                 }
             }
         }
-        for dof in 0..2 * nn {
+        for dof in base..base + len {
             if fixed(dof) {
-                h.set_identity_row(dof);
-                h.clear_column(dof);
+                h.set_identity_row(dof - base);
+                h.clear_column(dof - base);
             }
         }
-        h.factor().map_err(|r| NotPositiveDefinite { node: r / 2 })?;
+        h.factor().map_err(|r| NotPositiveDefinite { node: (r + base) / 2 })?;
         for n in 0..nn {
             d[2 * n] = -work.ru[n];
             d[2 * n + 1] = -work.rv[n];
+            if !in_band(2 * n) {
+                solve_node_block(&node_blocks[n], nd.fixed_u[n], nd.fixed_v[n], &mut d[2 * n..2 * n + 2]);
+            }
         }
-        h.solve_in_place(&mut d);
+        h.solve_in_place(&mut d[base..base + len]);
         report.linear_solves += 1;
 
         // Line search on Phi along d.
@@ -229,13 +256,11 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
         report.pseudo_iterations += 1;
         (res, node) = m.residual(u, v, eta, work);
         report.residual_history.push(res);
-        if !res.is_finite() {
+        if !res.is_finite() || stalled(&report.residual_history) {
             break;
         }
     }
-    report.converged = res < s.pseudo_tolerance;
-    report.residual = res;
-    report.residual_node = node;
+    report.finish(res, node, s);
     Ok(report)
 }
 

@@ -35,10 +35,14 @@ pub struct SolverSettings {
     pub nonlinear: NonlinearMethod,
     /// Linear solver for each level of App. B (Newton always solves directly).
     pub linear: LinearMethod,
-    /// Pseudo-time iterations (App. B's outer loop) at most per step.
+    /// Nonlinear iterations (App. B's pseudo-time iterations, or Newton iterations) at most per
+    /// step. Newton needs 5-30 on the base case; the Zhang-Hibler loop needs more than 200 at
+    /// small `delta_min` and is best run with a larger limit.
     pub max_pseudo_iterations: u32,
-    /// Pseudo-time loop stops when the nonlinear residual of Eq. 2.1, scaled to a velocity by
-    /// the node's inertia and drag (|R| / (M/dt + D), m/s), is below this everywhere.
+    /// The nonlinear loop stops when the residual of Eq. 2.1 at the current velocities and
+    /// viscosities, scaled to a velocity by the node's inertia and drag (|R| / (A (M/dt + D)),
+    /// m/s), is below this at every node. 1e-5 m/s is 2e-5 of the base-case drift; a residual
+    /// force of that size at every structure node moves the force by well under 0.1 %.
     pub pseudo_tolerance: f64,
     /// Point SOR relaxation factor (paper silent; 1 < omega < 2 over-relaxes).
     pub sor_omega: f64,
@@ -50,9 +54,12 @@ pub struct SolverSettings {
     /// value of ice thickness at such nodes"); 0.05 m as MITgcm's HICE_reg (NOTES.md).
     pub min_thickness: f64,
     /// Numerical floor on Delta (1/s) beside the rheology's e0: Delta = max(|e1 - e2|, e0,
-    /// delta_min). It bounds eta = p sin(phi)/Delta at p sin(phi)/delta_min so that the linear
-    /// systems stay solvable in double precision; 0 turns it off. The threshold-rate check
-    /// varies it together with e0.
+    /// delta_min). It bounds eta = p sin(phi)/Delta at p sin(phi)/delta_min so that the
+    /// systems stay solvable in double precision; 0 turns it off. Measured on the base case
+    /// (20 m cells): Newton converges to 1e-7 m/s down to 1e-12, to 1e-5 at 1e-14, stalls at
+    /// ~1e-3 m/s at 1e-16, and at the paper's 1e-20 the tangent is no longer positive definite
+    /// in floating point; the force agrees to 4 digits for floors from 1e-8 to 1e-16. The
+    /// threshold-rate check varies it together with e0.
     pub delta_min: f64,
     /// Keep the momentum advection terms of App. B (u du/dx + v du/dy, lagged on u^n).
     pub momentum_advection: bool,
@@ -63,8 +70,8 @@ impl Default for SolverSettings {
         SolverSettings {
             nonlinear: NonlinearMethod::Newton,
             linear: LinearMethod::Direct,
-            max_pseudo_iterations: 200,
-            pseudo_tolerance: 1e-4,
+            max_pseudo_iterations: 60,
+            pseudo_tolerance: 1e-5,
             sor_omega: 1.5,
             max_sor_sweeps: 2000,
             linear_tolerance: 1e-7,

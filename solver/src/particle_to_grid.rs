@@ -26,7 +26,7 @@ impl IceFields {
     }
     /// Ice volume held by the grid (m^3).
     pub fn volume(&self, grid: &Grid) -> f64 {
-        (0..grid.cells()).map(|c| self.mean_thickness(c)).sum::<f64>() * grid.cell_area()
+        crate::particles::compensated_sum((0..grid.cells()).map(|c| self.mean_thickness(c) * grid.cell_area()))
     }
 }
 

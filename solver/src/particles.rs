@@ -21,11 +21,13 @@ impl Particles {
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }
+    /// Total volume (m^3), compensated sum: the mass check compares it at 1e-12 relative over
+    /// ~1e5 particles, where a plain running sum can lose ~1e-12.
     pub fn total_volume(&self) -> f64 {
-        self.volume.iter().sum()
+        compensated_sum(self.volume.iter().copied())
     }
     pub fn total_area(&self) -> f64 {
-        self.area.iter().sum()
+        compensated_sum(self.area.iter().copied())
     }
 
     /// Initial placement (section 3): a regular lattice over the ice rectangle with about
@@ -80,4 +82,15 @@ impl Particles {
         self.area.truncate(k);
         self.volume.truncate(k);
     }
+}
+
+/// Neumaier's compensated summation: the error of the sum is O(eps), not O(n eps).
+pub fn compensated_sum(values: impl Iterator<Item = f64>) -> f64 {
+    let (mut sum, mut c) = (0.0f64, 0.0f64);
+    for x in values {
+        let t = sum + x;
+        c += if sum.abs() >= x.abs() { (sum - t) + x } else { (x - t) + sum };
+        sum = t;
+    }
+    sum + c
 }

@@ -80,6 +80,7 @@ pub struct StepRecord {
     pub diagnostics: StepDiagnostics,
 }
 
+#[derive(Clone)]
 pub struct Simulation {
     pub scene: Scene,
     pub grid: Grid,

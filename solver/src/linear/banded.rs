@@ -63,8 +63,7 @@ impl BandMatrix {
                 let k0 = lo.max(c.saturating_sub(bw));
                 let (ri, ci) = (r * w + bw - r, c * w + bw - c);
                 let mut s = self.data[ri + c];
-                let (a, b) = (&self.data[ri + k0..ri + c], &self.data[ci + k0..ci + c]);
-                s -= a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+                s -= dot(&self.data[ri + k0..ri + c], &self.data[ci + k0..ci + c]);
                 if c == r {
                     if !(s > 0.0 && s.is_finite()) {
                         return Err(r);
@@ -84,7 +83,7 @@ impl BandMatrix {
         for r in 0..self.n {
             let lo = r.saturating_sub(bw);
             let ri = r * w + bw - r;
-            let s: f64 = self.data[ri + lo..ri + r].iter().zip(&x[lo..r]).map(|(l, y)| l * y).sum();
+            let s = dot(&self.data[ri + lo..ri + r], &x[lo..r]);
             x[r] = (x[r] - s) / self.data[ri + r];
         }
         for r in (0..self.n).rev() {
@@ -97,6 +96,27 @@ impl BandMatrix {
             }
         }
     }
+}
+
+/// Dot product with four independent partial sums, so that the compiler can vectorise it
+/// (a single running sum cannot be reordered). The order is fixed, so results are the same on
+/// every run and thread count.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let chunks = n / 4;
+    for k in 0..chunks {
+        for l in 0..4 {
+            acc[l] += a[4 * k + l] * b[4 * k + l];
+        }
+    }
+    let mut tail = 0.0;
+    for k in 4 * chunks..n {
+        tail += a[k] * b[k];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Factor and solve one node system; Err(node) if it is not positive definite.

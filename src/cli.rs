@@ -55,17 +55,14 @@ pub fn main() -> i32 {
 
 /// Load a scene file (or the default) and apply `--set` overrides.
 pub fn load_scene(path: Option<&Path>, set: &[String]) -> Result<Scene, String> {
-    let mut scene = match path {
+    let scene = match path {
         None => Scene::default(),
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
             Scene::from_toml(&text).map_err(|e| format!("{}: {e}", p.display()))?
         }
     };
-    for s in set {
-        scene = scene.with_override(s).map_err(|e| e.to_string())?;
-    }
-    Ok(scene)
+    scene.with_overrides(set).map_err(|e| e.to_string())
 }
 
 fn run(args: RunArgs) -> i32 {

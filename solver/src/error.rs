@@ -5,9 +5,16 @@ use std::fmt;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
-    /// The TOML did not parse, or a key was unknown or of the wrong type.
-    #[error("{}", fmt_parse(.message, .line, .column, .suggestion))]
-    Parse { message: String, line: Option<usize>, column: Option<usize>, suggestion: Option<String> },
+    /// The TOML did not parse, or a key was unknown or of the wrong type. `key` is the dotted
+    /// path of the offending key (`structure[1].width`) when the error is about one.
+    #[error("{}", fmt_parse(.key, .message, .line, .column, .suggestion))]
+    Parse {
+        key: Option<String>,
+        message: String,
+        line: Option<usize>,
+        column: Option<usize>,
+        suggestion: Option<String>,
+    },
     /// A value outside its allowed range.
     #[error("{key} = {value}: allowed is {allowed}")]
     Range { key: String, value: String, allowed: String },
@@ -19,11 +26,21 @@ pub enum SceneError {
     Override { assignment: String, reason: String },
 }
 
-fn fmt_parse(message: &str, line: &Option<usize>, column: &Option<usize>, suggestion: &Option<String>) -> String {
-    let mut s = match (line, column) {
-        (Some(l), Some(c)) => format!("line {l}, column {c}: {message}"),
-        _ => message.to_string(),
-    };
+fn fmt_parse(
+    key: &Option<String>,
+    message: &str,
+    line: &Option<usize>,
+    column: &Option<usize>,
+    suggestion: &Option<String>,
+) -> String {
+    let mut s = String::new();
+    if let Some(key) = key {
+        s.push_str(&format!("{key}: "));
+    }
+    if let (Some(l), Some(c)) = (line, column) {
+        s.push_str(&format!("line {l}, column {c}: "));
+    }
+    s.push_str(message);
     if let Some(hint) = suggestion {
         s.push_str(&format!(" (did you mean `{hint}`?)"));
     }
@@ -37,28 +54,49 @@ impl SceneError {
 
     /// Convert a TOML error, with line and column (1-based) from its span in `text`.
     pub fn from_toml_in(err: toml::de::Error, text: &str) -> SceneError {
+        SceneError::from_toml_at(err, text, None)
+    }
+
+    /// Convert a TOML error met at `path`, the dotted key as `serde_path_to_error` prints it
+    /// ("." or empty for the root; for an unknown key it ends with that key). The suggestion
+    /// for an unknown key is the nearest valid full key.
+    pub fn from_toml_at(err: toml::de::Error, text: &str, path: Option<&str>) -> SceneError {
         let (line, column) = match err.span() {
             Some(span) => {
-                let before = &text[..span.start.min(text.len())];
-                let line = before.matches('\n').count() + 1;
-                let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
-                (Some(line), Some(column))
+                let (l, c) = line_column(text, span.start);
+                (Some(l), Some(c))
             }
             None => (None, None),
         };
         let message = err.message().trim().to_string();
-        let suggestion = suggest_field(&message);
-        SceneError::Parse { message, line, column, suggestion }
+        let key = path.filter(|p| !p.is_empty() && *p != ".").map(str::to_string);
+        let suggestion = suggest_field(&message).map(|cand| match key.as_deref().and_then(|k| k.rsplit_once('.')) {
+            Some((parent, _)) => format!("{parent}.{cand}"),
+            None => cand,
+        });
+        SceneError::Parse { key, message, line, column, suggestion }
     }
 
     /// Attribute an error raised while applying a `--set` override to it.
     pub fn in_override(self, assignment: &str) -> SceneError {
+        // Line and column would point into the re-serialized scene, not at anything the user wrote.
         let reason = match self {
-            SceneError::Parse { message, suggestion, .. } => fmt_parse(&message, &None, &None, &suggestion),
+            SceneError::Parse { key, message, suggestion, .. } => fmt_parse(&key, &message, &None, &None, &suggestion),
             other => other.to_string(),
         };
         SceneError::Override { assignment: assignment.to_string(), reason }
     }
+}
+
+/// 1-based line and column (in characters) of byte offset `at`; never panics, even when `at`
+/// is past the end or inside a multi-byte character.
+fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let before = &text.as_bytes()[..at.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_start = before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1);
+    // Count characters by their first bytes (UTF-8 continuation bytes are 0b10xxxxxx).
+    let column = before[line_start..].iter().filter(|&&b| b & 0xC0 != 0x80).count() + 1;
+    (line, column)
 }
 
 /// From serde's "unknown field `x`, expected one of `a`, `b`", the expected name nearest to x.

@@ -15,6 +15,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::SceneError;
 use crate::settings::SolverSettings;
 
+mod overrides;
+
 /// A whole scene file. Unknown keys are rejected (`deny_unknown_fields`) so that a typo never
 /// silently falls back to a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -283,11 +285,19 @@ impl Default for Record {
 pub const MAX_NODES: usize = 4_000_000;
 /// Largest particle count we agree to allocate.
 pub const MAX_PARTICLES: f64 = 2.0e7;
+/// Most time steps we agree to run: the force history and diagnostics are kept per step
+/// (a few hundred bytes each), and the base case needs 300.
+pub const MAX_STEPS: f64 = 1.0e6;
 
 impl Scene {
-    /// Parse a TOML scene. Syntax errors carry line and column; unknown keys are errors.
+    /// Parse a TOML scene. Syntax errors carry line and column; unknown keys and wrong types
+    /// also name the dotted key (`domain.length`, `structure[1].width`).
     pub fn from_toml(text: &str) -> Result<Scene, SceneError> {
-        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::from_toml_in(e, text))?;
+        let de = toml::Deserializer::parse(text).map_err(|e| SceneError::from_toml_in(e, text))?;
+        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            SceneError::from_toml_at(e.into_inner(), text, Some(&path))
+        })?;
         scene.validate()?;
         Ok(scene)
     }
@@ -327,11 +337,12 @@ impl Scene {
                 ));
             }
         }
-        let (nx, ny) = self.cells();
-        let nodes = (nx + 1) * (ny + 1);
-        if nodes > MAX_NODES {
+        // Estimated in f64 before anything is allocated (or an integer could overflow).
+        let (cells_x, cells_y) = ((d.length / d.cell_size).round(), (d.width / d.cell_size).round());
+        let nodes = (cells_x + 1.0) * (cells_y + 1.0);
+        if !(nodes <= MAX_NODES as f64) {
             return Err(SceneError::TooLarge {
-                what: format!("{} x {} cells ({} velocity nodes)", nx, ny, nodes),
+                what: format!("{cells_x:.4e} x {cells_y:.4e} cells ({nodes:.3e} velocity nodes)"),
                 limit: format!("at most {MAX_NODES} nodes: raise domain.cell_size or shrink the domain"),
             });
         }
@@ -356,6 +367,17 @@ impl Scene {
                         d.length - half[0],
                         half[1],
                         d.width - half[1]
+                    ),
+                ));
+            }
+            if !covers_a_node(s, d.cell_size) {
+                return Err(SceneError::range(
+                    &key("width"),
+                    s.width,
+                    format!(
+                        "a size that covers at least one grid node (domain.cell_size = {}); \
+                         a structure between nodes would not be seen by the ice",
+                        d.cell_size
                     ),
                 ));
             }
@@ -407,6 +429,13 @@ impl Scene {
         if t.duration < t.dt {
             return Err(SceneError::range("time.duration", t.duration, format!(">= time.dt = {}", t.dt)));
         }
+        let steps = (t.duration / t.dt).round();
+        if !(steps <= MAX_STEPS) {
+            return Err(SceneError::TooLarge {
+                what: format!("{steps:.3e} time steps (time.duration / time.dt)"),
+                limit: format!("at most {MAX_STEPS:.0e}: raise time.dt or shorten time.duration"),
+            });
+        }
         self.solver.validate()?;
         Ok(())
     }
@@ -415,35 +444,15 @@ impl Scene {
     pub fn ice_y_range(&self) -> (f64, f64) {
         (self.ice.y_min.unwrap_or(0.0), self.ice.y_max.unwrap_or(self.domain.width))
     }
+}
 
-    /// Set one key from a dotted path and a TOML value, e.g. `rheology.friction_angle_deg=35`.
-    /// The result is parsed again, so the override meets the same checks as the file.
-    pub fn with_override(&self, assignment: &str) -> Result<Scene, SceneError> {
-        let (path, value) = assignment.split_once('=').ok_or_else(|| SceneError::Override {
-            assignment: assignment.to_string(),
-            reason: "expected KEY=VALUE, e.g. rheology.friction_angle_deg=35".into(),
-        })?;
-        let path = path.trim();
-        let value_text = value.trim();
-        let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value_text}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value_text.to_string()));
-        let mut root = toml::Value::try_from(self).expect("a scene always converts to TOML");
-        let mut node = &mut root;
-        let parts: Vec<&str> = path.split('.').collect();
-        for (n, part) in parts.iter().enumerate() {
-            let table = node.as_table_mut().ok_or_else(|| SceneError::Override {
-                assignment: assignment.to_string(),
-                reason: format!("'{}' is not a table", parts[..n].join(".")),
-            })?;
-            if n + 1 == parts.len() {
-                table.insert(part.to_string(), parsed.clone());
-                break;
-            }
-            node = table.entry(part.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
-        }
-        let text = toml::to_string(&root).expect("TOML value serializes");
-        Scene::from_toml(&text).map_err(|e| e.in_override(assignment))
-    }
+/// Whether any grid node (multiples of `cell_size`) lies inside the structure. Only the nodes
+/// in its bounding box are tried; the caller has checked that the box is inside the domain.
+fn covers_a_node(s: &Structure, cell_size: f64) -> bool {
+    let half = crate::structure::half_extent(s);
+    let [cx, cy] = s.center;
+    let range = |c: f64, h: f64| ((c - h) / cell_size).floor() as i64..=((c + h) / cell_size).ceil() as i64;
+    range(cx, half[0]).any(|i| {
+        range(cy, half[1]).any(|j| crate::structure::contains(s, i as f64 * cell_size, j as f64 * cell_size))
+    })
 }

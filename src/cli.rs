@@ -19,6 +19,8 @@ enum Command {
     Run(RunArgs),
     /// Print the built-in base-case scene as TOML.
     Scene,
+    /// Run verification checks (--hard: the hard-case catalogue).
+    Verify(crate::cmd_verify_hard::VerifyArgs),
 }
 
 #[derive(clap::Args)]
@@ -50,6 +52,7 @@ pub fn main() -> i32 {
             print!("{}", Scene::default().to_toml());
             0
         }
+        Command::Verify(args) => crate::cmd_verify_hard::verify(args),
     }
 }
 

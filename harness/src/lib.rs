@@ -1,1 +1,4 @@
+//! icepic-harness: verification, regression and validation checks for the icepic solver.
+//! The CLI (`icepic verify ...`) and `cargo test` call the same checks.
 
+pub mod hard_cases;

@@ -1,0 +1,72 @@
+//! `icepic verify --hard`: run the hard-case catalogue (`scenes/hard/*.toml`) and print one
+//! outcome per scene. Exit 0 when none failed, 1 when any failed, 2 when the catalogue or an
+//! override is bad.
+
+use std::path::PathBuf;
+
+use icepic_harness::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// Run the hard-case catalogue.
+    #[arg(long)]
+    pub hard: bool,
+    /// Catalogue folder (default: scenes/hard here, else the source tree's).
+    #[arg(long, value_name = "DIR")]
+    pub catalogue: Option<PathBuf>,
+    /// Override a key in every scene, e.g. --set domain.cell_size=20 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+pub fn verify(args: VerifyArgs) -> i32 {
+    if !args.hard {
+        eprintln!("error: nothing to verify: pass --hard for the hard-case catalogue");
+        return 2;
+    }
+    let dir = args.catalogue.unwrap_or_else(|| {
+        let here = PathBuf::from("scenes/hard");
+        if here.is_dir() { here } else { default_catalogue_dir() }
+    });
+    let files = match catalogue_files(&dir) {
+        Ok(f) if !f.is_empty() => f,
+        Ok(_) => {
+            eprintln!("error: {}: no *.toml scenes", dir.display());
+            return 2;
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    let overrides: Vec<&str> = args.set.iter().map(String::as_str).collect();
+    let mut cases = Vec::with_capacity(files.len());
+    for f in &files {
+        match load_hard_case(f, &overrides) {
+            Ok(c) => cases.push(c),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        }
+    }
+    let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
+    println!("{:width$}  {:>5}  {:>9}  {:>9}  {:>6}  {:>7}  outcome", "scene", "steps", "peak Fx", "vol err", "max A", "wall s");
+    let mut failed = 0;
+    for case in &cases {
+        let r = run_hard_case(&case.scene);
+        let outcome = r.outcome();
+        failed += usize::from(outcome.is_failure());
+        println!(
+            "{:width$}  {:>5}  {:>7.4}MN  {:>9.1e}  {:>6.3}  {:>7.1}  {outcome}",
+            case.name,
+            format!("{}/{}", r.steps, r.steps_planned),
+            r.summary.peak_fx_newtons / 1e6,
+            r.max_volume_error,
+            r.max_concentration,
+            r.wall_seconds,
+        );
+    }
+    println!("{} scene(s), {} failed", cases.len(), failed);
+    i32::from(failed > 0)
+}

@@ -1,0 +1,198 @@
+//! Properties of random valid small scenes (issue #7), checked after every step:
+//! - every field is finite (node velocities, pressure, viscosity, particles, force);
+//! - ice volume is conserved: |particle volume + outflow - initial| <= 1e-12 initial;
+//! - the grid concentration after ridging is <= 1;
+//! and mirror symmetry: the scene mirrored about the channel's centre line y = width/2 gives the
+//! same Fx and the opposite Fy at every step.
+//!
+//! Scenes: 10 x 6 to 20 x 10 cells of 10 m, any shape, 2-5 steps, 2-8 particles per cell.
+//! PROPTEST_CASES (default 32) sets the number of scenes per property.
+
+use icepic_solver::scene::{Shape, Structure, Structures};
+use icepic_solver::{Scene, Simulation};
+use proptest::prelude::*;
+
+/// Relative volume error allowed after a step: particle volumes never change, so only the
+/// summation order differs (~N x 1.1e-16 for N <= 2000 particles here, i.e. < 1e-12).
+const VOLUME_TOLERANCE: f64 = 1e-12;
+
+const CELL: f64 = 10.0;
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(32);
+    ProptestConfig { cases, ..ProptestConfig::default() }
+}
+
+/// Fractions in [0, 1] become positions; every length is a whole number of metres so that
+/// mirrored coordinates (width - y) are exact in floating point.
+#[derive(Debug, Clone)]
+struct Draw {
+    nx: usize,
+    ny: usize,
+    shape: Shape,
+    size: f64,
+    at: (f64, f64),
+    ice_x: (f64, f64),
+    ice_y: Option<(f64, f64)>,
+    thickness: f64,
+    concentration: f64,
+    phi: f64,
+    speed: f64,
+    dt: f64,
+    steps: usize,
+    particles_per_cell: f64,
+}
+
+fn draw() -> impl Strategy<Value = Draw> {
+    let grid = (10usize..=20, 6usize..=10);
+    let structure = (prop::sample::select(Shape::ALL.to_vec()), 0.0..1.0f64, (0.0..1.0f64, 0.0..1.0f64));
+    let ice = ((0.0..1.0f64, 0.0..1.0f64), prop::option::of((0.0..1.0f64, 0.0..1.0f64)));
+    let physics = (0.1..4.0f64, 0.3..=1.0f64, 20.0..50.0f64, 0.0..2.0f64);
+    let time = (prop::sample::select(vec![0.25, 0.5, 1.0, 2.0, 5.0]), 2usize..=5, 2.0..8.0f64);
+    (grid, structure, ice, physics, time).prop_map(
+        |((nx, ny), (shape, size, at), (ice_x, ice_y), (thickness, concentration, phi, speed), (dt, steps, ppc))| Draw {
+            nx,
+            ny,
+            shape,
+            size,
+            at,
+            ice_x,
+            ice_y,
+            thickness,
+            concentration,
+            phi,
+            speed,
+            dt,
+            steps,
+            particles_per_cell: ppc,
+        },
+    )
+}
+
+impl Draw {
+    fn scene(&self) -> Scene {
+        let (length, width) = (self.nx as f64 * CELL, self.ny as f64 * CELL);
+        let mut scene = Scene::default();
+        scene.domain.length = length;
+        scene.domain.width = width;
+        scene.domain.cell_size = CELL;
+        // Width from 2 cells (always covers a node) to 60 % of the narrower side, whole metres.
+        let max = 0.6 * length.min(width);
+        let w = (2.0 * CELL + self.size * (max - 2.0 * CELL)).round();
+        let probe = Structure { shape: self.shape, width: w, center: [0.0, 0.0] };
+        let half = icepic_solver::structure::half_extent(&probe);
+        let place = |f: f64, h: f64, extent: f64| (h.ceil() + f * (extent - 2.0 * h.ceil())).round();
+        let center = [place(self.at.0, half[0], length), place(self.at.1, half[1], width)];
+        scene.structure = Structures::One(Structure { center, ..probe });
+        let span = |(a, b): (f64, f64), extent: f64| {
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            ((lo * extent).round(), (hi * extent).round())
+        };
+        (scene.ice.x_min, scene.ice.x_max) = span(self.ice_x, length);
+        if let Some(y) = self.ice_y {
+            let (y0, y1) = span(y, width);
+            (scene.ice.y_min, scene.ice.y_max) = (Some(y0), Some(y1));
+        }
+        scene.ice.thickness = self.thickness;
+        scene.ice.concentration = self.concentration;
+        scene.ice.particles_per_cell = self.particles_per_cell;
+        scene.rheology.friction_angle_deg = self.phi;
+        scene.drift.speed = self.speed;
+        scene.time.dt = self.dt;
+        scene.time.duration = self.dt * self.steps as f64;
+        scene.validate().unwrap_or_else(|e| panic!("generated an invalid scene ({e}): {self:?}"));
+        scene
+    }
+}
+
+/// The scene mirrored about y = width/2.
+fn mirrored(scene: &Scene) -> Scene {
+    let w = scene.domain.width;
+    let mut m = scene.clone();
+    if let Structures::One(s) = &mut m.structure {
+        s.center[1] = w - s.center[1];
+    }
+    let (y0, y1) = scene.ice_y_range();
+    (m.ice.y_min, m.ice.y_max) = (Some(w - y1), Some(w - y0));
+    m
+}
+
+/// Forces (fx, fy) of every step, after checking the per-step invariants.
+fn run_checked(scene: &Scene) -> Result<Vec<(f64, f64)>, TestCaseError> {
+    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let initial = state.initial_volume;
+    let mut forces = Vec::new();
+    for _ in 0..scene.steps() {
+        let rec = sim.step(&mut state).map_err(|e| TestCaseError::fail(format!("run error: {e}")))?;
+        let d = &rec.diagnostics;
+        let f = &rec.force;
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let p = &state.particles;
+        prop_assert!(finite(&state.u) && finite(&state.v), "velocity at step {}", d.step);
+        prop_assert!(finite(&sim.pressure) && finite(&sim.eta), "pressure or eta at step {}", d.step);
+        prop_assert!(finite(&p.x) && finite(&p.y) && finite(&p.area) && finite(&p.volume), "particles at step {}", d.step);
+        prop_assert!(finite(&[f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress]), "force at step {}: {f:?}", d.step);
+        let drift = (d.particle_volume + d.outflow_volume - initial).abs();
+        prop_assert!(drift <= VOLUME_TOLERANCE * initial, "volume drift {drift:e} of {initial:e} at step {}", d.step);
+        prop_assert!(d.max_concentration <= 1.0, "concentration {} at step {}", d.max_concentration, d.step);
+        forces.push((f.fx, f.fy));
+    }
+    Ok(forces)
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn every_step_is_finite_conserves_volume_and_caps_concentration(d in draw()) {
+        run_checked(&d.scene())?;
+    }
+
+    /// One pseudo-time pass per step (the paper's App. B scheme). Each pass is mirror-equivariant,
+    /// so the runs may differ by round-off only, but the current pseudo-time loop, while it does
+    /// not converge, amplifies round-off about tenfold per pass (1e-14 after 1 pass, 1e-7
+    /// after 20 were measured); one pass isolates the discretisation's symmetry from that.
+    #[test]
+    fn mirroring_the_scene_about_the_centre_line_flips_fy_and_keeps_fx(d in draw()) {
+        let mut scene = d.scene();
+        scene.solver.max_pseudo_iterations = 1;
+        assert_mirror_symmetric(&scene, MIRROR_TOLERANCE_ONE_PASS)?;
+    }
+
+    /// The same with the default settings, where the loop iterates to its tolerance.
+    #[test]
+    #[ignore = "needs the converging pseudo-time loop (issue #7 note): today the unconverged loop amplifies round-off"]
+    fn mirroring_the_scene_flips_fy_and_keeps_fx_with_the_converged_loop(d in draw()) {
+        assert_mirror_symmetric(&d.scene(), MIRROR_TOLERANCE_CONVERGED)?;
+    }
+}
+
+/// Mirror tolerance relative to the force scale (see `assert_mirror_symmetric`), one pass per
+/// step. The mirrored mask and ice rectangle are exact (whole-metre coordinates); the particle
+/// lattice and the direct solve's elimination order differ by round-off, ~1e-16 m/s in the
+/// velocities. In near-rigid ice the strain rate Delta is itself that round-off over a cell
+/// (~1e-17 1/s) against the floor delta_min = 1e-10, so eta = p sin(phi)/Delta may differ by
+/// ~1e-7 relative between the runs: 1e-6 (differences up to 3e-9 were seen).
+const MIRROR_TOLERANCE_ONE_PASS: f64 = 1e-6;
+
+/// With the loop converged to `solver.pseudo_tolerance` (1e-4 m/s against drift speeds of
+/// order 1 m/s) the two runs may stop at different iterations, each within the tolerance of
+/// the exact solution: force differences of order 1e-4 relative, so 1e-3.
+const MIRROR_TOLERANCE_CONVERGED: f64 = 1e-3;
+
+/// Run the scene and its mirror image and compare the forces of every step.
+fn assert_mirror_symmetric(scene: &Scene, tolerance: f64) -> Result<(), TestCaseError> {
+    let a = run_checked(scene)?;
+    let b = run_checked(&mirrored(scene))?;
+    // Scale: the force of full-strength ice (P* h) on the structure's width, the unit of the
+    // nodal forces whose sum is the reaction (the net can be a small difference of them), or
+    // the largest force component of the run if that is larger.
+    let s = &scene.structures()[0];
+    let strength = scene.rheology.p_star * scene.ice.thickness * s.width;
+    let scale = a.iter().flat_map(|(x, y)| [x.abs(), y.abs()]).fold(strength, f64::max);
+    for (k, ((fx, fy), (gx, gy))) in a.iter().zip(&b).enumerate() {
+        prop_assert!((fx - gx).abs() <= tolerance * scale, "step {}: Fx {fx:e} vs {gx:e} (scale {scale:e})", k + 1);
+        prop_assert!((fy + gy).abs() <= tolerance * scale, "step {}: Fy {fy:e} vs {gy:e} (scale {scale:e})", k + 1);
+    }
+    Ok(())
+}

@@ -26,7 +26,11 @@ pub fn verify(args: VerifyArgs) -> i32 {
     }
     let dir = args.catalogue.unwrap_or_else(|| {
         let here = PathBuf::from("scenes/hard");
-        if here.is_dir() { here } else { default_catalogue_dir() }
+        if here.is_dir() {
+            here
+        } else {
+            default_catalogue_dir()
+        }
     });
     let files = match catalogue_files(&dir) {
         Ok(f) if !f.is_empty() => f,
@@ -51,7 +55,10 @@ pub fn verify(args: VerifyArgs) -> i32 {
         }
     }
     let width = cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
-    println!("{:width$}  {:>5}  {:>9}  {:>9}  {:>6}  {:>7}  outcome", "scene", "steps", "peak Fx", "vol err", "max A", "wall s");
+    println!(
+        "{:width$}  {:>5}  {:>9}  {:>9}  {:>6}  {:>7}  outcome",
+        "scene", "steps", "peak Fx", "vol err", "max A", "wall s"
+    );
     let mut failed = 0;
     for case in &cases {
         let r = run_hard_case(&case.scene);

@@ -110,7 +110,12 @@ fn friction_angle_outside_0_to_90_is_refused() {
 
 #[test]
 fn concentration_outside_0_to_1_is_refused() {
-    assert_rejected("concentration", Some(b"[ice]\nconcentration = 1.2\n"), &[], &["ice.concentration = 1.2", "(0, 1]"]);
+    assert_rejected(
+        "concentration",
+        Some(b"[ice]\nconcentration = 1.2\n"),
+        &[],
+        &["ice.concentration = 1.2", "(0, 1]"],
+    );
 }
 
 #[test]
@@ -130,7 +135,12 @@ fn ice_region_outside_the_domain_is_refused() {
 
 #[test]
 fn grid_too_large_for_memory_is_refused_before_allocating() {
-    let r = assert_rejected("too_large", Some(b"[domain]\ncell_size = 0.05\n"), &[], &["scene too large", "velocity nodes"]);
+    let r = assert_rejected(
+        "too_large",
+        Some(b"[domain]\ncell_size = 0.05\n"),
+        &[],
+        &["scene too large", "velocity nodes"],
+    );
     assert!(r.stderr.contains("raise domain.cell_size"), "{}", r.stderr);
 }
 
@@ -176,18 +186,32 @@ fn set_with_an_unknown_key_path_names_it_and_suggests_the_nearest() {
         "set_unknown",
         None,
         &["rheology.friction_angle=35"],
-        &["--set rheology.friction_angle=35", "unknown field `friction_angle`", "did you mean `rheology.friction_angle_deg`?"],
+        &[
+            "--set rheology.friction_angle=35",
+            "unknown field `friction_angle`",
+            "did you mean `rheology.friction_angle_deg`?",
+        ],
     );
 }
 
 #[test]
 fn set_with_the_wrong_type_names_the_key_and_the_expected_type() {
-    assert_rejected("set_type", None, &["time.dt=fast"], &["--set time.dt=fast", "time.dt", "string \"fast\"", "expected f64"]);
+    assert_rejected(
+        "set_type",
+        None,
+        &["time.dt=fast"],
+        &["--set time.dt=fast", "time.dt", "string \"fast\"", "expected f64"],
+    );
 }
 
 #[test]
 fn set_out_of_range_names_the_key_and_the_allowed_range() {
-    assert_rejected("set_range", None, &["rheology.friction_angle_deg=0"], &["rheology.friction_angle_deg = 0", "(0, 90)"]);
+    assert_rejected(
+        "set_range",
+        None,
+        &["rheology.friction_angle_deg=0"],
+        &["rheology.friction_angle_deg = 0", "(0, 90)"],
+    );
 }
 
 #[test]

@@ -11,7 +11,11 @@ fn verify_hard_prints_an_outcome_per_scene_and_exits_1_exactly_when_one_failed()
     let _ = std::fs::remove_dir_all(&catalogue);
     std::fs::create_dir_all(&catalogue).unwrap();
     for name in ["no-ice.toml", "thin-ice.toml"] {
-        std::fs::copy(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(name), catalogue.join(name)).unwrap();
+        std::fs::copy(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(name),
+            catalogue.join(name),
+        )
+        .unwrap();
     }
     let out = Command::new(env!("CARGO_BIN_EXE_icepic"))
         .args(["verify", "--hard", "--catalogue"])
@@ -41,7 +45,10 @@ fn verify_without_a_check_to_run_exits_2() {
 
 #[test]
 fn verify_hard_with_a_bad_override_exits_2_naming_it() {
-    let out = Command::new(env!("CARGO_BIN_EXE_icepic")).args(["verify", "--hard", "--set", "domain.cel_size=20"]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_icepic"))
+        .args(["verify", "--hard", "--set", "domain.cel_size=20"])
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("domain.cel_size") && stderr.contains("did you mean `domain.cell_size`?"), "{stderr}");

@@ -152,7 +152,8 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
             report.max_volume_error = report.max_volume_error.max(error);
             report.max_concentration = report.max_concentration.max(d.max_concentration);
             if report.non_finite.is_none() {
-                report.non_finite = first_non_finite(&sim, &state, &rec.force).map(|q| format!("{q} after step {}", state.step));
+                report.non_finite =
+                    first_non_finite(&sim, &state, &rec.force).map(|q| format!("{q} after step {}", state.step));
             }
             out.forces.push(rec.force);
             out.diagnostics.push(rec.diagnostics);
@@ -172,7 +173,11 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
 }
 
 /// The name of the first field holding a NaN or an infinity.
-fn first_non_finite(sim: &Simulation, state: &icepic_solver::State, force: &icepic_solver::ForceSample) -> Option<&'static str> {
+fn first_non_finite(
+    sim: &Simulation,
+    state: &icepic_solver::State,
+    force: &icepic_solver::ForceSample,
+) -> Option<&'static str> {
     let all = |v: &[f64]| v.iter().all(|x| x.is_finite());
     let p = &state.particles;
     let checks: [(&'static str, bool); 9] = [
@@ -226,8 +231,8 @@ pub enum CatalogueError {
 /// Load one catalogue file and apply `overrides` (e.g. a coarser grid for `cargo test`).
 pub fn load_hard_case(path: &Path, overrides: &[&str]) -> Result<HardCase, CatalogueError> {
     let shown = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| CatalogueError::Io { path: shown.clone(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CatalogueError::Io { path: shown.clone(), message: e.to_string() })?;
     let claim = match text.lines().next().and_then(|l| l.strip_prefix('#')) {
         Some(c) if !c.trim().is_empty() => c.trim().to_string(),
         _ => return Err(CatalogueError::NoClaim { path: shown }),

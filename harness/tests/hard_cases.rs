@@ -7,7 +7,9 @@
 //! - `every_pseudo_time_loop_converges`: ignored where it fails today only because the
 //!   momentum solver does not converge yet (being reworked); the lead re-enables them.
 
-use icepic_harness::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case, HardCaseReport};
+use icepic_harness::hard_cases::{
+    catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case, HardCaseReport,
+};
 use icepic_solver::RunError;
 
 /// The coarsening for `cargo test`: every catalogue length is a multiple of 20 m and every
@@ -60,24 +62,51 @@ hard_case!(fast_drift, "fast-drift.toml", ignore = "pseudo-time loop does not co
 hard_case!(slow_drift, "slow-drift.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(phi_20, "phi-20.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(phi_50, "phi-50.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(full_concentration, "full-concentration.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
+hard_case!(
+    full_concentration,
+    "full-concentration.toml",
+    ignore = "pseudo-time loop does not converge yet (solver rework)"
+);
 hard_case!(sparse_ice, "sparse-ice.toml",);
 hard_case!(large_dt, "large-dt.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(e0_tiny, "e0-tiny.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(p_star_low, "p-star-low.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(p_star_high, "p-star-high.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(structure_at_wall, "structure-at-wall.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
+hard_case!(
+    structure_at_wall,
+    "structure-at-wall.toml",
+    ignore = "pseudo-time loop does not converge yet (solver rework)"
+);
 hard_case!(two_structures, "two-structures.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(structure_at_ice_edge, "structure-at-ice-edge.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
+hard_case!(
+    structure_at_ice_edge,
+    "structure-at-ice-edge.toml",
+    ignore = "pseudo-time loop does not converge yet (solver rework)"
+);
 hard_case!(tight_domain, "tight-domain.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 hard_case!(no_ice, "no-ice.toml",);
 hard_case!(opposing_wind, "opposing-wind.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
 
 /// The files above, so that a scene added to the catalogue without a test is noticed.
 const TESTED: &[&str] = &[
-    "e0-tiny", "fast-drift", "full-concentration", "large-dt", "no-ice", "opposing-wind", "p-star-high", "p-star-low",
-    "phi-20", "phi-50", "slow-drift", "sparse-ice", "structure-at-ice-edge", "structure-at-wall", "thick-ice",
-    "thin-ice", "tight-domain", "two-structures",
+    "e0-tiny",
+    "fast-drift",
+    "full-concentration",
+    "large-dt",
+    "no-ice",
+    "opposing-wind",
+    "p-star-high",
+    "p-star-low",
+    "phi-20",
+    "phi-50",
+    "slow-drift",
+    "sparse-ice",
+    "structure-at-ice-edge",
+    "structure-at-wall",
+    "thick-ice",
+    "thin-ice",
+    "tight-domain",
+    "two-structures",
 ];
 
 #[test]

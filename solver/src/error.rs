@@ -143,13 +143,25 @@ pub mod check {
     use super::SceneError;
 
     pub fn finite(key: &str, v: f64) -> Result<(), SceneError> {
-        if v.is_finite() { Ok(()) } else { Err(SceneError::range(key, v, "a finite number")) }
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(SceneError::range(key, v, "a finite number"))
+        }
     }
     pub fn positive(key: &str, v: f64) -> Result<(), SceneError> {
-        if v.is_finite() && v > 0.0 { Ok(()) } else { Err(SceneError::range(key, v, "a finite number > 0")) }
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SceneError::range(key, v, "a finite number > 0"))
+        }
     }
     pub fn non_negative(key: &str, v: f64) -> Result<(), SceneError> {
-        if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(SceneError::range(key, v, "a finite number >= 0")) }
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(SceneError::range(key, v, "a finite number >= 0"))
+        }
     }
     pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
         if v.is_finite() && (lo..=hi).contains(&v) {
@@ -159,9 +171,17 @@ pub mod check {
         }
     }
     pub fn in_range_open(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
-        if v.is_finite() && v > lo && v < hi { Ok(()) } else { Err(SceneError::range(key, v, format!("({lo}, {hi})"))) }
+        if v.is_finite() && v > lo && v < hi {
+            Ok(())
+        } else {
+            Err(SceneError::range(key, v, format!("({lo}, {hi})")))
+        }
     }
     pub fn in_range_open_closed(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), SceneError> {
-        if v.is_finite() && v > lo && v <= hi { Ok(()) } else { Err(SceneError::range(key, v, format!("({lo}, {hi}]"))) }
+        if v.is_finite() && v > lo && v <= hi {
+            Ok(())
+        } else {
+            Err(SceneError::range(key, v, format!("({lo}, {hi}]")))
+        }
     }
 }

@@ -86,8 +86,7 @@ pub enum Shape {
 }
 
 impl Shape {
-    pub const ALL: [Shape; 5] =
-        [Shape::Square, Shape::Octagon, Shape::Circle, Shape::Diamond, Shape::RotatedSquare];
+    pub const ALL: [Shape; 5] = [Shape::Square, Shape::Octagon, Shape::Circle, Shape::Diamond, Shape::RotatedSquare];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -350,7 +349,11 @@ impl Scene {
         let shapes = self.structures();
         for (n, s) in shapes.iter().enumerate() {
             let key = |f: &str| {
-                if shapes.len() == 1 { format!("structure.{f}") } else { format!("structure[{n}].{f}") }
+                if shapes.len() == 1 {
+                    format!("structure.{f}")
+                } else {
+                    format!("structure[{n}].{f}")
+                }
             };
             positive(&key("width"), s.width)?;
             let half = crate::structure::half_extent(s);
@@ -399,9 +402,8 @@ impl Scene {
         if y1 < y0 {
             return Err(SceneError::range("ice.y_max", y1, format!(">= ice.y_min = {y0}")));
         }
-        let particles = (i.x_max - i.x_min) * (y1 - y0) / (d.cell_size * d.cell_size)
-            * i.particles_per_cell
-            * i.concentration;
+        let particles =
+            (i.x_max - i.x_min) * (y1 - y0) / (d.cell_size * d.cell_size) * i.particles_per_cell * i.concentration;
         if particles > MAX_PARTICLES {
             return Err(SceneError::TooLarge {
                 what: format!("about {particles:.3e} particles"),
@@ -452,7 +454,6 @@ fn covers_a_node(s: &Structure, cell_size: f64) -> bool {
     let half = crate::structure::half_extent(s);
     let [cx, cy] = s.center;
     let range = |c: f64, h: f64| ((c - h) / cell_size).floor() as i64..=((c + h) / cell_size).ceil() as i64;
-    range(cx, half[0]).any(|i| {
-        range(cy, half[1]).any(|j| crate::structure::contains(s, i as f64 * cell_size, j as f64 * cell_size))
-    })
+    range(cx, half[0])
+        .any(|i| range(cy, half[1]).any(|j| crate::structure::contains(s, i as f64 * cell_size, j as f64 * cell_size)))
 }

@@ -50,21 +50,23 @@ fn draw() -> impl Strategy<Value = Draw> {
     let physics = (0.1..4.0f64, 0.3..=1.0f64, 20.0..50.0f64, 0.0..2.0f64);
     let time = (prop::sample::select(vec![0.25, 0.5, 1.0, 2.0, 5.0]), 2usize..=5, 2.0..8.0f64);
     (grid, structure, ice, physics, time).prop_map(
-        |((nx, ny), (shape, size, at), (ice_x, ice_y), (thickness, concentration, phi, speed), (dt, steps, ppc))| Draw {
-            nx,
-            ny,
-            shape,
-            size,
-            at,
-            ice_x,
-            ice_y,
-            thickness,
-            concentration,
-            phi,
-            speed,
-            dt,
-            steps,
-            particles_per_cell: ppc,
+        |((nx, ny), (shape, size, at), (ice_x, ice_y), (thickness, concentration, phi, speed), (dt, steps, ppc))| {
+            Draw {
+                nx,
+                ny,
+                shape,
+                size,
+                at,
+                ice_x,
+                ice_y,
+                thickness,
+                concentration,
+                phi,
+                speed,
+                dt,
+                steps,
+                particles_per_cell: ppc,
+            }
         },
     )
 }
@@ -130,7 +132,11 @@ fn run_checked(scene: &Scene) -> Result<Vec<(f64, f64)>, TestCaseError> {
         let p = &state.particles;
         prop_assert!(finite(&state.u) && finite(&state.v), "velocity at step {}", d.step);
         prop_assert!(finite(&sim.pressure) && finite(&sim.eta), "pressure or eta at step {}", d.step);
-        prop_assert!(finite(&p.x) && finite(&p.y) && finite(&p.area) && finite(&p.volume), "particles at step {}", d.step);
+        prop_assert!(
+            finite(&p.x) && finite(&p.y) && finite(&p.area) && finite(&p.volume),
+            "particles at step {}",
+            d.step
+        );
         prop_assert!(finite(&[f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress]), "force at step {}: {f:?}", d.step);
         let drift = (d.particle_volume + d.outflow_volume - initial).abs();
         prop_assert!(drift <= VOLUME_TOLERANCE * initial, "volume drift {drift:e} of {initial:e} at step {}", d.step);

@@ -86,7 +86,10 @@ fn unknown_key_in_the_second_structure_names_its_index() {
 #[test]
 fn wrong_type_names_the_key_the_value_and_the_expected_type() {
     let text = message_of("[domain]\nlength = \"long\"\n");
-    assert!(text.starts_with("domain.length: line 2, column 10: invalid type: string \"long\", expected f64"), "{text}");
+    assert!(
+        text.starts_with("domain.length: line 2, column 10: invalid type: string \"long\", expected f64"),
+        "{text}"
+    );
     let text = message_of("[record]\nfields_every = -1\n");
     assert!(text.starts_with("record.fields_every: ") && text.contains("-1") && text.contains("u32"), "{text}");
     let text = message_of("[rheology]\ntension_cutoff = 1\n");
@@ -181,7 +184,11 @@ fn the_second_of_several_structures_is_named_by_index() {
 #[test]
 fn structure_between_grid_nodes_is_rejected() {
     // A 4 m circle centred in a 10 m cell contains no node.
-    assert_range_error("[structure]\nwidth = 4.0\ncenter = [465.0, 255.0]\n", "structure.width", "at least one grid node");
+    assert_range_error(
+        "[structure]\nwidth = 4.0\ncenter = [465.0, 255.0]\n",
+        "structure.width",
+        "at least one grid node",
+    );
     Scene::from_toml("[structure]\nwidth = 4.0\ncenter = [460.0, 250.0]\n").unwrap();
 }
 
@@ -293,7 +300,8 @@ fn malformed_override_paths_are_explained() {
         let text = s.with_override(a).unwrap_err().to_string();
         assert!(text.starts_with(&format!("--set {a}: ")) && text.contains(fragment), "{a}: {text}");
     }
-    let two = Scene::from_toml("[[structure]]\ncenter = [460.0, 150.0]\n[[structure]]\ncenter = [460.0, 350.0]\n").unwrap();
+    let two =
+        Scene::from_toml("[[structure]]\ncenter = [460.0, 150.0]\n[[structure]]\ncenter = [460.0, 350.0]\n").unwrap();
     let text = two.with_override("structure.width=50").unwrap_err().to_string();
     assert!(text.contains("write structure[INDEX].width"), "{text}");
     let text = two.with_override("structure[2].width=50").unwrap_err().to_string();
@@ -303,7 +311,8 @@ fn malformed_override_paths_are_explained() {
 
 #[test]
 fn overrides_applied_together_may_shrink_the_domain_with_its_ice() {
-    let sets = ["domain.length=400", "domain.width=200", "structure.center=[120,100]", "ice.x_min=150", "ice.x_max=400"];
+    let sets =
+        ["domain.length=400", "domain.width=200", "structure.center=[120,100]", "ice.x_min=150", "ice.x_max=400"];
     let s = Scene::default().with_overrides(&sets).unwrap();
     assert_eq!((s.domain.length, s.ice.x_max), (400.0, 400.0));
     // One at a time, the first already leaves the structure outside the domain: the error names

@@ -49,8 +49,9 @@ fn parse(root: &toml::Value) -> Result<Scene, SceneError> {
 /// Set the value of `assignment` in `root`; returns the key as written (trimmed).
 fn assign(root: &mut toml::Value, assignment: &str) -> Result<String, SceneError> {
     let bad = |reason: String| SceneError::Override { assignment: assignment.to_string(), reason };
-    let (path, value) =
-        assignment.split_once('=').ok_or_else(|| bad("expected KEY=VALUE, e.g. rheology.friction_angle_deg=35".into()))?;
+    let (path, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| bad("expected KEY=VALUE, e.g. rheology.friction_angle_deg=35".into()))?;
     let (path, value_text) = (path.trim(), value.trim());
     if path.is_empty() {
         return Err(bad("the key before '=' is empty".into()));
@@ -79,7 +80,9 @@ fn assign(root: &mut toml::Value, assignment: &str) -> Result<String, SceneError
                     bad(format!("'{here}' is a single table, not an array of [[{name}]] tables: drop the [{k}]"))
                 })?;
                 let len = array.len();
-                node = array.get_mut(k).ok_or_else(|| bad(format!("'{here}' has {len} entries, so [{k}] is out of range")))?;
+                node = array
+                    .get_mut(k)
+                    .ok_or_else(|| bad(format!("'{here}' has {len} entries, so [{k}] is out of range")))?;
             }
             None if node.is_array() => {
                 return Err(bad(format!(

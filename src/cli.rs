@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 use icepic_solver::{RunError, Scene, Simulation};
 
 #[derive(Parser)]
-#[command(name = "icepic", version, about = "Broken-ice forces on offshore structures (Sayed, Frederking & Barker 2000)")]
+#[command(
+    name = "icepic",
+    version,
+    about = "Broken-ice forces on offshore structures (Sayed, Frederking & Barker 2000)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -104,11 +108,20 @@ fn run(args: RunArgs) -> i32 {
         println!("peak Fx (face line)      {:>10.4} MN", s.peak_fx_line_newtons / 1e6);
         println!("max |Fy|                 {:>10.4} MN", s.max_abs_fy_newtons / 1e6);
         println!("max stress at structure  {:>10.2} kN/m", s.max_stress_newtons_per_metre / 1e3);
-        println!("steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}", s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves);
-        println!("ice volume drift {:.2e}  max final residual {:.2e} m/s", s.ice_volume_relative_drift, s.max_final_residual);
+        println!(
+            "steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}",
+            s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves
+        );
+        println!(
+            "ice volume drift {:.2e}  max final residual {:.2e} m/s",
+            s.ice_volume_relative_drift, s.max_final_residual
+        );
     }
     if s.unconverged_solves > 0 {
-        eprintln!("warning: {} step(s) ended with the pseudo-time loop at its iteration limit (largest residual {:.3e} m/s)", s.unconverged_solves, s.max_final_residual);
+        eprintln!(
+            "warning: {} step(s) ended with the pseudo-time loop at its iteration limit (largest residual {:.3e} m/s)",
+            s.unconverged_solves, s.max_final_residual
+        );
     }
     0
 }
@@ -119,16 +132,23 @@ fn progress_bar(len: u64) -> indicatif::ProgressBar {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] step {pos}/{len} eta {eta}").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] step {pos}/{len} eta {eta}")
+            .expect("valid template"),
+    );
     bar
 }
 
 /// Write `force.csv` and `scene.toml` into `dir`, each through a temporary file and a rename.
 fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let mut csv = String::from("t_s,fx_n,fy_n,fx_line_n,fy_line_n,max_stress_n_per_m,pseudo_iterations,residual_m_per_s\n");
+    let mut csv =
+        String::from("t_s,fx_n,fy_n,fx_line_n,fy_line_n,max_stress_n_per_m,pseudo_iterations,residual_m_per_s\n");
     for (f, d) in out.forces.iter().zip(&out.diagnostics) {
-        csv.push_str(&format!("{},{:e},{:e},{:e},{:e},{:e},{},{:e}\n", f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual));
+        csv.push_str(&format!(
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e}\n",
+            f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual
+        ));
     }
     atomic_write(&dir.join("force.csv"), csv.as_bytes())?;
     atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())

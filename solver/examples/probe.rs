@@ -2,13 +2,29 @@ use icepic_solver::{Scene, Simulation};
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut scene = Scene::default();
-    for a in &args { scene = scene.with_override(a).unwrap(); }
+    for a in &args {
+        scene = scene.with_override(a).unwrap();
+    }
     let (mut sim, mut state) = Simulation::new(&scene).unwrap();
     for _ in 0..scene.steps() {
         let r = sim.step(&mut state).unwrap();
         let m = &r.diagnostics.momentum;
         let (i, j) = sim.grid.node_ij(m.residual_node);
-        let h: Vec<String> = m.residual_history.iter().step_by((m.residual_history.len() / 12).max(1)).map(|x| format!("{x:.1e}")).collect();
-        println!("t={} fx={:.3e} line={:.3e} it={} res={:.2e} at ({i},{j}) u={:.3e} hist {}", r.force.t, r.force.fx, r.force.fx_line, m.pseudo_iterations, m.residual, state.u[m.residual_node], h.join(" "));
+        let h: Vec<String> = m
+            .residual_history
+            .iter()
+            .step_by((m.residual_history.len() / 12).max(1))
+            .map(|x| format!("{x:.1e}"))
+            .collect();
+        println!(
+            "t={} fx={:.3e} line={:.3e} it={} res={:.2e} at ({i},{j}) u={:.3e} hist {}",
+            r.force.t,
+            r.force.fx,
+            r.force.fx_line,
+            m.pseudo_iterations,
+            m.residual,
+            state.u[m.residual_node],
+            h.join(" ")
+        );
     }
 }

@@ -51,6 +51,12 @@ pub fn advect(grid: &Grid, u: &[f64], v: &[f64], dt: f64, p: &mut Particles) -> 
 /// Reflect a coordinate back into [0, width] (full-slip wall).
 #[inline]
 fn reflect(y: f64, width: f64) -> f64 {
-    let y = if y < 0.0 { -y } else if y > width { 2.0 * width - y } else { y };
+    let y = if y < 0.0 {
+        -y
+    } else if y > width {
+        2.0 * width - y
+    } else {
+        y
+    };
     y.clamp(0.0, width)
 }

@@ -51,7 +51,16 @@ pub fn face_line(grid: &Grid, s: &Structure) -> (usize, std::ops::Range<usize>) 
 
 /// Method (b) and the largest stress next to the structure.
 #[allow(clippy::too_many_arguments)]
-pub fn line_force_and_max_stress(grid: &Grid, mc: &MohrCoulomb, structures: &[Structure], mask: &[bool], p: &[f64], eta: &[f64], u: &[f64], v: &[f64]) -> (f64, f64, f64) {
+pub fn line_force_and_max_stress(
+    grid: &Grid,
+    mc: &MohrCoulomb,
+    structures: &[Structure],
+    mask: &[bool],
+    p: &[f64],
+    eta: &[f64],
+    u: &[f64],
+    v: &[f64],
+) -> (f64, f64, f64) {
     let stress = |i: usize, j: usize| {
         let c = grid.cell(i, j);
         mc.stress(p[c], eta[c], &Gradients::of_cell(grid, i, j, u, v))

@@ -126,13 +126,35 @@ impl<'a> Momentum<'a> {
 
     /// Assemble the system for one component with eta and D from `(ul, vl)` (the linearisation
     /// point) and the other component taken from `(u, v)`.
-    fn assemble(&self, comp: Component, eta: &[f64], ul: &[f64], vl: &[f64], u: &[f64], v: &[f64], sys: &mut NodeSystem, work: &mut Work) {
+    fn assemble(
+        &self,
+        comp: Component,
+        eta: &[f64],
+        ul: &[f64],
+        vl: &[f64],
+        u: &[f64],
+        v: &[f64],
+        sys: &mut NodeSystem,
+        work: &mut Work,
+    ) {
         let g = self.grid;
         let nd = self.nodes;
         explicit_forces(g, self.pressure, eta, u, v, comp, &mut work.expl);
         let (old, adv, fixed, w, air) = match comp {
-            Component::U => (self.u_old, &nd.adv_u, &nd.fixed_u, self.forcing.water[0], self.forcing.air_stress.map_or(0.0, |a| a[0])),
-            Component::V => (self.v_old, &nd.adv_v, &nd.fixed_v, self.forcing.water[1], self.forcing.air_stress.map_or(0.0, |a| a[1])),
+            Component::U => (
+                self.u_old,
+                &nd.adv_u,
+                &nd.fixed_u,
+                self.forcing.water[0],
+                self.forcing.air_stress.map_or(0.0, |a| a[0]),
+            ),
+            Component::V => (
+                self.v_old,
+                &nd.adv_v,
+                &nd.fixed_v,
+                self.forcing.water[1],
+                self.forcing.air_stress.map_or(0.0, |a| a[1]),
+            ),
         };
         for n in 0..g.nodes() {
             let (m, a) = (nd.mass[n], nd.area[n]);
@@ -145,7 +167,12 @@ impl<'a> Momentum<'a> {
         }
     }
 
-    fn linear_solve(&self, sys: &NodeSystem, x: &mut [f64], active: Option<(usize, usize)>) -> Result<LinearOutcome, NotPositiveDefinite> {
+    fn linear_solve(
+        &self,
+        sys: &NodeSystem,
+        x: &mut [f64],
+        active: Option<(usize, usize)>,
+    ) -> Result<LinearOutcome, NotPositiveDefinite> {
         let s = self.settings;
         match s.linear {
             LinearMethod::Direct => banded::solve(sys, x, active).map_err(|node| NotPositiveDefinite { node }),
@@ -154,7 +181,15 @@ impl<'a> Momentum<'a> {
     }
 
     /// One level of App. B: eta and D from (ul, vl); u then v solved, each with the newest other.
-    fn level(&self, ul: &[f64], vl: &[f64], u: &mut [f64], v: &mut [f64], work: &mut Work, report: &mut MomentumReport) -> Result<(), NotPositiveDefinite> {
+    fn level(
+        &self,
+        ul: &[f64],
+        vl: &[f64],
+        u: &mut [f64],
+        v: &mut [f64],
+        work: &mut Work,
+        report: &mut MomentumReport,
+    ) -> Result<(), NotPositiveDefinite> {
         let g = self.grid;
         let mut eta = std::mem::take(&mut work.eta_lin);
         viscosities(g, self.rheology, self.pressure, ul, vl, &mut eta);
@@ -183,7 +218,13 @@ impl<'a> Momentum<'a> {
 
     /// Solve for u^{n+1}, v^{n+1} in place (they enter holding u^n, v^n) and leave eta(u^{n+1})
     /// in `eta`.
-    pub fn solve(&self, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: &mut Work) -> Result<MomentumReport, NotPositiveDefinite> {
+    pub fn solve(
+        &self,
+        u: &mut [f64],
+        v: &mut [f64],
+        eta: &mut [f64],
+        work: &mut Work,
+    ) -> Result<MomentumReport, NotPositiveDefinite> {
         let s = self.settings;
         let mut report = MomentumReport::default();
         let (mut res, mut node) = self.residual(u, v, eta, work);

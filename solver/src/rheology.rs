@@ -73,7 +73,15 @@ impl MohrCoulomb {
     #[inline]
     pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
         let delta = g.delta();
-        let eta = if self.tension_cutoff && eta * delta > p { if delta > 0.0 { p / delta } else { 0.0 } } else { eta };
+        let eta = if self.tension_cutoff && eta * delta > p {
+            if delta > 0.0 {
+                p / delta
+            } else {
+                0.0
+            }
+        } else {
+            eta
+        };
         Stress { xx: -p + eta * (g.ux - g.vy), yy: -p + eta * (g.vy - g.ux), xy: eta * (g.uy + g.vx) }
     }
 }

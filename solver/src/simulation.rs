@@ -108,8 +108,20 @@ impl Simulation {
             fixed_v[grid.node(i, ny)] = true;
         }
         let n = grid.nodes();
-        let area = (0..n).map(|k| { let (i, j) = grid.node_ij(k); grid.node_area(i, j) }).collect();
-        let nodes = NodeData { area, mass: vec![0.0; n], fixed_u: mask.clone(), fixed_v, adv_u: vec![0.0; n], adv_v: vec![0.0; n] };
+        let area = (0..n)
+            .map(|k| {
+                let (i, j) = grid.node_ij(k);
+                grid.node_area(i, j)
+            })
+            .collect();
+        let nodes = NodeData {
+            area,
+            mass: vec![0.0; n],
+            fixed_u: mask.clone(),
+            fixed_v,
+            adv_u: vec![0.0; n],
+            adv_v: vec![0.0; n],
+        };
         let d = &scene.drift;
         let air_stress = (d.wind_speed != 0.0 && d.air_drag > 0.0).then(|| {
             let ua = -d.wind_speed;
@@ -149,11 +161,14 @@ impl Simulation {
         let t = state.time + dt;
         let g = self.grid;
         let mut times = StageTimes::default();
-        let nonfinite = |stage, quantity, location: String| RunError::NonFinite { stage, step, time: t, quantity, location };
+        let nonfinite =
+            |stage, quantity, location: String| RunError::NonFinite { stage, step, time: t, quantity, location };
 
         let clock = Instant::now();
         state.outflow_volume += advection::advect(&g, &state.u, &state.v, dt, &mut state.particles);
-        if let Some(k) = (0..state.particles.len()).find(|&k| !(state.particles.x[k].is_finite() && state.particles.y[k].is_finite())) {
+        if let Some(k) = (0..state.particles.len())
+            .find(|&k| !(state.particles.x[k].is_finite() && state.particles.y[k].is_finite()))
+        {
             return Err(nonfinite("advect", "particle position", format!("particle {k}")));
         }
         times.advect = clock.elapsed().as_secs_f64();
@@ -189,12 +204,10 @@ impl Simulation {
             u_old: &state.u.clone(),
             v_old: &state.v.clone(),
         };
-        let report = momentum
-            .solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work)
-            .map_err(|e| {
-                let (i, j) = g.node_ij(e.node);
-                nonfinite("momentum", "linear system (not positive definite)", format!("node ({i}, {j})"))
-            })?;
+        let report = momentum.solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work).map_err(|e| {
+            let (i, j) = g.node_ij(e.node);
+            nonfinite("momentum", "linear system (not positive definite)", format!("node ({i}, {j})"))
+        })?;
         if let Some(k) = (0..g.nodes()).find(|&k| !(state.u[k].is_finite() && state.v[k].is_finite())) {
             let (i, j) = g.node_ij(k);
             return Err(nonfinite("momentum", "velocity", format!("node ({i}, {j})")));
@@ -210,7 +223,14 @@ impl Simulation {
         let clock = Instant::now();
         let (fx, fy) = force::mask_reaction(&self.mask, &self.work.fu, &self.work.fv);
         let (fx_line, fy_line, max_stress) = force::line_force_and_max_stress(
-            &g, &self.rheology, self.scene.structures(), &self.mask, &self.pressure, &self.eta, &state.u, &state.v,
+            &g,
+            &self.rheology,
+            self.scene.structures(),
+            &self.mask,
+            &self.pressure,
+            &self.eta,
+            &state.u,
+            &state.v,
         );
         let sample = ForceSample { t, fx, fy, fx_line, fy_line, max_stress };
         if ![fx, fy, fx_line, fy_line, max_stress].iter().all(|f| f.is_finite()) {
@@ -257,7 +277,16 @@ impl Simulation {
             }
         }
         if self.scene.solver.momentum_advection {
-            momentum_advection(&g, &nd.mass, &nd.fixed_u, &nd.fixed_v, &state.u, &state.v, &mut nd.adv_u, &mut nd.adv_v);
+            momentum_advection(
+                &g,
+                &nd.mass,
+                &nd.fixed_u,
+                &nd.fixed_v,
+                &state.u,
+                &state.v,
+                &mut nd.adv_u,
+                &mut nd.adv_v,
+            );
         }
     }
 
@@ -266,7 +295,11 @@ impl Simulation {
         let clock = Instant::now();
         let (mut sim, mut state) = Simulation::new(scene)?;
         let steps = scene.steps();
-        let mut out = RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
+        let mut out = RunOutput {
+            forces: Vec::with_capacity(steps),
+            diagnostics: Vec::with_capacity(steps),
+            ..Default::default()
+        };
         for _ in 0..steps {
             let rec = sim.step(&mut state)?;
             out.forces.push(rec.force);
@@ -281,14 +314,24 @@ impl Simulation {
 /// Momentum advection force per unit area M (u u_x + v u_y) at u^n (App. B), central
 /// differences on the node grid (one-sided at the edges); zero at fixed nodes.
 #[allow(clippy::too_many_arguments)]
-fn momentum_advection(g: &Grid, mass: &[f64], fixed_u: &[bool], fixed_v: &[bool], u: &[f64], v: &[f64], adv_u: &mut [f64], adv_v: &mut [f64]) {
+fn momentum_advection(
+    g: &Grid,
+    mass: &[f64],
+    fixed_u: &[bool],
+    fixed_v: &[bool],
+    u: &[f64],
+    v: &[f64],
+    adv_u: &mut [f64],
+    adv_v: &mut [f64],
+) {
     let d = |f: &[f64], i: usize, j: usize, along_x: bool| -> f64 {
         let (lo, hi) = if along_x {
             (g.node(i.saturating_sub(1), j), g.node((i + 1).min(g.nx), j))
         } else {
             (g.node(i, j.saturating_sub(1)), g.node(i, (j + 1).min(g.ny)))
         };
-        let span = if along_x { (i + 1).min(g.nx) - i.saturating_sub(1) } else { (j + 1).min(g.ny) - j.saturating_sub(1) };
+        let span =
+            if along_x { (i + 1).min(g.nx) - i.saturating_sub(1) } else { (j + 1).min(g.ny) - j.saturating_sub(1) };
         (f[hi] - f[lo]) / (span as f64 * g.dx)
     };
     for i in 0..=g.nx {
@@ -367,7 +410,8 @@ impl Summary {
                     s.grid_volume_max_relative_error.max((d.grid_volume - d.particle_volume).abs() / d.particle_volume);
             }
         }
-        s.mean_pseudo_iterations = if out.diagnostics.is_empty() { 0.0 } else { iters as f64 / out.diagnostics.len() as f64 };
+        s.mean_pseudo_iterations =
+            if out.diagnostics.is_empty() { 0.0 } else { iters as f64 / out.diagnostics.len() as f64 };
         if let Some(d) = out.diagnostics.last() {
             if initial_volume > 0.0 {
                 s.ice_volume_relative_drift = (d.particle_volume + d.outflow_volume - initial_volume) / initial_volume;

@@ -17,7 +17,14 @@ pub struct SorTrace {
 
 /// Solve in place from the initial guess in `x`. Stops when the scaled residual is below
 /// `tolerance` (m/s) or after `max_sweeps`.
-pub fn solve(sys: &NodeSystem, x: &mut [f64], omega: f64, tolerance: f64, max_sweeps: u32, mut trace: Option<&mut SorTrace>) -> LinearOutcome {
+pub fn solve(
+    sys: &NodeSystem,
+    x: &mut [f64],
+    omega: f64,
+    tolerance: f64,
+    max_sweeps: u32,
+    mut trace: Option<&mut SorTrace>,
+) -> LinearOutcome {
     let mut residual = sys.scaled_residual(x).0;
     if residual < tolerance {
         return LinearOutcome { sweeps: 0, residual, reason: StopReason::Converged };

@@ -1,2 +1,5 @@
+//! icepic-harness: verification, regression and validation checks for the icepic solver.
+//! The CLI (`icepic verify ...`) and `cargo test` call the same checks.
 
 pub mod convergence;
+pub mod hard_cases;

@@ -87,7 +87,16 @@ fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
 /// The dual update after a step t d: w = e/max(|e|, f) + T B (t d) at the old e, projected
 /// onto |w| <= 1 (the yield condition).
 #[allow(clippy::too_many_arguments)]
-fn update_dual(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4], floor: f64, dual: &mut [[f64; 4]]) {
+fn update_dual(
+    m: &Momentum,
+    u: &[f64],
+    v: &[f64],
+    d: &[f64],
+    t: f64,
+    b: &[[f64; 8]; 4],
+    floor: f64,
+    dual: &mut [[f64; 4]],
+) {
     let g = m.grid;
     for i in 0..g.nx {
         for j in 0..g.ny {
@@ -119,10 +128,20 @@ fn update_dual(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64;
 /// psi of the module docs, per unit p sin(phi).
 #[inline]
 fn psi(delta: f64, floor: f64) -> f64 {
-    if delta < floor { 0.5 * delta * delta / floor } else { delta - 0.5 * floor }
+    if delta < floor {
+        0.5 * delta * delta / floor
+    } else {
+        delta - 0.5 * floor
+    }
 }
 
-pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: &mut Work) -> Result<MomentumReport, NotPositiveDefinite> {
+pub fn solve(
+    m: &Momentum,
+    u: &mut [f64],
+    v: &mut [f64],
+    eta: &mut [f64],
+    work: &mut Work,
+) -> Result<MomentumReport, NotPositiveDefinite> {
     let g = m.grid;
     let nd = m.nodes;
     let s = m.settings;
@@ -267,7 +286,16 @@ pub fn solve(m: &Momentum, u: &mut [f64], v: &mut [f64], eta: &mut [f64], work: 
 /// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small change is not lost to the
 /// round-off of the large totals.
 #[allow(clippy::too_many_arguments)]
-pub fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4], floor: f64, sin_phi: f64) -> f64 {
+pub fn potential_change(
+    m: &Momentum,
+    u: &[f64],
+    v: &[f64],
+    d: &[f64],
+    t: f64,
+    b: &[[f64; 8]; 4],
+    floor: f64,
+    sin_phi: f64,
+) -> f64 {
     let g = m.grid;
     let nd = m.nodes;
     let [wx, wy] = m.forcing.water;
@@ -280,7 +308,8 @@ pub fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b
             continue;
         }
         let (a, mass) = (nd.area[n], nd.mass[n]);
-        let inertia = mass / (2.0 * m.dt) * (du * (2.0 * (u[n] - m.u_old[n]) + du) + dv * (2.0 * (v[n] - m.v_old[n]) + dv));
+        let inertia =
+            mass / (2.0 * m.dt) * (du * (2.0 * (u[n] - m.u_old[n]) + du) + dv * (2.0 * (v[n] - m.v_old[n]) + dv));
         let (ex, ey) = (u[n] - wx, v[n] - wy);
         let (s0, s1) = (ex.hypot(ey), (ex + du).hypot(ey + dv));
         let drag = cr / 3.0 * (s1 - s0) * (s1 * s1 + s1 * s0 + s0 * s0);

@@ -12,7 +12,8 @@ fn system(contrast: f64) -> NodeSystem {
 
 fn system_from(eta_min: f64, contrast: f64) -> NodeSystem {
     let grid = Grid::new(8, 6, 10.0);
-    let eta: Vec<f64> = (0..grid.cells()).map(|c| eta_min * 10f64.powf(contrast * ((c * 7919) % 13) as f64 / 12.0)).collect();
+    let eta: Vec<f64> =
+        (0..grid.cells()).map(|c| eta_min * 10f64.powf(contrast * ((c * 7919) % 13) as f64 / 12.0)).collect();
     let mut sys = NodeSystem::empty(grid);
     viscous_stencil(&grid, &eta, &mut sys.stencil);
     for n in 0..grid.nodes() {

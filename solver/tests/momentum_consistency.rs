@@ -54,14 +54,19 @@ fn residual_is_the_gradient_of_the_step_potential() {
     let d: Vec<f64> = (0..2 * g.nodes())
         .map(|k| {
             let fixed = if k % 2 == 0 { sim.nodes.fixed_u[k / 2] } else { sim.nodes.fixed_v[k / 2] };
-            if fixed { 0.0 } else { ((k * 37 % 11) as f64 - 5.0) / 5.0 }
+            if fixed {
+                0.0
+            } else {
+                ((k * 37 % 11) as f64 - 5.0) / 5.0
+            }
         })
         .collect();
     let slope: f64 = (0..g.nodes()).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
     let t = 1e-6;
     let f = sim.rheology.delta_floor;
     let s = sim.rheology.sin_phi;
-    let central = (potential_change(&m, &u, &v, &d, t, &b, f, s) - potential_change(&m, &u, &v, &d, -t, &b, f, s)) / (2.0 * t);
+    let central =
+        (potential_change(&m, &u, &v, &d, t, &b, f, s) - potential_change(&m, &u, &v, &d, -t, &b, f, s)) / (2.0 * t);
     // Central differences are O(t^2) accurate where the potential is smooth; cells crossing
     // the floor (a kink in the second derivative) add O(t). 1e-5 relative covers both.
     assert!((central - slope).abs() <= 1e-5 * slope.abs(), "finite difference {central:e} vs residual . d {slope:e}");

@@ -24,7 +24,13 @@ fn widths(shape: Shape) -> (usize, bool) {
 #[test]
 fn each_shape_mask_has_the_right_width_in_nodes_and_is_symmetric() {
     // 100 m on a 10 m grid: 11 nodes (section 3); the rotated square presents 141 m: 15 nodes.
-    for (shape, nodes) in [(Shape::Circle, 11), (Shape::Square, 11), (Shape::Octagon, 11), (Shape::Diamond, 11), (Shape::RotatedSquare, 15)] {
+    for (shape, nodes) in [
+        (Shape::Circle, 11),
+        (Shape::Square, 11),
+        (Shape::Octagon, 11),
+        (Shape::Diamond, 11),
+        (Shape::RotatedSquare, 15),
+    ] {
         let (w, sym) = widths(shape);
         assert_eq!(w, nodes, "{shape:?}");
         assert!(sym, "{shape:?} mask not symmetric about the centre line");

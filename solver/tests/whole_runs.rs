@@ -69,7 +69,8 @@ fn drifting_cover_stays_rigid_away_from_its_free_edges() {
     let (sim, state, _, _) = drifting(&[], 10);
     let g = sim.grid;
     // The edge disturbance is a few cells deep after 10 s; keep 15 cells clear.
-    let interior: Vec<usize> = (15..g.nx - 15).flat_map(|i| (0..=g.ny).map(move |j| (i, j))).map(|(i, j)| g.node(i, j)).collect();
+    let interior: Vec<usize> =
+        (15..g.nx - 15).flat_map(|i| (0..=g.ny).map(move |j| (i, j))).map(|(i, j)| g.node(i, j)).collect();
     let (u0, v0) = (state.u[interior[0]], state.v[interior[0]]);
     let spread = interior.iter().map(|&n| (state.u[n] - u0).abs().max((state.v[n] - v0).abs())).fold(0.0, f64::max);
     // Rigid to the solver's resolution: Delta below the floor over a cell means velocity

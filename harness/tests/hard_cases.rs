@@ -4,8 +4,7 @@
 //! - `is_finite_conserves_volume_and_caps_concentration`: no panic, finite fields, volume
 //!   conserved to 1e-12, concentration <= 1 after every step; a stop must be a clear
 //!   `RunError` (stage, step, location);
-//! - `every_pseudo_time_loop_converges`: ignored where it fails today only because the
-//!   momentum solver does not converge yet (being reworked); the lead re-enables them.
+//! - `every_pseudo_time_loop_converges`: every step's nonlinear loop reaches its tolerance.
 
 use icepic_harness::hard_cases::{
     catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case, HardCaseReport,
@@ -38,7 +37,7 @@ fn assert_converges(r: &HardCaseReport) {
 }
 
 macro_rules! hard_case {
-    ($name:ident, $file:literal, $($ignore:meta)?) => {
+    ($name:ident, $file:literal) => {
         mod $name {
             use super::*;
 
@@ -48,7 +47,6 @@ macro_rules! hard_case {
             }
 
             #[test]
-            $(#[$ignore])?
             fn every_pseudo_time_loop_converges() {
                 assert_converges(&run_reduced($file));
             }
@@ -56,36 +54,24 @@ macro_rules! hard_case {
     };
 }
 
-hard_case!(thin_ice, "thin-ice.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(thick_ice, "thick-ice.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(fast_drift, "fast-drift.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(slow_drift, "slow-drift.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(phi_20, "phi-20.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(phi_50, "phi-50.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(
-    full_concentration,
-    "full-concentration.toml",
-    ignore = "pseudo-time loop does not converge yet (solver rework)"
-);
-hard_case!(sparse_ice, "sparse-ice.toml",);
-hard_case!(large_dt, "large-dt.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(e0_tiny, "e0-tiny.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(p_star_low, "p-star-low.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(p_star_high, "p-star-high.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(
-    structure_at_wall,
-    "structure-at-wall.toml",
-    ignore = "pseudo-time loop does not converge yet (solver rework)"
-);
-hard_case!(two_structures, "two-structures.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(
-    structure_at_ice_edge,
-    "structure-at-ice-edge.toml",
-    ignore = "pseudo-time loop does not converge yet (solver rework)"
-);
-hard_case!(tight_domain, "tight-domain.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
-hard_case!(no_ice, "no-ice.toml",);
-hard_case!(opposing_wind, "opposing-wind.toml", ignore = "pseudo-time loop does not converge yet (solver rework)");
+hard_case!(thin_ice, "thin-ice.toml");
+hard_case!(thick_ice, "thick-ice.toml");
+hard_case!(fast_drift, "fast-drift.toml");
+hard_case!(slow_drift, "slow-drift.toml");
+hard_case!(phi_20, "phi-20.toml");
+hard_case!(phi_50, "phi-50.toml");
+hard_case!(full_concentration, "full-concentration.toml");
+hard_case!(sparse_ice, "sparse-ice.toml");
+hard_case!(large_dt, "large-dt.toml");
+hard_case!(e0_tiny, "e0-tiny.toml");
+hard_case!(p_star_low, "p-star-low.toml");
+hard_case!(p_star_high, "p-star-high.toml");
+hard_case!(structure_at_wall, "structure-at-wall.toml");
+hard_case!(two_structures, "two-structures.toml");
+hard_case!(structure_at_ice_edge, "structure-at-ice-edge.toml");
+hard_case!(tight_domain, "tight-domain.toml");
+hard_case!(no_ice, "no-ice.toml");
+hard_case!(opposing_wind, "opposing-wind.toml");
 
 /// The files above, so that a scene added to the catalogue without a test is noticed.
 const TESTED: &[&str] = &[

@@ -167,7 +167,6 @@ proptest! {
 
     /// The same with the default settings, where the loop iterates to its tolerance.
     #[test]
-    #[ignore = "needs the converging pseudo-time loop (issue #7 note): today the unconverged loop amplifies round-off"]
     fn mirroring_the_scene_flips_fy_and_keeps_fx_with_the_converged_loop(d in draw()) {
         assert_mirror_symmetric(&d.scene(), MIRROR_TOLERANCE_CONVERGED)?;
     }
@@ -181,7 +180,7 @@ proptest! {
 /// ~1e-7 relative between the runs: 1e-6 (differences up to 3e-9 were seen).
 const MIRROR_TOLERANCE_ONE_PASS: f64 = 1e-6;
 
-/// With the loop converged to `solver.pseudo_tolerance` (1e-4 m/s against drift speeds of
+/// With the loop converged to `solver.pseudo_tolerance` (1e-5 m/s against drift speeds of
 /// order 1 m/s) the two runs may stop at different iterations, each within the tolerance of
 /// the exact solution: force differences of order 1e-4 relative, so 1e-3.
 const MIRROR_TOLERANCE_CONVERGED: f64 = 1e-3;

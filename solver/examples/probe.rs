@@ -3,6 +3,10 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut scene = Scene::default();
     for a in &args {
+        if a.ends_with(".toml") {
+            scene = Scene::from_toml(&std::fs::read_to_string(a).unwrap()).unwrap();
+            continue;
+        }
         scene = scene.with_override(a).unwrap();
     }
     let (mut sim, mut state) = Simulation::new(&scene).unwrap();

@@ -142,7 +142,11 @@ impl<'a> Momentum<'a> {
     }
 
     /// Nonlinear residual of Eq. 2.1 at (u, v), with eta and D from (u, v): the largest scaled
-    /// value (m/s) and its node. Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
+    /// value (m/s) and its node. A residual cannot be resolved below the round-off of its own
+    /// evaluation: the stress force of a near-rigid cell is eta ~ p sin(phi)/delta_min times
+    /// a strain rate that is a difference of O(|u|) velocities, uncertain by eps |u| / dx. That
+    /// bound ([`round_off_forces`]) is subtracted from |R| before scaling, so "converged" means
+    /// "balanced to the tolerance or to the precision the arithmetic has", never "stopped". Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
     /// and the residual (N, the gradient of the step's potential) in `work.ru/rv`.
     pub fn residual(&self, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
         let g = self.grid;
@@ -151,11 +155,16 @@ impl<'a> Momentum<'a> {
         let nd = self.nodes;
         let [wx, wy] = self.forcing.water;
         let [ax, ay] = self.forcing.air_stress.unwrap_or([0.0; 2]);
+        round_off_forces(g, self.pressure, eta, u, v, &mut work.floor);
         let mut worst = (0.0, 0);
         for n in 0..g.nodes() {
             let (m, a) = (nd.mass[n], nd.area[n]);
             let d = self.drag(u[n], v[n]);
             let scale = a * (m / self.dt + d);
+            let node_terms = a
+                * (m / self.dt * (u[n].abs() + self.u_old[n].abs() + v[n].abs() + self.v_old[n].abs())
+                    + d * (u[n].abs() + v[n].abs() + wx.abs() + wy.abs()));
+            let floor = work.floor[n] + ROUND_OFF_FACTOR * f64::EPSILON * node_terms;
             let ru = if nd.fixed_u[n] {
                 0.0
             } else {
@@ -168,7 +177,7 @@ impl<'a> Momentum<'a> {
             };
             work.ru[n] = ru;
             work.rv[n] = rv;
-            let r = ru.abs().max(rv.abs()) / scale;
+            let r = (ru.abs().max(rv.abs()) - floor).max(0.0) / scale;
             if r > worst.0 || r.is_nan() {
                 worst = (r, n);
             }
@@ -321,6 +330,31 @@ impl<'a> Momentum<'a> {
     }
 }
 
+/// Safety factor on the round-off bound of the residual (a few roundings per term, four
+/// cells per node).
+pub const ROUND_OFF_FACTOR: f64 = 16.0;
+
+/// Per node, a bound on the round-off of its stress force (N): ROUND_OFF_FACTOR eps times, over
+/// the adjacent cells, eta (sum of corner |u| + |v|) + p dx (the size of the terms whose
+/// difference the force is).
+pub fn round_off_forces(g: &Grid, p: &[f64], eta: &[f64], u: &[f64], v: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|f| *f = 0.0);
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let c = g.cell(i, j);
+            if p[c] == 0.0 && eta[c] == 0.0 {
+                continue;
+            }
+            let corners = g.corners(i, j);
+            let speed: f64 = corners.iter().map(|&n| u[n].abs() + v[n].abs()).sum();
+            let bound = ROUND_OFF_FACTOR * f64::EPSILON * (eta[c] * speed + p[c] * g.dx);
+            for n in corners {
+                out[n] += bound;
+            }
+        }
+    }
+}
+
 /// The node columns touched by any cell with viscosity, or `None` if there is none.
 pub fn active_columns(g: &Grid, eta: &[f64]) -> Option<(usize, usize)> {
     let mut lo = usize::MAX;
@@ -341,6 +375,8 @@ pub struct Work {
     pub fv: Vec<f64>,
     pub ru: Vec<f64>,
     pub rv: Vec<f64>,
+    /// Round-off bound of each node's residual (N).
+    pub floor: Vec<f64>,
     pub expl: Vec<f64>,
     pub stencil: Vec<[f64; 9]>,
     pub eta_lin: Vec<f64>,
@@ -355,6 +391,7 @@ impl Work {
             fv: vec![0.0; n],
             ru: vec![0.0; n],
             rv: vec![0.0; n],
+            floor: vec![0.0; n],
             expl: vec![0.0; n],
             stencil: vec![[0.0; 9]; n],
             eta_lin: vec![0.0; g.cells()],

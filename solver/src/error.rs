@@ -134,6 +134,12 @@ fn edit_distance(a: &str, b: &str) -> usize {
 pub enum RunError {
     #[error("non-finite {quantity} in stage '{stage}' at step {step} (t = {time} s), {location}")]
     NonFinite { stage: &'static str, step: usize, time: f64, quantity: &'static str, location: String },
+    /// The nonlinear solve of a step ended far from balance: its velocities are not a result.
+    #[error(
+        "momentum solve diverged at step {step} (t = {time} s): residual {residual:.3e} m/s at {location} after \
+         {iterations} iterations; reduce time.dt (now {dt} s, try {suggested_dt} s)"
+    )]
+    Diverged { step: usize, time: f64, residual: f64, location: String, iterations: u32, dt: f64, suggested_dt: f64 },
     #[error("invalid scene: {0}")]
     Scene(#[from] SceneError),
 }

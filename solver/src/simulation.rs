@@ -25,6 +25,12 @@ use crate::ridging;
 use crate::scene::Scene;
 use crate::structure;
 
+/// A step whose nonlinear loop ends with a scaled residual above this (m/s) is not merely
+/// unconverged but diverged (the velocity error is of the order of the drift itself): the run
+/// stops rather than carry such velocities into the particles. Below it, an unconverged step is
+/// counted and reported.
+pub const DIVERGED_RESIDUAL: f64 = 0.1;
+
 /// Everything that evolves: enough to continue a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
@@ -212,6 +218,18 @@ impl Simulation {
         if let Some(k) = (0..g.nodes()).find(|&k| !(state.u[k].is_finite() && state.v[k].is_finite())) {
             let (i, j) = g.node_ij(k);
             return Err(nonfinite("momentum", "velocity", format!("node ({i}, {j})")));
+        }
+        if !report.converged && report.residual > DIVERGED_RESIDUAL {
+            let (i, j) = g.node_ij(report.residual_node);
+            return Err(RunError::Diverged {
+                step,
+                time: t,
+                residual: report.residual,
+                location: format!("node ({i}, {j})"),
+                iterations: report.pseudo_iterations,
+                dt,
+                suggested_dt: dt / 2.0,
+            });
         }
         if !report.residual.is_finite() {
             let (i, j) = g.node_ij(report.residual_node);

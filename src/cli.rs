@@ -19,6 +19,8 @@ enum Command {
     Run(RunArgs),
     /// Print the built-in base-case scene as TOML.
     Scene,
+    /// Check or refresh the golden force histories (golden/*.mcap).
+    Golden(crate::cmd_golden::GoldenArgs),
 }
 
 #[derive(clap::Args)]
@@ -28,9 +30,12 @@ struct RunArgs {
     /// Override one key, e.g. --set rheology.friction_angle_deg=35 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Write the force history and the resolved scene into this folder.
+    /// Write run.mcap (force history, diagnostics, scene, provenance) and scene.toml here.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also write force.csv into the --out folder.
+    #[arg(long, requires = "out")]
+    csv: bool,
     /// Print one JSON object with the summary to stdout.
     #[arg(long)]
     json: bool,
@@ -50,6 +55,7 @@ pub fn main() -> i32 {
             print!("{}", Scene::default().to_toml());
             0
         }
+        Command::Golden(args) => crate::cmd_golden::main(args),
     }
 }
 
@@ -91,7 +97,7 @@ fn run(args: RunArgs) -> i32 {
         }
     };
     if let Some(dir) = &args.out {
-        if let Err(e) = write_outputs(dir, &scene, &out) {
+        if let Err(e) = write_outputs(dir, &scene, &out, &args) {
             eprintln!("error: {e}");
             return 1;
         }
@@ -123,15 +129,30 @@ fn progress_bar(len: u64) -> indicatif::ProgressBar {
     bar
 }
 
-/// Write `force.csv` and `scene.toml` into `dir`, each through a temporary file and a rename.
-fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput) -> Result<(), String> {
+/// Write `run.mcap`, `scene.toml` and (with `--csv`) `force.csv` into `dir`, each through a
+/// temporary file and a rename; `run.mcap` first, and nothing if the run cannot be recorded.
+fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput, args: &RunArgs) -> Result<(), String> {
+    use icepic_harness::recording::{self, Provenance, RecordingInput, SceneFile};
+    let scene_file = match &args.scene {
+        Some(p) => Some(SceneFile {
+            name: p.display().to_string(),
+            text: std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
+        }),
+        None => None,
+    };
+    let input = RecordingInput { scene, scene_file, overrides: &args.set, provenance: Provenance::current(), golden: None };
+    let bytes = recording::encode(out, &input).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    recording::write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
+    atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
+    if !args.csv {
+        return Ok(());
+    }
     let mut csv = String::from("t_s,fx_n,fy_n,fx_line_n,fy_line_n,max_stress_n_per_m,pseudo_iterations,residual_m_per_s\n");
     for (f, d) in out.forces.iter().zip(&out.diagnostics) {
         csv.push_str(&format!("{},{:e},{:e},{:e},{:e},{:e},{},{:e}\n", f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual));
     }
-    atomic_write(&dir.join("force.csv"), csv.as_bytes())?;
-    atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())
+    atomic_write(&dir.join("force.csv"), csv.as_bytes())
 }
 
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<(), String> {

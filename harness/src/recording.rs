@@ -73,7 +73,9 @@ impl Provenance {
     pub fn current() -> Provenance {
         Provenance {
             solver_version: icepic_solver::VERSION.to_string(),
-            git_commit: git_commit(Path::new(env!("CARGO_MANIFEST_DIR"))),
+            git_commit: SOURCE_COMMIT
+                .get_or_init(|| git_commit(Path::new(env!("CARGO_MANIFEST_DIR"))))
+                .clone(),
             build_profile: if cfg!(debug_assertions) {
                 "debug-assertions"
             } else {
@@ -85,7 +87,12 @@ impl Provenance {
     }
 }
 
-/// `git rev-parse HEAD` in `dir`, or `None` without git or outside a repository.
+/// Asked once per process, so that the golden files a refresh writes do not make the runs
+/// after them look "dirty".
+static SOURCE_COMMIT: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+
+/// `git rev-parse HEAD` in `dir`, or `None` without git or outside a repository; `+dirty` when
+/// tracked files other than `golden/*.mcap` differ from it.
 pub fn git_commit(dir: &Path) -> Option<String> {
     let run = |args: &[&str]| {
         let out = std::process::Command::new("git")
@@ -99,7 +106,15 @@ pub fn git_commit(dir: &Path) -> Option<String> {
             .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
     };
     let head = run(&["rev-parse", "HEAD"])?;
-    let dirty = run(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty());
+    let dirty = run(&[
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+        "--",
+        ":(top)",
+        ":(top,exclude)golden/*.mcap",
+    ])
+    .is_some_and(|s| !s.is_empty());
     Some(if dirty { format!("{head}+dirty") } else { head })
 }
 

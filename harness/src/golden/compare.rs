@@ -1,0 +1,456 @@
+//! Comparing a fresh run with its golden file, field by field.
+//!
+//! The rule is MOOSE's (NOTES.md, "MOOSE gold files"): a value whose magnitude is below the
+//! field's `abs_zero` counts as zero; two zeros agree; otherwise the relative difference
+//! |a - b| / max(|a|, |b|) must not exceed `rel_err`. Beside pass/fail we report, as MITgcm's
+//! testreport does, the digits of agreement -log10(|a - b| / (0.5 (|a| + |b|))), the smallest over
+//! the history (16 when every sample is bit-identical).
+//!
+//! The time axes must agree exactly (same number of steps, same times to the bit): a different
+//! `time.dt` or `time.duration` is a different test, not a small difference.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use crate::recording::Recording;
+
+/// Per-field tolerance, stored with every golden file (metadata `icepic.golden`, key
+/// `tolerances`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Tolerance {
+    /// Values of smaller magnitude count as zero (in the field's unit).
+    pub abs_zero: f64,
+    /// Largest allowed |a - b| / max(|a|, |b|).
+    pub rel_err: f64,
+}
+
+/// MOOSE's default relative tolerance for gold files (NOTES.md).
+///
+/// Why this value. On the same build and machine a run is bit-for-bit reproducible (tested in
+/// `tests/same_machine_determinism.rs`), so on the machine that refreshed the goldens any
+/// tolerance passes and this one only matters elsewhere. Elsewhere, the arithmetic itself
+/// (IEEE-754 double, no fused multiply-add and no reassociation unless asked for) is the same on
+/// every x86-64 CPU and every rustc; what differs is the platform's libm (`exp` in the pressure,
+/// `sin`/`cos` in the rheology and the shapes: glibc picks FMA variants at run time on some CPUs),
+/// one unit in the last place, ~1e-16. A pseudo-time loop that is stopped at an iteration cap
+/// (as it is now) amplifies such differences but by nowhere near ten orders of magnitude, so
+/// 5.5e-6 leaves wide margin, while any change of physics or numerics that matters (raising
+/// P* by 7 % moves the forces by percents) fails by orders of magnitude. If another machine
+/// fails by a little, the digits-of-agreement column says by how much: widen the tolerance of
+/// that field here, with the evidence in the commit, and refresh.
+pub const DEFAULT_REL_ERR: f64 = 5.5e-6;
+
+/// The fields compared, with their tolerances; `abs_zero` is one millionth or less of any
+/// physically meaningful value of the field:
+/// - forces (N): 1e-3 N, against structure forces of 1e4-1e6 N;
+/// - stress next to the structure (N/m): 1e-6 N/m, against 1e3-1e4 N/m;
+/// - ice volume (m^3) and area (m^2): 1e-6, against 1e4-1e6;
+/// - concentration: 1e-12.
+///
+/// Not compared: iteration and sweep counts, residuals and wall-clock stage times. They are in
+/// the file (for plotting and for solver work) but are not results: the counts change whenever
+/// the solver's stopping rule does, which the forces already reveal when it matters.
+pub fn default_tolerances() -> BTreeMap<String, Tolerance> {
+    let tol = |abs_zero| Tolerance {
+        abs_zero,
+        rel_err: DEFAULT_REL_ERR,
+    };
+    [
+        ("force.fx", tol(1e-3)),
+        ("force.fy", tol(1e-3)),
+        ("force.fx_line", tol(1e-3)),
+        ("force.fy_line", tol(1e-3)),
+        ("force.max_stress", tol(1e-6)),
+        ("diagnostics.particle_volume", tol(1e-6)),
+        ("diagnostics.particle_area", tol(1e-6)),
+        ("diagnostics.outflow_volume", tol(1e-6)),
+        ("diagnostics.max_concentration", tol(1e-12)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// The tolerances stored in a golden file.
+pub fn tolerances_of(golden: &Recording) -> Result<BTreeMap<String, Tolerance>, String> {
+    let text = golden
+        .golden
+        .as_ref()
+        .and_then(|g| g.get("tolerances"))
+        .ok_or("no 'icepic.golden' metadata with tolerances (a run recording, not a golden file?)")?;
+    let t: BTreeMap<String, Tolerance> =
+        serde_json::from_str(text).map_err(|e| format!("tolerances in 'icepic.golden' do not parse: {e}"))?;
+    if t.is_empty() {
+        return Err("the golden file lists no fields to compare".into());
+    }
+    for (field, tol) in &t {
+        if !(tol.abs_zero >= 0.0 && tol.rel_err >= 0.0 && tol.abs_zero.is_finite() && tol.rel_err.is_finite()) {
+            return Err(format!(
+                "tolerance of {field} is not a pair of finite numbers >= 0: {tol:?}"
+            ));
+        }
+    }
+    Ok(t)
+}
+
+/// Digits of agreement shown for bit-identical values.
+pub const EXACT_DIGITS: f64 = 16.0;
+
+/// MITgcm's digits of agreement of two values (EXACT_DIGITS when equal).
+pub fn digits_of_agreement(a: f64, b: f64) -> f64 {
+    if a == b {
+        return EXACT_DIGITS;
+    }
+    let scale = 0.5 * (a.abs() + b.abs());
+    (-((a - b).abs() / scale).log10()).clamp(-99.0, EXACT_DIGITS)
+}
+
+/// The MOOSE relative difference after flushing values below `abs_zero` to zero.
+pub fn relative_difference(a: f64, b: f64, abs_zero: f64) -> f64 {
+    let flush = |x: f64| if x.abs() < abs_zero { 0.0 } else { x };
+    let (a, b) = (flush(a), flush(b));
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+/// One sample of interest in a field's comparison.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub golden: f64,
+    pub fresh: f64,
+    pub rel: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldReport {
+    pub field: String,
+    pub tolerance: Tolerance,
+    /// Samples over tolerance, and the first of them.
+    pub failures: usize,
+    pub first_failure: Option<Sample>,
+    /// The largest relative difference (after abs_zero) over the history.
+    pub worst: Option<Sample>,
+    /// Smallest digits of agreement over the history.
+    pub min_digits: f64,
+    /// Every sample bit-identical.
+    pub identical: bool,
+    /// The field could not be compared (missing in one of the two).
+    pub error: Option<String>,
+}
+
+impl FieldReport {
+    pub fn passed(&self) -> bool {
+        self.error.is_none() && self.failures == 0
+    }
+}
+
+/// The outcome of one golden comparison.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// The golden's name and file.
+    pub name: String,
+    pub file: String,
+    /// Set when the time axes differ (then no field is compared and the check fails).
+    pub time_axis: Option<String>,
+    /// Keys whose values differ between the golden's scene and the fresh run's.
+    pub scene_changes: Vec<String>,
+    pub fields: Vec<FieldReport>,
+    /// The golden's provenance, for the report.
+    pub golden_provenance: String,
+}
+
+impl Comparison {
+    pub fn passed(&self) -> bool {
+        self.time_axis.is_none() && !self.fields.is_empty() && self.fields.iter().all(FieldReport::passed)
+    }
+
+    /// Same scene and every compared field bit-identical.
+    pub fn identical(&self) -> bool {
+        self.passed() && self.scene_changes.is_empty() && self.fields.iter().all(|f| f.identical)
+    }
+}
+
+/// Compare `fresh` with `golden` using the golden's stored tolerances. Errors (no tolerances
+/// stored) are failures to compare, which callers must treat as failures.
+pub fn compare(name: &str, file: &str, golden: &Recording, fresh: &Recording) -> Result<Comparison, String> {
+    let tolerances = tolerances_of(golden)?;
+    Ok(compare_with(name, file, golden, fresh, &tolerances))
+}
+
+/// Compare with the given tolerances (refresh uses the new ones to describe the change).
+pub fn compare_with(
+    name: &str,
+    file: &str,
+    golden: &Recording,
+    fresh: &Recording,
+    tolerances: &BTreeMap<String, Tolerance>,
+) -> Comparison {
+    let g = &golden.run;
+    let golden_provenance = format!(
+        "solver {} commit {} created {} ({})",
+        g.get("solver_version").map_or("?", String::as_str),
+        g.get("git_commit").map_or("?", String::as_str),
+        g.get("created_utc").map_or("?", String::as_str),
+        g.get("build_profile").map_or("?", String::as_str),
+    );
+    let mut c = Comparison {
+        name: name.to_string(),
+        file: file.to_string(),
+        time_axis: None,
+        scene_changes: scene_changes(golden.scene_toml(), fresh.scene_toml()),
+        fields: Vec::new(),
+        golden_provenance,
+    };
+    let times = |r: &Recording| r.series("force.t");
+    let (gt, ft) = match (times(golden), times(fresh)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) => {
+            c.time_axis = Some(format!("golden: {e}"));
+            return c;
+        }
+        (_, Err(e)) => {
+            c.time_axis = Some(format!("fresh run: {e}"));
+            return c;
+        }
+    };
+    let span = |t: &[f64]| format!("{} samples, t = {} .. {} s", t.len(), t[0], t[t.len() - 1]);
+    if gt.len() != ft.len()
+        || gt.iter().zip(&ft).any(|(a, b)| a.to_bits() != b.to_bits())
+        || golden.force_times != fresh.force_times
+    {
+        c.time_axis = Some(format!(
+            "time axes differ: golden has {}, fresh run has {}",
+            span(&gt),
+            span(&ft)
+        ));
+        return c;
+    }
+    for (field, tol) in tolerances {
+        c.fields.push(compare_field(
+            field,
+            *tol,
+            &gt,
+            golden.series(field),
+            fresh.series(field),
+        ));
+    }
+    c
+}
+
+fn compare_field(
+    field: &str,
+    tolerance: Tolerance,
+    t: &[f64],
+    golden: Result<Vec<f64>, String>,
+    fresh: Result<Vec<f64>, String>,
+) -> FieldReport {
+    let mut r = FieldReport {
+        field: field.to_string(),
+        tolerance,
+        failures: 0,
+        first_failure: None,
+        worst: None,
+        min_digits: EXACT_DIGITS,
+        identical: true,
+        error: None,
+    };
+    let (golden, fresh) = match (golden, fresh) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) => {
+            r.error = Some(format!("golden: {e}"));
+            return r;
+        }
+        (_, Err(e)) => {
+            r.error = Some(format!("fresh run: {e}"));
+            return r;
+        }
+    };
+    for ((&t, &a), &b) in t.iter().zip(&golden).zip(&fresh) {
+        r.identical &= a.to_bits() == b.to_bits();
+        let rel = relative_difference(a, b, tolerance.abs_zero);
+        let digits = if rel == 0.0 {
+            EXACT_DIGITS
+        } else {
+            digits_of_agreement(a, b)
+        };
+        r.min_digits = r.min_digits.min(digits);
+        let sample = Sample {
+            t,
+            golden: a,
+            fresh: b,
+            rel,
+        };
+        // The largest difference; among equal ones (all zero when identical) the largest value.
+        if r.worst
+            .is_none_or(|w| rel > w.rel || (rel == w.rel && a.abs() > w.golden.abs()))
+        {
+            r.worst = Some(sample);
+        }
+        if !(rel <= tolerance.rel_err) {
+            r.failures += 1;
+            r.first_failure.get_or_insert(sample);
+        }
+    }
+    r
+}
+
+/// Flatten a TOML document into `dotted.key = value` lines.
+fn flatten(text: &str) -> BTreeMap<String, String> {
+    fn walk(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, String>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, x) in t {
+                    walk(
+                        &if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        },
+                        x,
+                        out,
+                    );
+                }
+            }
+            other => {
+                out.insert(prefix.to_string(), other.to_string());
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    if let Ok(t) = text.parse::<toml::Table>() {
+        walk("", &toml::Value::Table(t), &mut out);
+    }
+    out
+}
+
+/// `key: golden -> fresh` for every key whose value differs.
+pub fn scene_changes(golden: &str, fresh: &str) -> Vec<String> {
+    let (a, b) = (flatten(golden), flatten(fresh));
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| {
+            let show = |m: &BTreeMap<String, String>| m.get(k).cloned().unwrap_or_else(|| "(absent)".into());
+            format!("{k}: {} -> {}", show(&a), show(&b))
+        })
+        .collect()
+}
+
+fn g(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.6e}")
+    }
+}
+
+impl fmt::Display for Comparison {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let verdict = if self.identical() {
+            "PASS (bit-identical)".to_string()
+        } else if self.passed() {
+            "PASS (within tolerance)".to_string()
+        } else if self.time_axis.is_some() {
+            "FAIL (time axis)".to_string()
+        } else {
+            let bad = self.fields.iter().filter(|r| !r.passed()).count();
+            format!("FAIL ({bad} of {} fields out of tolerance)", self.fields.len())
+        };
+        writeln!(f, "golden '{}' ({}): {verdict}", self.name, self.file)?;
+        writeln!(f, "  golden made by {}", self.golden_provenance)?;
+        if !self.scene_changes.is_empty() {
+            writeln!(f, "  scene differs from the golden's (golden -> fresh):")?;
+            for c in &self.scene_changes {
+                writeln!(f, "    {c}")?;
+            }
+        }
+        if let Some(t) = &self.time_axis {
+            return writeln!(f, "  {t}");
+        }
+        writeln!(
+            f,
+            "  {:<30} {:<4} {:>9} {:>10} {:>9} {:>14} {:>14} {:>9} {:>7}",
+            "field", "", "rel_err", "first fail", "worst rel", "golden", "fresh", "at t (s)", "digits"
+        )?;
+        for r in &self.fields {
+            if let Some(e) = &r.error {
+                writeln!(f, "  {:<30} FAIL {e}", r.field)?;
+                continue;
+            }
+            let status = if r.passed() { "ok" } else { "FAIL" };
+            let first = r.first_failure.map_or("-".to_string(), |s| format!("{} s", s.t));
+            let (rel, gv, fv, at) = match r.worst {
+                Some(w) => (format!("{:.2e}", w.rel), g(w.golden), g(w.fresh), format!("{}", w.t)),
+                None => ("-".into(), "-".into(), "-".into(), "-".into()),
+            };
+            writeln!(
+                f,
+                "  {:<30} {:<4} {:>9.1e} {:>10} {:>9} {:>14} {:>14} {:>9} {:>7.1}",
+                r.field, status, r.tolerance.rel_err, first, rel, gv, fv, at, r.min_digits
+            )?;
+        }
+        if !self.passed() {
+            let failing: Vec<String> = self
+                .fields
+                .iter()
+                .filter(|r| !r.passed())
+                .map(|r| format!("{} ({} samples)", r.field, r.failures))
+                .collect();
+            writeln!(f, "  out of tolerance: {}", failing.join(", "))?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_below_abs_zero_count_as_zero() {
+        assert_eq!(relative_difference(1e-12, -3e-11, 1e-10), 0.0);
+        assert_eq!(relative_difference(0.0, 2e-10, 1e-10), 1.0);
+    }
+
+    #[test]
+    fn relative_difference_is_against_the_larger_magnitude() {
+        assert_eq!(relative_difference(100.0, 99.0, 0.0), 0.01);
+        assert_eq!(relative_difference(-99.0, -100.0, 0.0), 0.01);
+    }
+
+    #[test]
+    fn digits_of_agreement_follow_mitgcm() {
+        assert_eq!(digits_of_agreement(1.0, 1.0), EXACT_DIGITS);
+        approx::assert_abs_diff_eq!(
+            digits_of_agreement(1.0, 1.001),
+            -(0.001f64 / 1.0005).log10(),
+            epsilon = 1e-12
+        );
+        approx::assert_abs_diff_eq!(
+            digits_of_agreement(100.0, 101.0),
+            2.0 + (100.5f64).log10() - 2.0,
+            epsilon = 1e-12
+        );
+    }
+
+    #[test]
+    fn scene_changes_name_the_key() {
+        let a = "[rheology]\np_star = 15000.0\nk = 20.0\n";
+        let b = "[rheology]\np_star = 16000.0\nk = 20.0\n";
+        assert_eq!(
+            scene_changes(a, b),
+            vec!["rheology.p_star: 15000.0 -> 16000.0".to_string()]
+        );
+    }
+
+    #[test]
+    fn default_tolerances_round_trip_through_json() {
+        let t = default_tolerances();
+        let back: BTreeMap<String, Tolerance> = serde_json::from_str(&serde_json::to_string(&t).unwrap()).unwrap();
+        assert_eq!(t, back);
+    }
+}

@@ -1,0 +1,144 @@
+//! The command line around recordings: `icepic run --out` writes `run.mcap`, and
+//! `icepic golden` checks and refreshes a golden set (here a tiny one in a temporary folder).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const TINY: &str = r#"
+[domain]
+length = 400.0
+width = 200.0
+cell_size = 50.0
+
+[structure]
+shape = "square"
+width = 100.0
+center = [150.0, 100.0]
+
+[ice]
+x_min = 100.0
+x_max = 400.0
+particles_per_cell = 4.0
+
+[time]
+dt = 1.0
+duration = 4.0
+
+[solver]
+max_pseudo_iterations = 2
+"#;
+
+fn icepic(args: &[&str], ci: Option<&str>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_icepic"));
+    c.args(args).env_remove("CI");
+    if let Some(v) = ci {
+        c.env("CI", v);
+    }
+    c.output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn tiny_set(dir: &Path) -> String {
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    std::fs::write(dir.join("scenes/tiny.toml"), TINY).unwrap();
+    dir.display().to_string()
+}
+
+#[test]
+fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tiny.toml");
+    std::fs::write(&scene, TINY).unwrap();
+    let out = dir.path().join("out");
+    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()], None);
+    assert!(o.status.success(), "{}", text(&o));
+    let rec = icepic_harness::recording::read(&out.join("run.mcap")).unwrap();
+    assert_eq!(rec.force.len(), 4);
+    assert_eq!(rec.attachments[0].text, TINY, "the scene file is attached as given");
+    assert!(!out.join("force.csv").exists());
+    let o = icepic(
+        &["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv"],
+        None,
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("force.csv")).unwrap().lines().count(),
+        5
+    );
+}
+
+#[test]
+fn a_run_that_fails_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tiny.toml");
+    std::fs::write(&scene, TINY).unwrap();
+    let out = dir.path().join("out");
+    let o = icepic(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--set",
+            "ice.thickness=-1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(!out.exists());
+}
+
+#[test]
+fn golden_check_with_an_override_fails_with_a_report_and_exit_code_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = tiny_set(dir.path());
+    let o = icepic(&["golden", "refresh", "--dir", &set, "--allow-unconverged"], None);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = icepic(&["golden", "check", "--dir", &set], None);
+    assert!(
+        o.status.success() && text(&o).contains("PASS (bit-identical)"),
+        "{}",
+        text(&o)
+    );
+    let o = icepic(
+        &["golden", "check", "--dir", &set, "--set", "rheology.p_star=16000"],
+        None,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let report = text(&o);
+    assert!(
+        report.contains("FAIL") && report.contains("rheology.p_star: 15000.0 -> 16000.0"),
+        "{report}"
+    );
+    assert!(report.contains("0 passed, 1 failed"), "{report}");
+}
+
+#[test]
+fn golden_refresh_is_refused_under_ci() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = tiny_set(dir.path());
+    let o = icepic(
+        &["golden", "refresh", "--dir", &set, "--allow-unconverged"],
+        Some("true"),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("never refreshed by CI"), "{}", text(&o));
+    assert!(!dir.path().join("tiny.mcap").exists());
+}
+
+#[test]
+fn golden_check_of_an_unknown_name_or_a_bad_override_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = tiny_set(dir.path());
+    let o = icepic(&["golden", "check", "--dir", &set, "circel"], None);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let o = icepic(&["golden", "check", "--dir", &set, "--set", "rheology.p_sta=1"], None);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}

@@ -290,7 +290,7 @@ fn compare_field(
         {
             r.worst = Some(sample);
         }
-        if !(rel <= tolerance.rel_err) {
+        if rel.is_nan() || rel > tolerance.rel_err {
             r.failures += 1;
             r.first_failure.get_or_insert(sample);
         }

@@ -2,4 +2,6 @@
 //! The CLI (`icepic verify ...`) and `cargo test` call the same checks.
 
 pub mod convergence;
+pub mod golden;
 pub mod hard_cases;
+pub mod recording;

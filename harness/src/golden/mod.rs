@@ -305,7 +305,8 @@ pub fn sig3(x: f64) -> String {
 
 /// A table of headline numbers of each golden (peaks over the history), rounded to three
 /// significant digits: the peak Fx of both methods (MN), when the method (a) peak occurs (s),
-/// the largest |Fy| (MN) and the largest stress next to the structure (kN/m).
+/// the largest |Fy| (MN, to 0.001 MN: on these symmetric scenes it is round-off, whose digits
+/// are not a property of the model) and the largest stress next to the structure (kN/m).
 pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, String> {
     let mut out = format!(
         "{:<16} {:>10} {:>8} {:>12} {:>10} {:>12}\n",
@@ -325,7 +326,7 @@ pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, String> {
             sig3(peak / 1e6),
             t[k],
             sig3(max(&line) / 1e6),
-            sig3(fy.iter().map(|x| x.abs()).fold(0.0, f64::max) / 1e6),
+            format!("{:.3}", fy.iter().map(|x| x.abs()).fold(0.0, f64::max) / 1e6),
             sig3(max(&stress) / 1e3)
         ));
     }

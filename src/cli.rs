@@ -19,6 +19,8 @@ enum Command {
     Run(RunArgs),
     /// Print the built-in base-case scene as TOML.
     Scene,
+    /// Run the analytic verification checks; exit 1 when any fails.
+    Verify(crate::cmd_verify::VerifyArgs),
 }
 
 #[derive(clap::Args)]
@@ -50,6 +52,7 @@ pub fn main() -> i32 {
             print!("{}", Scene::default().to_toml());
             0
         }
+        Command::Verify(args) => crate::cmd_verify::run(args),
     }
 }
 

@@ -1,1 +1,14 @@
+//! icepic-harness: verification checks for the icepic solver. Each check runs the solver on scenes
+//! it builds and returns typed results ([`report::CheckResult`]); `icepic verify` and `cargo test`
+//! call the same checks.
 
+pub mod free_drift;
+pub mod gci;
+pub mod grid_convergence;
+pub mod mass_conservation;
+pub mod mirror_symmetry;
+pub mod report;
+pub mod runner;
+pub mod stress_ratio;
+pub mod suite;
+pub mod threshold_rate;

@@ -1,0 +1,161 @@
+//! Free drift: with no structure and negligible ice pressure, the ice velocity relaxes to the
+//! water velocity under quadratic drag alone (NOTES.md, "Useful exact results"):
+//!   rho_i h A du/dt = -c_w rho_w |u - U_w| (u - U_w)
+//! (our mass per unit area is rho_i times the mean thickness h A, and the drag is not scaled by
+//! concentration). With w = u - U_w and k = c_w rho_w / (rho_i h A), the exact solution is
+//! w(t) = w0 / (1 + k |w0| t).
+//!
+//! Set-up: a 400 m x 100 m channel with no structure, covered wall to wall and end to end by ice
+//! of h = 1 m, A = 0.8, with 5 particles per cell at concentration 1 (4 per cell, a 2 x 2
+//! lattice: the mapped concentration is uniform and stays uniform as the lattice moves, since
+//! tent weights at half-cell spacing sum to a constant). P* = 1e-3 N/m^2 (validation wants it
+//! positive), so that the pressure pushing the ice out at the open ends (otherwise ~275 N/m,
+//! several times the drag on a cell) does not spread it: the ice is in free drift. The Scene starts
+//! the ice at the current's velocity; we build the simulation and set u = 0 (w0 = 0.5 m/s) before
+//! stepping. We follow the mean u over the nodes of the middle half in x (the ends lose ice).
+//!
+//! Two claims with derived tolerances:
+//! - `relaxation`: |w - w_exact| at every step is within the backward-Euler error bound plus the
+//!   solver's own error. Backward Euler's local error is (dt^2/2)|w''| <= dt^2 k^2 |w0|^3 (w'' =
+//!   2 k^2 w^3); the step is contractive (f' = -2k|w| < 0), so the global error is at most the sum,
+//!   t dt k^2 |w0|^3 (O(dt)). Each step's final scaled residual r_n bounds its velocity error (for
+//!   this diagonal problem the error is r_n (M/dt + D)/(M/dt + 2D) <= r_n), so the solver adds at
+//!   most sum r_n.
+//! - `backward_euler`: against the exact backward-Euler recursion w_{n+1} + dt k w_{n+1}^2 = w_n
+//!   the difference is within sum r_n alone.
+
+use icepic_solver::scene::Structures;
+use icepic_solver::{Scene, Simulation};
+
+use crate::report::{CheckResult, Expected, Rounding, Table};
+use crate::runner::{self, Level};
+
+const CHECK: &str = "free_drift";
+
+pub fn scene(level: Level) -> Scene {
+    let s = runner::scene_with(|s| {
+        s.domain.length = 400.0;
+        s.domain.width = 100.0;
+        s.domain.cell_size = 20.0;
+        s.structure = Structures::Many(Vec::new());
+        s.ice.x_min = 0.0;
+        s.ice.x_max = 400.0;
+        s.ice.particles_per_cell = 5.0;
+        s.rheology.p_star = 1e-3;
+        s.time.duration = match level {
+            Level::Test | Level::Quick => 60.0,
+            _ => 200.0,
+        };
+    });
+    runner::capped(s, level)
+}
+
+/// The relaxation constant k = c_w rho_w / (rho_i h A) (1/m).
+pub fn relaxation_constant(s: &Scene) -> f64 {
+    s.drift.water_drag * s.drift.water_density / (s.ice.density * s.ice.thickness * s.ice.concentration)
+}
+
+pub fn check(level: Level) -> Vec<CheckResult> {
+    let scene = scene(level);
+    let k = relaxation_constant(&scene);
+    let uw = -scene.drift.speed;
+    let dt = scene.time.dt;
+    let mut t = Table::new(&[
+        "step",
+        "t_s",
+        "w_m_s",
+        "w_exact",
+        "w_backward_euler",
+        "residual_m_s",
+        "iterations",
+        "max_abs_v",
+    ]);
+    let mut worst_exact: f64 = 0.0;
+    let mut worst_be: f64 = 0.0;
+    let mut sum_res = 0.0;
+    let mut unconverged = 0usize;
+    let mut error = None;
+    let w0 = 0.0 - uw;
+    let mut w_be = w0;
+    let mut time = 0.0;
+    match Simulation::new(&scene) {
+        Err(e) => error = Some(e.to_string()),
+        Ok((mut sim, mut state)) => {
+            state.u.iter_mut().for_each(|u| *u = 0.0);
+            let g = sim.grid;
+            let (i0, i1) = (g.nx / 4, 3 * g.nx / 4);
+            let every = (scene.steps() / 10).max(1);
+            for n in 0..scene.steps() {
+                let rec = match sim.step(&mut state) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        error = Some(e.to_string());
+                        break;
+                    }
+                };
+                let m = &rec.diagnostics.momentum;
+                sum_res += m.residual;
+                unconverged += usize::from(!m.converged);
+                let (mut su, mut count) = (0.0, 0.0);
+                for i in i0..=i1 {
+                    for j in 0..=g.ny {
+                        su += state.u[g.node(i, j)];
+                        count += 1.0;
+                    }
+                }
+                let w = su / count - uw;
+                time = state.time;
+                let exact = w0 / (1.0 + k * w0.abs() * time);
+                w_be = (-1.0 + (1.0 + 4.0 * dt * k * w_be).sqrt()) / (2.0 * dt * k);
+                worst_exact = worst_exact.max((w - exact).abs());
+                worst_be = worst_be.max((w - w_be).abs());
+                let max_v = state.v.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                if n % every == every - 1 {
+                    t.push(vec![
+                        state.step.into(),
+                        time.into(),
+                        w.into(),
+                        exact.into(),
+                        w_be.into(),
+                        m.residual.into(),
+                        m.pseudo_iterations.into(),
+                        max_v.into(),
+                    ]);
+                }
+            }
+        }
+    }
+    let be_bound = time * dt * k * k * w0.abs().powi(3);
+    let ok = error.is_none();
+    let why = format!("run stopped: {}", error.clone().unwrap_or_default());
+    vec![
+        CheckResult::new(
+            CHECK,
+            "free_drift.relaxation",
+            "With no structure the ice velocity relaxes to the water velocity as w(t) = w0/(1 + k|w0| t), k = c_w rho_w/(rho_i h A).",
+            "max over steps of |w - w_exact| (m/s)",
+            worst_exact,
+            Expected::AtMost { bound: be_bound + sum_res },
+            "backward-Euler global error <= t dt k^2 |w0|^3 (O(dt)) plus the sum of the steps' final scaled residuals",
+        )
+        .with_evidence(t.clone())
+        .metric("k_per_m", k)
+        .metric("backward_euler_bound", be_bound)
+        .metric("sum_residuals", sum_res)
+        .metric("unconverged_steps", unconverged as f64)
+        .require(ok, why.clone()),
+        CheckResult::new(
+            CHECK,
+            "free_drift.backward_euler",
+            "The solver's free-drift velocity follows the exact backward-Euler recursion w' + dt k w'^2 = w within its own residuals.",
+            "max over steps of |w - w_BE| (m/s)",
+            worst_be,
+            Expected::AtMost { bound: sum_res },
+            "each step's final scaled residual bounds its velocity error; the recursion is contractive",
+        )
+        .with_evidence(t)
+        .with_rounding(Rounding::WithinBound)
+        .metric("unconverged_steps", unconverged as f64)
+        .require(ok, why),
+    ]
+}

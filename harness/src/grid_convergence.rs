@@ -1,0 +1,198 @@
+//! Check 4: convergence of the force under refinement of the grid, the time step and the
+//! particles per cell, by the GCI procedure of Celik et al. (2008) ([`crate::gci`]).
+//!
+//! The scene is a reduced channel (so that 5 m and 2.5 m cells stay affordable): 600 m x 240 m,
+//! a square structure 80 m wide centred at (160, 120) m, ice (h = 1 m, A = 0.8, V = 0.5 m/s, the
+//! paper's rheology) from the structure's upstream face x = 200 m to the upstream end. A square
+//! whose faces lie on nodes of the coarsest grid has the same discrete outline on every grid, so
+//! refinement changes the discretisation and not the geometry (a circle's staircase would change
+//! with the grid).
+//!
+//! Studies (everything physical fixed in each):
+//! - grid: cells 20, 10, 5 m (2.5 m only at `Level::Full`); dt = 1 s on every grid (the CFL
+//!   number V dt/dx stays <= 0.2, so dt is not refined with dx: the grid study isolates the
+//!   spatial error and the dt study measures the temporal one); 8 particles per cell at
+//!   concentration 1 on every grid (the particle noise per cell stays comparable);
+//! - time step: dt = 1, 0.5, 0.25 s (halved twice) on the 20 m grid (10 m at `Standard`/`Full`);
+//! - particles per cell: 8, 16, 32, 64 on the 20 m grid, with h = ppc^(-1/2) (the particle
+//!   spacing in cell sizes); the GCI uses the finest three.
+//!
+//! Quantities: the peak of Fx (mask reaction) and its mean over the plateau, t in [T/2, T].
+//! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 % and
+//! every run completed with every step converged. The 5 % is below the 6 % gaps between
+//! neighbouring shapes in the paper's Table 1 (circle 0.424 vs octagon 0.452 and diamond 0.399
+//! MN), so a grid uncertainty within it keeps the shape ranking resolved.
+
+use icepic_solver::scene::{Shape, Structure, Structures};
+use icepic_solver::Scene;
+
+use crate::gci::{gci, Convergence, Gci};
+use crate::report::{CheckResult, Expected, Table};
+use crate::runner::{self, Level, Run};
+
+const CHECK: &str = "grid_convergence";
+pub const GCI_BOUND: f64 = 0.05;
+
+/// The reduced channel at 20 m cells, dt = 1 s, 8 particles per cell.
+pub fn scene(level: Level) -> Scene {
+    let s = runner::scene_with(|s| {
+        s.domain.length = 600.0;
+        s.domain.width = 240.0;
+        s.domain.cell_size = 20.0;
+        s.structure = Structures::One(Structure {
+            shape: Shape::Square,
+            width: 80.0,
+            center: [160.0, 120.0],
+        });
+        s.ice.x_min = 200.0;
+        s.ice.x_max = 600.0;
+        s.ice.particles_per_cell = 8.0;
+        s.time.duration = match level {
+            Level::Test => 8.0,
+            Level::Quick => 10.0,
+            Level::Standard | Level::Full => 40.0,
+        };
+    });
+    runner::capped(s, level)
+}
+
+/// A refinement study: one run per step size, fine to coarse.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub name: &'static str,
+    /// What h means for this study.
+    pub step_name: &'static str,
+    pub h: Vec<f64>,
+    pub runs: Vec<Run>,
+}
+
+pub fn grid_study(level: Level) -> Study {
+    let base = scene(level);
+    let cells: &[f64] = match level {
+        Level::Full => &[2.5, 5.0, 10.0, 20.0],
+        _ => &[5.0, 10.0, 20.0],
+    };
+    let runs = cells
+        .iter()
+        .map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}"))))
+        .collect();
+    Study {
+        name: "grid",
+        step_name: "cell_size_m",
+        h: cells.to_vec(),
+        runs,
+    }
+}
+
+pub fn dt_study(level: Level) -> Study {
+    let base = scene(level);
+    let base = match level {
+        Level::Standard | Level::Full => runner::set(&base, "domain.cell_size=10"),
+        _ => base,
+    };
+    let dts = [0.25, 0.5, 1.0];
+    let runs = dts
+        .iter()
+        .map(|dt| runner::run(&runner::set(&base, &format!("time.dt={dt}"))))
+        .collect();
+    Study {
+        name: "time_step",
+        step_name: "dt_s",
+        h: dts.to_vec(),
+        runs,
+    }
+}
+
+pub fn ppc_study(level: Level) -> Study {
+    let base = scene(level);
+    let ppcs = [64.0, 32.0, 16.0, 8.0];
+    let runs = ppcs
+        .iter()
+        .map(|n| runner::run(&runner::set(&base, &format!("ice.particles_per_cell={n}"))))
+        .collect();
+    Study {
+        name: "particles_per_cell",
+        step_name: "ppc^-1/2",
+        h: ppcs.iter().map(|n: &f64| n.powf(-0.5)).collect(),
+        runs,
+    }
+}
+
+/// Plateau mean of a run: Fx over t in [T/2, T].
+pub fn plateau_mean(r: &Run) -> f64 {
+    let t = r.scene.time.duration;
+    r.mean_fx(0.5 * t, t)
+}
+
+pub fn check(level: Level) -> Vec<CheckResult> {
+    let mut out = Vec::new();
+    for study in [grid_study(level), dt_study(level), ppc_study(level)] {
+        out.push(claim(&study, "peak_fx", "peak Fx (N)", |r| r.peak_fx()));
+        out.push(claim(
+            &study,
+            "plateau_mean_fx",
+            "mean Fx over t in [T/2, T] (N)",
+            plateau_mean,
+        ));
+    }
+    out
+}
+
+fn claim(study: &Study, qname: &str, qdesc: &str, value: fn(&Run) -> f64) -> CheckResult {
+    let f: Vec<f64> = study.runs.iter().map(value).collect();
+    let mut t = Table::new(&[
+        study.step_name,
+        "value",
+        "unconverged_steps",
+        "max_residual_m_s",
+        "pseudo_iterations",
+        "wall_s",
+        "status",
+    ]);
+    for (k, r) in study.runs.iter().enumerate() {
+        t.push(vec![
+            study.h[k].into(),
+            f[k].into(),
+            r.summary.unconverged_solves.into(),
+            r.summary.max_final_residual.into(),
+            r.total_pseudo_iterations().into(),
+            ((r.wall_seconds * 100.0).round() / 100.0).into(),
+            r.status().into(),
+        ]);
+    }
+    let g = gci([study.h[0], study.h[1], study.h[2]], [f[0], f[1], f[2]]);
+    let coarse = (f.len() >= 4).then(|| gci([study.h[1], study.h[2], study.h[3]], [f[1], f[2], f[3]]));
+    let unconverged: usize = study.runs.iter().map(|r| r.summary.unconverged_solves).sum();
+    let completed = study.runs.iter().all(Run::completed);
+    let mut r = CheckResult::new(
+        CHECK,
+        &format!("grid_convergence.{}.{}", study.name, qname),
+        &format!(
+            "The {qdesc} converges monotonically under {} refinement, with GCI_fine <= 5 % (Celik et al. 2008) on the finest three.",
+            study.name.replace('_', " ")
+        ),
+        &format!("GCI_fine of {qdesc}"),
+        g.gci_fine,
+        Expected::AtMost { bound: GCI_BOUND },
+        "5 %: below the 6 % gaps between neighbouring shapes in the paper's Table 1, so the shape ranking stays resolved",
+    )
+    .with_evidence(t)
+    .note(format!("{} (R = e21/e32 = {:.3})", g.convergence.name(), g.ratio))
+    .require(g.convergence == Convergence::Monotone, format!("not monotone: {}", g.convergence.name()))
+    .require(completed, "a run stopped early")
+    .require(unconverged == 0, format!("{unconverged} unconverged steps over the study's runs"));
+    r = add_metrics(r, "", &g);
+    if let Some(c) = coarse {
+        r = add_metrics(r, "coarse_", &c).note(format!("coarsest three: {}", c.convergence.name()));
+    }
+    r
+}
+
+fn add_metrics(r: CheckResult, prefix: &str, g: &Gci) -> CheckResult {
+    r.metric(&format!("{prefix}order"), g.order)
+        .metric(&format!("{prefix}extrapolated"), g.extrapolated)
+        .metric(&format!("{prefix}approx_rel_error"), g.approx_rel_error)
+        .metric(&format!("{prefix}gci_fine"), g.gci_fine)
+        .metric(&format!("{prefix}asymptotic_ratio"), g.asymptotic_ratio)
+        .metric(&format!("{prefix}convergence_ratio"), g.ratio)
+}

@@ -1,0 +1,385 @@
+//! The typed result every check returns, shared by `icepic verify`, `cargo test` and later
+//! reports.
+//!
+//! A check makes one or more claims; each claim is a [`CheckResult`]: the quantity measured, its
+//! value, what it is compared with ([`Expected`]) and why that tolerance ([`CheckResult::tolerance_source`]),
+//! the verdict, and the evidence: the table of runs behind the number. Everything serializes with
+//! serde (`icepic verify --json`).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+/// The outcome of one claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Pass,
+    Fail,
+    /// Measured and reported, with no bound to meet (e.g. a convergence rate we only record).
+    Info,
+}
+
+impl Verdict {
+    pub fn from_bool(ok: bool) -> Verdict {
+        if ok {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        }
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::Info => "info",
+        }
+    }
+}
+
+/// What the measured value is compared with.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Expected {
+    /// measured <= bound.
+    AtMost { bound: f64 },
+    /// measured >= bound.
+    AtLeast { bound: f64 },
+    /// |measured - value| <= tolerance (absolute).
+    Near { value: f64, tolerance: f64 },
+    /// No bound: the value is reported only.
+    Report,
+}
+
+impl Expected {
+    pub fn holds(&self, measured: f64) -> bool {
+        match *self {
+            Expected::AtMost { bound } => measured <= bound,
+            Expected::AtLeast { bound } => measured >= bound,
+            Expected::Near { value, tolerance } => (measured - value).abs() <= tolerance,
+            Expected::Report => true,
+        }
+    }
+
+    pub fn describe(&self) -> String {
+        match *self {
+            Expected::AtMost { bound } => format!("<= {}", num(bound)),
+            Expected::AtLeast { bound } => format!(">= {}", num(bound)),
+            Expected::Near { value, tolerance } => format!("{} +- {}", num(value), num(tolerance)),
+            Expected::Report => "(reported)".into(),
+        }
+    }
+}
+
+/// How the measured value enters the reviewed snapshot (see [`SnapshotRow`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Rounding {
+    /// A physical value: keep its leading significant digit.
+    Leading,
+    /// A round-off level value (e.g. 1e-16): its digits are noise; keep only whether it is within
+    /// the bound.
+    WithinBound,
+}
+
+/// One cell of an evidence table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Cell {
+    Int(i64),
+    Num(f64),
+    Text(String),
+    Bool(bool),
+}
+
+impl From<f64> for Cell {
+    fn from(x: f64) -> Cell {
+        Cell::Num(x)
+    }
+}
+impl From<usize> for Cell {
+    fn from(x: usize) -> Cell {
+        Cell::Int(x as i64)
+    }
+}
+impl From<u32> for Cell {
+    fn from(x: u32) -> Cell {
+        Cell::Int(x as i64)
+    }
+}
+impl From<u64> for Cell {
+    fn from(x: u64) -> Cell {
+        Cell::Int(x as i64)
+    }
+}
+impl From<bool> for Cell {
+    fn from(x: bool) -> Cell {
+        Cell::Bool(x)
+    }
+}
+impl From<&str> for Cell {
+    fn from(x: &str) -> Cell {
+        Cell::Text(x.to_string())
+    }
+}
+impl From<String> for Cell {
+    fn from(x: String) -> Cell {
+        Cell::Text(x)
+    }
+}
+
+impl std::fmt::Display for Cell {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Cell::Int(i) => write!(f, "{i}"),
+            Cell::Num(x) => f.write_str(&num(*x)),
+            Cell::Text(s) => f.write_str(s),
+            Cell::Bool(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+/// The runs behind a number: one row per run (or per grid, per step, ...).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    pub fn new(columns: &[&str]) -> Table {
+        Table {
+            columns: columns.iter().map(|c| c.to_string()).collect(),
+            rows: Vec::new(),
+        }
+    }
+    pub fn push(&mut self, row: Vec<Cell>) {
+        debug_assert_eq!(row.len(), self.columns.len(), "row width matches the header");
+        self.rows.push(row);
+    }
+    /// Plain fixed-width text rendering.
+    pub fn render(&self) -> String {
+        let cells: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| r.iter().map(|c| c.to_string()).collect())
+            .collect();
+        let mut width: Vec<usize> = self.columns.iter().map(|c| c.len()).collect();
+        for r in &cells {
+            for (k, c) in r.iter().enumerate() {
+                width[k] = width[k].max(c.len());
+            }
+        }
+        let mut out = String::new();
+        let line = |out: &mut String, r: &[String]| {
+            let parts: Vec<String> = r
+                .iter()
+                .enumerate()
+                .map(|(k, c)| format!("{c:>w$}", w = width[k]))
+                .collect();
+            let _ = writeln!(out, "  {}", parts.join("  "));
+        };
+        line(&mut out, &self.columns);
+        for r in &cells {
+            line(&mut out, r);
+        }
+        out
+    }
+}
+
+/// One claim of one check.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckResult {
+    /// The check this claim belongs to (`stress_ratio`, `mass_conservation`, ...).
+    pub check: String,
+    /// Stable identifier of the claim (`stress_ratio.identity`), used by the snapshot and tests.
+    pub id: String,
+    /// The claim in words.
+    pub claim: String,
+    /// What is measured, with its unit.
+    pub quantity: String,
+    pub measured: f64,
+    pub expected: Expected,
+    /// Why this tolerance: where the number comes from.
+    pub tolerance_source: String,
+    pub verdict: Verdict,
+    /// Anything the reader needs to interpret the verdict (non-convergence, a failed run, ...).
+    pub notes: Vec<String>,
+    pub rounding: Rounding,
+    /// Derived numbers beside the headline (observed order, GCI, ...).
+    pub metrics: BTreeMap<String, f64>,
+    pub evidence: Table,
+}
+
+impl CheckResult {
+    /// A claim whose verdict follows from `expected` alone.
+    pub fn new(
+        check: &str,
+        id: &str,
+        claim: &str,
+        quantity: &str,
+        measured: f64,
+        expected: Expected,
+        source: &str,
+    ) -> Self {
+        let verdict = match expected {
+            Expected::Report => Verdict::Info,
+            _ => Verdict::from_bool(expected.holds(measured)),
+        };
+        CheckResult {
+            check: check.into(),
+            id: id.into(),
+            claim: claim.into(),
+            quantity: quantity.into(),
+            measured,
+            expected,
+            tolerance_source: source.into(),
+            verdict,
+            notes: Vec::new(),
+            rounding: Rounding::Leading,
+            metrics: BTreeMap::new(),
+            evidence: Table::default(),
+        }
+    }
+    pub fn with_evidence(mut self, t: Table) -> Self {
+        self.evidence = t;
+        self
+    }
+    pub fn with_rounding(mut self, r: Rounding) -> Self {
+        self.rounding = r;
+        self
+    }
+    pub fn note(mut self, n: impl Into<String>) -> Self {
+        self.notes.push(n.into());
+        self
+    }
+    pub fn metric(mut self, k: &str, v: f64) -> Self {
+        self.metrics.insert(k.into(), v);
+        self
+    }
+    /// Demote a pass to a fail with a reason (a condition beside the bound, e.g. a failed run).
+    pub fn require(mut self, ok: bool, why: impl Into<String>) -> Self {
+        if !ok {
+            if self.verdict == Verdict::Pass {
+                self.verdict = Verdict::Fail;
+            }
+            self.notes.push(why.into());
+        }
+        self
+    }
+    pub fn passed(&self) -> bool {
+        self.verdict != Verdict::Fail
+    }
+}
+
+/// Whether any claim failed (`icepic verify` exits 1 then).
+pub fn any_failed(results: &[CheckResult]) -> bool {
+    results.iter().any(|r| r.verdict == Verdict::Fail)
+}
+
+/// A number in a short, readable form (4 significant digits; scientific outside 1e-3..1e5).
+pub fn num(x: f64) -> String {
+    if x.is_nan() {
+        return "none".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The one table of `icepic verify`: every claim, its value, tolerance and verdict.
+pub fn render_summary(results: &[CheckResult]) -> String {
+    let mut t = Table::new(&["claim", "measured", "expected", "verdict"]);
+    for r in results {
+        t.push(vec![
+            r.id.clone().into(),
+            num(r.measured).into(),
+            r.expected.describe().into(),
+            r.verdict.label().into(),
+        ]);
+    }
+    let mut out = t.render();
+    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
+    let _ = writeln!(out, "\n{} claims: {} failed", results.len(), failed);
+    out
+}
+
+/// A claim reduced to what a reviewer must see change: the verdict and the leading digit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotRow {
+    pub id: String,
+    pub verdict: Verdict,
+    pub measured: String,
+}
+
+/// The rounded summary held by the insta snapshot: one leading significant digit (or, for
+/// round-off quantities, whether the bound holds). Wall times never enter it.
+pub fn snapshot_rows(results: &[CheckResult]) -> Vec<SnapshotRow> {
+    results
+        .iter()
+        .map(|r| {
+            let measured = match r.rounding {
+                Rounding::Leading => leading_digit(r.measured),
+                Rounding::WithinBound => {
+                    if r.expected.holds(r.measured) {
+                        format!("within {}", r.expected.describe())
+                    } else {
+                        format!("outside {}", r.expected.describe())
+                    }
+                }
+            };
+            SnapshotRow {
+                id: r.id.clone(),
+                verdict: r.verdict,
+                measured,
+            }
+        })
+        .collect()
+}
+
+/// `x` rounded to one significant digit, written as `3e-1`.
+pub fn leading_digit(x: f64) -> String {
+    if !x.is_finite() {
+        return num(x);
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let s = format!("{x:.0e}");
+    s.replace("e0", "")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn leading_digit_keeps_one_significant_figure() {
+        assert_eq!(leading_digit(0.3125), "3e-1");
+        assert_eq!(leading_digit(4.6), "5");
+        assert_eq!(leading_digit(-1.2e-7), "-1e-7");
+        assert_eq!(leading_digit(0.0), "0");
+    }
+
+    #[test]
+    fn verdict_follows_the_bound() {
+        let r = CheckResult::new("c", "c.x", "", "", 2.0, Expected::AtMost { bound: 1.0 }, "");
+        assert_eq!(r.verdict, Verdict::Fail);
+        let r =
+            CheckResult::new("c", "c.x", "", "", 0.5, Expected::AtMost { bound: 1.0 }, "").require(false, "run failed");
+        assert_eq!(r.verdict, Verdict::Fail);
+        let r = CheckResult::new("c", "c.x", "", "", f64::NAN, Expected::AtMost { bound: 1.0 }, "");
+        assert_eq!(r.verdict, Verdict::Fail, "NaN never passes");
+    }
+}

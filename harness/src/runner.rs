@@ -1,0 +1,221 @@
+//! Running scenes for the checks: the size levels, the reduced base case, and a run loop that
+//! keeps whatever a check needs (forces, diagnostics, or its own per-step observations) and turns
+//! a failed run into data instead of a panic.
+
+use std::time::Instant;
+
+use icepic_solver::simulation::StepRecord;
+use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, State, StepDiagnostics, Summary};
+use serde::{Deserialize, Serialize};
+
+/// How big the checks' runs are. `Test` is what `cargo test` runs, `Quick` is
+/// `icepic verify --quick` (under a minute in release), `Standard` is `icepic verify` (a few
+/// minutes), `Full` is `Standard` plus the 2.5 m grid of the grid-convergence study (`--full`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Level {
+    Test,
+    Quick,
+    Standard,
+    Full,
+}
+
+impl Level {
+    /// Cap on the pseudo-time iterations per step for the checks' runs (`None`: the solver's
+    /// default). With a solver that converges the cap does not bind; while many steps end
+    /// unconverged it bounds the cost (a 2.5 m grid costs ~0.7 s per pseudo-iteration), and every
+    /// check reports the unconverged steps.
+    pub fn pseudo_cap(self) -> Option<u32> {
+        match self {
+            Level::Test | Level::Quick => Some(10),
+            Level::Standard | Level::Full => Some(40),
+        }
+    }
+
+    /// Simulated time of the reduced base case (s): enough for the ice (which starts touching
+    /// the structure) to load it. The paper's peak near 120 s is beyond these runs: the checks
+    /// test properties of every step, not the peak's value.
+    pub fn base_duration(self) -> f64 {
+        match self {
+            Level::Test => 10.0,
+            Level::Quick => 20.0,
+            Level::Standard | Level::Full => 60.0,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Test => "test",
+            Level::Quick => "quick",
+            Level::Standard => "standard",
+            Level::Full => "full",
+        }
+    }
+}
+
+/// Apply an override that the harness knows to be valid.
+pub fn set(scene: &Scene, assignment: &str) -> Scene {
+    scene
+        .with_override(assignment)
+        .unwrap_or_else(|e| panic!("harness override {assignment}: {e}"))
+}
+
+/// The default scene changed by `edit`, validated (the harness's scenes are valid by design).
+pub fn scene_with(edit: impl FnOnce(&mut Scene)) -> Scene {
+    let mut s = Scene::default();
+    edit(&mut s);
+    if let Err(e) = s.validate() {
+        panic!("harness scene: {e}");
+    }
+    s
+}
+
+/// Apply the level's pseudo-iteration cap to a scene.
+pub fn capped(scene: Scene, level: Level) -> Scene {
+    match level.pseudo_cap() {
+        Some(cap) if cap < scene.solver.max_pseudo_iterations => {
+            set(&scene, &format!("solver.max_pseudo_iterations={cap}"))
+        }
+        _ => scene,
+    }
+}
+
+/// The paper's base case (circle, 130 x 50 cells of 10 m, phi = 40 deg, ...) reduced for the
+/// checks: 20 m cells, 8 particles per cell at concentration 1, the level's duration and cap.
+/// Everything physical is the paper's.
+pub fn base_case(level: Level) -> Scene {
+    let s = Scene::default();
+    let s = set(&s, "domain.cell_size=20");
+    let s = set(&s, "ice.particles_per_cell=8");
+    let s = set(&s, &format!("time.duration={}", level.base_duration()));
+    capped(s, level)
+}
+
+/// One run as the checks keep it.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub scene: Scene,
+    pub forces: Vec<ForceSample>,
+    pub diagnostics: Vec<StepDiagnostics>,
+    pub summary: Summary,
+    pub initial_volume: f64,
+    /// Why the run stopped early, if it did (a non-finite value, a bad scene).
+    pub error: Option<String>,
+    pub wall_seconds: f64,
+}
+
+impl Run {
+    pub fn completed(&self) -> bool {
+        self.error.is_none()
+    }
+    pub fn peak_fx(&self) -> f64 {
+        self.forces.iter().map(|f| f.fx).fold(f64::NAN, f64::max)
+    }
+    /// Mean of Fx over t in [t0, t1] (the plateau), NaN if no sample falls there.
+    pub fn mean_fx(&self, t0: f64, t1: f64) -> f64 {
+        let xs: Vec<f64> = self
+            .forces
+            .iter()
+            .filter(|f| f.t >= t0 - 1e-9 && f.t <= t1 + 1e-9)
+            .map(|f| f.fx)
+            .collect();
+        if xs.is_empty() {
+            f64::NAN
+        } else {
+            xs.iter().sum::<f64>() / xs.len() as f64
+        }
+    }
+    pub fn total_pseudo_iterations(&self) -> u64 {
+        self.diagnostics
+            .iter()
+            .map(|d| d.momentum.pseudo_iterations as u64)
+            .sum()
+    }
+    pub fn total_sweeps(&self) -> u64 {
+        self.diagnostics.iter().map(|d| d.momentum.total_sweeps).sum()
+    }
+    /// "ok", or the error, shortened for a table.
+    pub fn status(&self) -> String {
+        match &self.error {
+            None => "ok".into(),
+            Some(e) => e.chars().take(60).collect(),
+        }
+    }
+}
+
+/// Run a scene to its duration.
+pub fn run(scene: &Scene) -> Run {
+    run_observed(scene, |_, _, _| {})
+}
+
+/// Run a scene, calling `observe(sim, state, record)` after every step.
+pub fn run_observed(scene: &Scene, mut observe: impl FnMut(&Simulation, &State, &StepRecord)) -> Run {
+    let clock = Instant::now();
+    let mut out = RunOutput::default();
+    let mut run = Run {
+        scene: scene.clone(),
+        forces: Vec::new(),
+        diagnostics: Vec::new(),
+        summary: Summary::default(),
+        initial_volume: 0.0,
+        error: None,
+        wall_seconds: 0.0,
+    };
+    match Simulation::new(scene) {
+        Err(e) => run.error = Some(e.to_string()),
+        Ok((mut sim, mut state)) => {
+            run.initial_volume = state.initial_volume;
+            for _ in 0..scene.steps() {
+                match sim.step(&mut state) {
+                    Ok(rec) => {
+                        observe(&sim, &state, &rec);
+                        out.forces.push(rec.force);
+                        out.diagnostics.push(rec.diagnostics);
+                    }
+                    Err(e) => {
+                        run.error = Some(short_error(&e));
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    run.wall_seconds = clock.elapsed().as_secs_f64();
+    out.summary = Summary::of(&out, run.initial_volume, run.wall_seconds);
+    run.summary = out.summary;
+    run.forces = out.forces;
+    run.diagnostics = out.diagnostics;
+    run
+}
+
+fn short_error(e: &RunError) -> String {
+    e.to_string()
+}
+
+/// sqrt(sum (a - b)^2 / sum b^2) over the common samples of two force histories (Fx).
+pub fn l2_relative(a: &[ForceSample], reference: &[ForceSample]) -> f64 {
+    let n = a.len().min(reference.len());
+    if n == 0 {
+        return f64::NAN;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..n {
+        num += (a[k].fx - reference[k].fx).powi(2);
+        den += reference[k].fx.powi(2);
+    }
+    if a.len() != reference.len() {
+        return f64::NAN;
+    }
+    (num / den).sqrt()
+}
+
+/// Quantiles of a sample (sorted copy); `q` in [0, 1], nearest-rank.
+pub fn quantile(xs: &[f64], q: f64) -> f64 {
+    if xs.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(|a, b| a.total_cmp(b));
+    let k = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len()) - 1;
+    v[k]
+}

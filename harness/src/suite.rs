@@ -1,0 +1,49 @@
+//! All checks of issue #3 in one list, for `icepic verify` and the snapshot test.
+
+use crate::report::CheckResult;
+use crate::runner::Level;
+use crate::{free_drift, grid_convergence, mass_conservation, mirror_symmetry, stress_ratio, threshold_rate};
+
+/// A check: its name and the function that runs it at a level.
+pub struct Check {
+    pub name: &'static str,
+    pub run: fn(Level) -> Vec<CheckResult>,
+}
+
+/// The analytic checks, cheapest first.
+pub const CHECKS: &[Check] = &[
+    Check {
+        name: "mass_conservation",
+        run: mass_conservation::check,
+    },
+    Check {
+        name: "free_drift",
+        run: free_drift::check,
+    },
+    Check {
+        name: "stress_ratio",
+        run: stress_ratio::check,
+    },
+    Check {
+        name: "mirror_symmetry",
+        run: mirror_symmetry::check,
+    },
+    Check {
+        name: "threshold_rate",
+        run: threshold_rate::check,
+    },
+    Check {
+        name: "grid_convergence",
+        run: grid_convergence::check,
+    },
+];
+
+/// Run every check at `level`, calling `progress(name)` before each.
+pub fn run_all(level: Level, mut progress: impl FnMut(&str)) -> Vec<CheckResult> {
+    let mut out = Vec::new();
+    for c in CHECKS {
+        progress(c.name);
+        out.extend((c.run)(level));
+    }
+    out
+}

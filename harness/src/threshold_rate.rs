@@ -1,0 +1,186 @@
+//! Check 3: insensitivity of the force to the threshold strain rate e0 (Eq. 2.7).
+//!
+//! The paper uses e0 = 1e-20 s^-1 and states that smaller values made no difference. The solver
+//! also has a numerical floor `solver.delta_min` (Delta = max(|e1 - e2|, e0, delta_min)), which
+//! would hide the question, so we vary both:
+//! - the e0 sweep with the floor off (delta_min = 0): e0 = 1e-12, 1e-14, ..., 1e-24;
+//! - the delta_min sweep at the paper's e0 = 1e-20: delta_min = 1e-4, 1e-6, 1e-8, 1e-10 (the
+//!   solver default).
+//!
+//! Each run has an effective floor f = max(e0, delta_min). The reference is the run with the
+//! smallest floor (e0 = 1e-24, delta_min = 0), or, if that run failed, the smallest floor that
+//! completed. We report per run the peak Fx, its relative difference from the reference, the L2
+//! difference of the Fx history, convergence (unconverged steps, largest final residual) and
+//! cost (pseudo-iterations, SOR sweeps, wall time).
+//!
+//! Claims:
+//! - `insensitive_below`: the largest floor T such that every run with f <= T completed, converged
+//!   at every step, and has its peak within 0.5 % of the reference. Passes when T >= 1e-20 (the
+//!   paper's e0 lies in the insensitive range, shown with a converged solver, NOTES.md).
+//! - `default_floor`: the solver's default delta_min changes the peak by at most 0.5 %.
+
+use crate::report::{num, Cell, CheckResult, Expected, Table};
+use crate::runner::{self, l2_relative, Level, Run};
+
+const CHECK: &str = "threshold_rate";
+/// Issue #3: insensitive means within 0.5 % on the peak force.
+pub const PEAK_TOLERANCE: f64 = 0.005;
+/// The paper's e0 (section 3).
+pub const PAPER_E0: f64 = 1e-20;
+
+/// One run of the sweep.
+#[derive(Debug, Clone)]
+pub struct SweepRun {
+    pub e0: f64,
+    pub delta_min: f64,
+    pub run: Run,
+}
+
+impl SweepRun {
+    pub fn floor(&self) -> f64 {
+        self.e0.max(self.delta_min)
+    }
+}
+
+/// The (e0, delta_min) pairs of a level.
+pub fn plan(level: Level) -> Vec<(f64, f64)> {
+    let (e0s, dms): (&[f64], &[f64]) = match level {
+        Level::Test => (&[1e-12, 1e-16, 1e-20, 1e-24], &[1e-6, 1e-10]),
+        Level::Quick => (&[1e-12, 1e-16, 1e-20, 1e-24], &[1e-4, 1e-7, 1e-10]),
+        Level::Standard | Level::Full => (
+            &[1e-12, 1e-14, 1e-16, 1e-18, 1e-20, 1e-22, 1e-24],
+            &[1e-4, 1e-6, 1e-8, 1e-10],
+        ),
+    };
+    let mut p: Vec<(f64, f64)> = e0s.iter().map(|&e| (e, 0.0)).collect();
+    p.extend(dms.iter().map(|&d| (PAPER_E0, d)));
+    p
+}
+
+pub fn sweep(level: Level) -> Vec<SweepRun> {
+    let base = runner::base_case(level);
+    plan(level)
+        .into_iter()
+        .map(|(e0, dm)| {
+            let s = runner::set(&base, &format!("rheology.e0={e0:e}"));
+            let s = runner::set(&s, &format!("solver.delta_min={dm:e}"));
+            SweepRun {
+                e0,
+                delta_min: dm,
+                run: runner::run(&s),
+            }
+        })
+        .collect()
+}
+
+pub fn check(level: Level) -> Vec<CheckResult> {
+    let runs = sweep(level);
+    let default_dm = icepic_solver::SolverSettings::default().delta_min;
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| runs[a].floor().total_cmp(&runs[b].floor()));
+    let reference = order.iter().copied().find(|&k| runs[k].run.completed());
+    let mut notes = Vec::new();
+    let mut t = Table::new(&[
+        "e0",
+        "delta_min",
+        "floor",
+        "peak_fx_MN",
+        "peak_rel_diff",
+        "l2_rel_diff",
+        "unconverged_steps",
+        "max_residual_m_s",
+        "pseudo_iterations",
+        "sor_sweeps",
+        "wall_s",
+        "status",
+    ]);
+    let (ref_peak, ref_forces) = match reference {
+        Some(k) => (runs[k].run.peak_fx(), runs[k].run.forces.clone()),
+        None => (f64::NAN, Vec::new()),
+    };
+    if let Some(k) = reference {
+        if order[0] != k {
+            notes.push(format!(
+                "the smallest floor (e0 = {}, delta_min = {}) failed: {}; reference is e0 = {}, delta_min = {}",
+                num(runs[order[0]].e0),
+                num(runs[order[0]].delta_min),
+                runs[order[0]].run.status(),
+                num(runs[k].e0),
+                num(runs[k].delta_min)
+            ));
+        }
+    }
+    let rel = |r: &SweepRun| ((r.run.peak_fx() - ref_peak) / ref_peak).abs();
+    for &k in &order {
+        let r = &runs[k];
+        t.push(vec![
+            r.e0.into(),
+            r.delta_min.into(),
+            r.floor().into(),
+            (r.run.peak_fx() / 1e6).into(),
+            rel(r).into(),
+            l2_relative(&r.run.forces, &ref_forces).into(),
+            r.run.summary.unconverged_solves.into(),
+            r.run.summary.max_final_residual.into(),
+            r.run.total_pseudo_iterations().into(),
+            r.run.total_sweeps().into(),
+            Cell::Num((r.run.wall_seconds * 100.0).round() / 100.0),
+            r.run.status().into(),
+        ]);
+    }
+    // Largest floor below which everything is insensitive (and converged); the same ignoring
+    // convergence, for information.
+    let threshold = |need_converged: bool| {
+        let mut t = f64::NAN;
+        for &k in &order {
+            let r = &runs[k];
+            let ok = r.run.completed()
+                && rel(r) <= PEAK_TOLERANCE
+                && (!need_converged || r.run.summary.unconverged_solves == 0);
+            if !ok {
+                break;
+            }
+            t = r.floor();
+        }
+        t
+    };
+    let converged_t = threshold(true);
+    let peak_only_t = threshold(false);
+    let total_unconverged: usize = runs.iter().map(|r| r.run.summary.unconverged_solves).sum();
+    let mut insensitive = CheckResult::new(
+        CHECK,
+        "threshold_rate.insensitive_below",
+        "The peak force is insensitive (within 0.5 %) to the threshold rate below T, with every run in that range converged; T includes the paper's e0 = 1e-20.",
+        "largest floor max(e0, delta_min) T (1/s) below which all runs agree within 0.5 % and converged",
+        converged_t,
+        Expected::AtLeast { bound: PAPER_E0 },
+        "issue #3: 0.5 % on the peak; the paper's claim that e0 <= 1e-20 makes no difference",
+    )
+    .with_evidence(t.clone())
+    .metric("reference_peak_fx_n", ref_peak)
+    .metric("threshold_ignoring_convergence", peak_only_t)
+    .metric("unconverged_steps_all_runs", total_unconverged as f64)
+    .note(format!(
+        "ignoring convergence the peak is insensitive below floor {}",
+        num(peak_only_t)
+    ));
+    if converged_t.is_nan() && total_unconverged > 0 {
+        insensitive = insensitive.note(format!("{total_unconverged} steps unconverged over the sweep"));
+    }
+    insensitive.notes.extend(notes);
+    let default = runs.iter().find(|r| r.e0 == PAPER_E0 && r.delta_min == default_dm);
+    let default_rel = default.map_or(f64::NAN, rel);
+    let default_result = CheckResult::new(
+        CHECK,
+        "threshold_rate.default_floor",
+        "The solver's default numerical floor delta_min changes the peak force by at most 0.5 % against the smallest floor.",
+        &format!("|peak(e0 = 1e-20, delta_min = {default_dm:e}) / peak(reference) - 1|"),
+        default_rel,
+        Expected::AtMost { bound: PEAK_TOLERANCE },
+        "issue #3: 0.5 % on the peak",
+    )
+    .with_evidence(t)
+    .require(default.is_some_and(|r| r.run.summary.unconverged_solves == 0), "the default-floor run has unconverged steps")
+    .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps");
+    vec![insensitive, default_result]
+}

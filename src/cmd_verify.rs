@@ -1,0 +1,73 @@
+//! `icepic verify`: run the harness's analytic checks and print one table (or JSON). Exit code 1
+//! when any claim fails.
+
+use icepic_harness::report::{any_failed, render_summary, CheckResult, Verdict};
+use icepic_harness::runner::Level;
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// Reduced sizes: under a minute in release.
+    #[arg(long, conflicts_with = "full")]
+    pub quick: bool,
+    /// Add the 2.5 m grid to the grid-convergence study (slow).
+    #[arg(long)]
+    pub full: bool,
+    /// Print one JSON object with every result and its evidence to stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also print each claim's evidence table.
+    #[arg(long)]
+    pub evidence: bool,
+    // Room for `--hard` (the hard cases, another subcommand file): add the flag here and
+    // dispatch in `run`.
+}
+
+#[derive(serde::Serialize)]
+struct VerifyJson<'a> {
+    solver_version: &'a str,
+    level: Level,
+    failed: usize,
+    results: &'a [CheckResult],
+}
+
+pub fn run(args: VerifyArgs) -> i32 {
+    let level = if args.quick {
+        Level::Quick
+    } else if args.full {
+        Level::Full
+    } else {
+        Level::Standard
+    };
+    let clock = std::time::Instant::now();
+    let results = icepic_harness::suite::run_all(level, |name| {
+        eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs())
+    });
+    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
+    if args.json {
+        let j = VerifyJson {
+            solver_version: icepic_solver::VERSION,
+            level,
+            failed,
+            results: &results,
+        };
+        println!("{}", serde_json::to_string_pretty(&j).expect("results serialize"));
+    } else {
+        println!(
+            "icepic verify ({} level, solver {})\n",
+            level.name(),
+            icepic_solver::VERSION
+        );
+        print!("{}", render_summary(&results));
+        for r in &results {
+            if args.evidence || (r.verdict == Verdict::Fail && !r.notes.is_empty()) {
+                println!("\n{} [{}]: {}", r.id, r.verdict.label(), r.notes.join("; "));
+            }
+            if args.evidence {
+                println!("  {}\n  {}", r.claim, r.quantity);
+                print!("{}", r.evidence.render());
+            }
+        }
+    }
+    eprintln!("verify: done in {:.1} s", clock.elapsed().as_secs_f64());
+    i32::from(any_failed(&results))
+}

@@ -75,7 +75,15 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let mut dfx: f64 = 0.0;
     let mut dfy: f64 = 0.0;
     let mut first = f64::NAN;
-    let mut t = Table::new(&["t_s", "fx_N", "fx_mirror_N", "fy_N", "fy_mirror_N"]);
+    let mut t = Table::new(&[
+        "t_s",
+        "fx_N",
+        "fx_mirror_N",
+        "fy_N",
+        "fy_mirror_N",
+        "fx_diff_rel",
+        "fy_sum_rel",
+    ]);
     let n = ra.forces.len().min(rb.forces.len());
     let every = (n / 10).max(1);
     for k in 0..n {
@@ -92,6 +100,8 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 fb.fx.into(),
                 fa.fy.into(),
                 fb.fy.into(),
+                ((fa.fx - fb.fx).abs() / peak).into(),
+                ((fa.fy + fb.fy).abs() / peak).into(),
             ]);
         }
     }

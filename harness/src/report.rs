@@ -324,7 +324,8 @@ pub struct SnapshotRow {
 }
 
 /// The rounded summary held by the insta snapshot: one leading significant digit (or, for
-/// round-off quantities, whether the bound holds). Wall times never enter it.
+/// round-off quantities, whether the bound, itself to one digit, holds). Wall times never enter
+/// it.
 pub fn snapshot_rows(results: &[CheckResult]) -> Vec<SnapshotRow> {
     results
         .iter()
@@ -332,11 +333,12 @@ pub fn snapshot_rows(results: &[CheckResult]) -> Vec<SnapshotRow> {
             let measured = match r.rounding {
                 Rounding::Leading => leading_digit(r.measured),
                 Rounding::WithinBound => {
-                    if r.expected.holds(r.measured) {
-                        format!("within {}", r.expected.describe())
+                    let side = if r.expected.holds(r.measured) {
+                        "within"
                     } else {
-                        format!("outside {}", r.expected.describe())
-                    }
+                        "outside"
+                    };
+                    format!("{side} {}", rounded_expected(&r.expected))
                 }
             };
             SnapshotRow {
@@ -346,6 +348,16 @@ pub fn snapshot_rows(results: &[CheckResult]) -> Vec<SnapshotRow> {
             }
         })
         .collect()
+}
+
+/// The bound with one significant digit (a derived bound's later digits vary with the run).
+fn rounded_expected(e: &Expected) -> String {
+    match *e {
+        Expected::AtMost { bound } => format!("<= {}", leading_digit(bound)),
+        Expected::AtLeast { bound } => format!(">= {}", leading_digit(bound)),
+        Expected::Near { value, tolerance } => format!("{} +- {}", leading_digit(value), leading_digit(tolerance)),
+        Expected::Report => "(reported)".into(),
+    }
 }
 
 /// `x` rounded to one significant digit, written as `3e-1`.

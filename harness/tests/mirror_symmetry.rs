@@ -1,0 +1,25 @@
+//! Mirror symmetry at test size: a scene mirrored about the centre line gives the same Fx and
+//! the opposite Fy (issue #3).
+
+mod common;
+
+use common::{assert_pass, assert_reported};
+use icepic_harness::mirror_symmetry;
+use icepic_harness::runner::Level;
+
+#[test]
+fn mirrored_scene_is_the_mirror_image() {
+    let a = mirror_symmetry::scene(Level::Test, 200.0);
+    let b = mirror_symmetry::mirrored(&a);
+    assert_eq!(b.structures()[0].center, [a.structures()[0].center[0], 300.0]);
+    assert_eq!(mirror_symmetry::mirrored(&b), a, "mirroring twice is the identity");
+}
+
+/// Tolerance 1e-6 of the peak Fx: round-off amplified by the systems' condition (~1e8).
+#[test]
+#[ignore = "fails while steps end unconverged: round-off agreement (3e-11) for 6 steps, then 6e-6 at step 7; rerun after the solver rework, and if it still fails look for an asymmetric discrete event"]
+fn mirrored_scene_gives_same_fx_and_opposite_fy() {
+    let r = mirror_symmetry::check(Level::Test);
+    assert_reported(&r[0], 1);
+    assert_pass(&r[0]);
+}

@@ -23,8 +23,8 @@ enum Command {
     Run(RunArgs),
     /// Print the built-in base-case scene as TOML.
     Scene,
-    /// Run verification checks (--hard: the hard-case catalogue).
-    Verify(crate::cmd_verify_hard::VerifyArgs),
+    /// Run the verification checks (--hard: the hard-case catalogue); exit 1 when any fails.
+    Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
     Golden(crate::cmd_golden::GoldenArgs),
 }
@@ -61,7 +61,7 @@ pub fn main() -> i32 {
             print!("{}", Scene::default().to_toml());
             0
         }
-        Command::Verify(args) => crate::cmd_verify_hard::verify(args),
+        Command::Verify(args) => crate::cmd_verify::run(args),
         Command::Golden(args) => crate::cmd_golden::main(args),
     }
 }

@@ -6,25 +6,9 @@ use std::path::PathBuf;
 
 use icepic_harness::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
 
-#[derive(clap::Args)]
-pub struct VerifyArgs {
-    /// Run the hard-case catalogue.
-    #[arg(long)]
-    pub hard: bool,
-    /// Catalogue folder (default: scenes/hard here, else the source tree's).
-    #[arg(long, value_name = "DIR")]
-    pub catalogue: Option<PathBuf>,
-    /// Override a key in every scene, e.g. --set domain.cell_size=20 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-}
-
-pub fn verify(args: VerifyArgs) -> i32 {
-    if !args.hard {
-        eprintln!("error: nothing to verify: pass --hard for the hard-case catalogue");
-        return 2;
-    }
-    let dir = args.catalogue.unwrap_or_else(|| {
+/// Run every scene of the catalogue in `catalogue` (default: scenes/hard) with `set` applied.
+pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
+    let dir = catalogue.unwrap_or_else(|| {
         let here = PathBuf::from("scenes/hard");
         if here.is_dir() {
             here
@@ -43,7 +27,7 @@ pub fn verify(args: VerifyArgs) -> i32 {
             return 2;
         }
     };
-    let overrides: Vec<&str> = args.set.iter().map(String::as_str).collect();
+    let overrides: Vec<&str> = set.iter().map(String::as_str).collect();
     let mut cases = Vec::with_capacity(files.len());
     for f in &files {
         match load_hard_case(f, &overrides) {

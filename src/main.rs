@@ -2,6 +2,7 @@
 
 mod cli;
 mod cmd_golden;
+mod cmd_verify;
 mod cmd_verify_hard;
 
 fn main() {

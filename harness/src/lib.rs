@@ -1,7 +1,18 @@
-//! icepic-harness: verification, regression and validation checks for the icepic solver.
-//! The CLI (`icepic verify ...`) and `cargo test` call the same checks.
+//! icepic-harness: verification, regression and validation checks for the icepic solver. Each
+//! check runs the solver on scenes it builds and returns typed results ([`report::CheckResult`]);
+//! `icepic verify` and `cargo test` call the same checks.
 
 pub mod convergence;
+pub mod free_drift;
+pub mod gci;
 pub mod golden;
+pub mod grid_convergence;
 pub mod hard_cases;
+pub mod mass_conservation;
+pub mod mirror_symmetry;
 pub mod recording;
+pub mod report;
+pub mod runner;
+pub mod stress_ratio;
+pub mod suite;
+pub mod threshold_rate;

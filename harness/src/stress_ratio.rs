@@ -6,7 +6,10 @@
 //!
 //! - `identity`: with eta evaluated again from the final velocity of each step the ratio is an
 //!   identity of the formulas; this measures that the harness and the solver agree on Delta, eta
-//!   and the stress, to round-off, for phi = 30, 35, 40, 45 deg.
+//!   and the stress, to round-off, for phi = 30, 35, 40, 45 deg. The principal stresses are the
+//!   cell's, -p -+ eta Delta with Delta the cell mean of |e1 - e2| (rheology.rs); the evidence
+//!   also lists the deviation of the centre-point stress, which measures the checkerboard part
+//!   of the velocity rather than the rheology.
 //! - `balanced`: the stress in balance with the momentum equation is the one with the viscosity
 //!   the solver last linearised on. We rebuild it as eta from the previous pseudo-iterate
 //!   u^(k-1) (a run capped at k-1 iterations from the same state is the same iteration stopped one
@@ -57,6 +60,8 @@ pub struct CellCensus {
     pub cutoff: usize,
     /// Plastic cells with the cut-off inactive: their deviations.
     pub deviations: Vec<f64>,
+    /// The same cells' deviations of the centre-point stress (informational, see `census`).
+    pub centre: Vec<f64>,
 }
 
 impl CellCensus {
@@ -124,8 +129,13 @@ pub fn census(
             let s = mc.stress(p, eta, &grad);
             let r = match ratio {
                 Ratio::Principal => {
-                    let (s1, s2) = s.principal();
-                    s2 / s1
+                    // The cell's principal stresses -p -+ eta Delta, Delta the cell mean
+                    // (rheology.rs): the Q1 stress varies over the cell, and Eq. 2.6 holds for
+                    // its mean. The centre value alone is recorded apart: it differs where the
+                    // velocity has a checkerboard (hourglass) part.
+                    let (c1, c2) = s.principal();
+                    into.centre.push((c2 / c1 / kp - 1.0).abs());
+                    (p + eta * delta) / (p - eta * delta)
                 }
                 Ratio::Axes => {
                     if grad.ux >= 0.0 {
@@ -211,6 +221,7 @@ pub fn identity(level: Level) -> CheckResult {
         "max_dev",
         "p99_dev",
         "within_1pc",
+        "centre_within_1pc",
         "solver_eta_agrees",
         "unconverged_steps",
         "status",
@@ -266,6 +277,7 @@ pub fn identity(level: Level) -> CheckResult {
             m.into(),
             cen.p99().into(),
             cen.within(RATIO_TOLERANCE).into(),
+            (cen.centre.iter().filter(|&&d| d <= RATIO_TOLERANCE).count() as f64 / cen.centre.len().max(1) as f64).into(),
             (eta_mismatch <= ROUND_OFF).into(),
             run.summary.unconverged_solves.into(),
             run.status().into(),

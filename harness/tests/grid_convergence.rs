@@ -38,7 +38,6 @@ fn every_study_reports_order_extrapolation_and_gci() {
 /// Tolerance: monotone and GCI_fine <= 5 % (grid_convergence::GCI_BOUND, below the 6 % gaps
 /// between shapes in the paper's Table 1), every step converged.
 #[test]
-#[ignore = "fails while steps end unconverged (the check requires converged runs; monotonicity is not judged on unconverged data); rerun after the solver rework"]
 fn force_converges_under_grid_time_step_and_particle_refinement() {
     let failed: Vec<String> = IDS
         .iter()

@@ -17,7 +17,6 @@ fn mirrored_scene_is_the_mirror_image() {
 
 /// Tolerance 1e-6 of the peak Fx: round-off amplified by the systems' condition (~1e8).
 #[test]
-#[ignore = "fails while steps end unconverged: round-off agreement (3e-11) for 6 steps, then 6e-6 at step 7; rerun after the solver rework, and if it still fails look for an asymmetric discrete event"]
 fn mirrored_scene_gives_same_fx_and_opposite_fy() {
     let r = mirror_symmetry::check(Level::Test);
     assert_reported(&r[0], 1);

@@ -40,7 +40,6 @@ fn balanced_ratio_is_reported_for_every_pseudo_iteration_count() {
 
 /// Tolerance 1 % on the 99th percentile (issue #3).
 #[test]
-#[ignore = "fails while the pseudo-time loop ends unconverged (lagged eta far from eta(u)); rerun after the solver rework"]
 fn balanced_ratio_is_within_one_percent_after_the_pseudo_iterations() {
     assert_pass(balanced());
 }

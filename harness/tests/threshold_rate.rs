@@ -24,16 +24,15 @@ fn sweep_varies_both_e0_and_delta_min_including_the_floor_off() {
     assert_reported(r, plan.len());
 }
 
-/// Tolerance 0.5 % on the peak (issue #3); T >= the paper's e0 = 1e-20.
+/// Tolerance 0.5 % on the peak (issue #3); T >= the default delta_min (the paper's e0 = 1e-20
+/// is below what double precision solves: `smallest_solvable_floor`).
 #[test]
-#[ignore = "fails while steps end unconverged (and the direct solve breaks down for floors <= 1e-20 with delta_min = 0); rerun after the solver rework"]
-fn force_is_insensitive_to_threshold_rate_below_the_papers_e0() {
+fn force_is_insensitive_to_the_threshold_rate_up_to_the_default_floor() {
     assert_pass(claim(results(), "threshold_rate.insensitive_below"));
 }
 
 /// Tolerance 0.5 % on the peak (issue #3).
 #[test]
-#[ignore = "fails while steps end unconverged; rerun after the solver rework"]
 fn default_delta_min_does_not_change_the_peak_force() {
     assert_pass(claim(results(), "threshold_rate.default_floor"));
 }

@@ -145,8 +145,11 @@ impl<'a> Momentum<'a> {
     /// value (m/s) and its node. A residual cannot be resolved below the round-off of its own
     /// evaluation: the stress force of a near-rigid cell is eta ~ p sin(phi)/delta_min times
     /// a strain rate that is a difference of O(|u|) velocities, uncertain by eps |u| / dx. That
-    /// bound ([`round_off_forces`]) is subtracted from |R| before scaling, so "converged" means
-    /// "balanced to the tolerance or to the precision the arithmetic has", never "stopped". Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
+    /// bound ([`round_off_forces`]) is subtracted from |R| before scaling, but never more than
+    /// `ROUND_OFF_ALLOWANCE` times the tolerance: "converged" means balanced to the tolerance
+    /// within the precision the arithmetic has, and where that precision is itself worse (eta
+    /// so large that round-off swamps the tolerance, e.g. no floor at e0 = 1e-20) the step
+    /// cannot converge and says so. Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
     /// and the residual (N, the gradient of the step's potential) in `work.ru/rv`.
     pub fn residual(&self, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
         let g = self.grid;
@@ -164,7 +167,8 @@ impl<'a> Momentum<'a> {
             let node_terms = a
                 * (m / self.dt * (u[n].abs() + self.u_old[n].abs() + v[n].abs() + self.v_old[n].abs())
                     + d * (u[n].abs() + v[n].abs() + wx.abs() + wy.abs()));
-            let floor = work.floor[n] + ROUND_OFF_FACTOR * f64::EPSILON * node_terms;
+            let floor = (work.floor[n] + ROUND_OFF_FACTOR * f64::EPSILON * node_terms)
+                .min(ROUND_OFF_ALLOWANCE * self.settings.pseudo_tolerance * scale);
             let ru = if nd.fixed_u[n] {
                 0.0
             } else {
@@ -333,6 +337,9 @@ impl<'a> Momentum<'a> {
 /// Safety factor on the round-off bound of the residual (a few roundings per term, four
 /// cells per node).
 pub const ROUND_OFF_FACTOR: f64 = 16.0;
+
+/// The most of a residual (in units of the tolerance) that may be put down to round-off.
+pub const ROUND_OFF_ALLOWANCE: f64 = 10.0;
 
 /// Per node, a bound on the round-off of its stress force (N): ROUND_OFF_FACTOR eps times, over
 /// the adjacent cells, eta (sum of corner |u| + |v|) + p dx (the size of the terms whose

@@ -18,15 +18,16 @@
 //!   spacing in cell sizes); the GCI uses the finest three.
 //!
 //! Quantities: the peak of Fx (mask reaction) and its mean over the plateau, t in [T/2, T].
-//! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 % and
-//! every run completed with every step converged. The 5 % is below the 6 % gaps between
+//! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 %, or
+//! oscillate within a band whose range (times Celik's 1.25) is <= 5 %, and every run completed
+//! with every step converged. A divergent triple fails. The 5 % is below the 6 % gaps between
 //! neighbouring shapes in the paper's Table 1 (circle 0.424 vs octagon 0.452 and diamond 0.399
 //! MN), so a grid uncertainty within it keeps the shape ranking resolved.
 
 use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::Scene;
 
-use crate::gci::{gci, Convergence, Gci};
+use crate::gci::{gci, Convergence, Gci, SAFETY_FACTOR};
 use crate::report::{CheckResult, Expected, Table};
 use crate::runner::{self, Level, Run};
 
@@ -136,23 +137,34 @@ fn claim(study: &Study, qname: &str, qdesc: &str, value: fn(&Run) -> f64) -> Che
     let coarse = (f.len() >= 4).then(|| gci([study.h[1], study.h[2], study.h[3]], [f[1], f[2], f[3]]));
     let unconverged: usize = study.runs.iter().map(|r| r.summary.unconverged_solves).sum();
     let completed = study.runs.iter().all(Run::completed);
+    // Oscillatory convergence has no Richardson estimate; its uncertainty is bounded by the
+    // range of the three solutions (Roache's practice for oscillatory data), with Celik's
+    // safety factor: U = 1.25 (max - min) / |f1|.
+    let range = [f[0], f[1], f[2]].iter().fold(f64::MIN, |a, &b| a.max(b))
+        - [f[0], f[1], f[2]].iter().fold(f64::MAX, |a, &b| a.min(b));
+    let oscillation = SAFETY_FACTOR * range / f[0].abs();
+    let (measured, how) = match g.convergence {
+        Convergence::Oscillatory => (oscillation, "1.25 x range / |f_fine| (oscillatory)"),
+        _ => (g.gci_fine, "GCI_fine"),
+    };
     let mut r = CheckResult::new(
         CHECK,
         &format!("grid_convergence.{}.{}", study.name, qname),
         &format!(
-            "The {qdesc} converges monotonically under {} refinement, with GCI_fine <= 5 % (Celik et al. 2008) on the finest three.",
+            "The {qdesc} converges under {} refinement: GCI_fine <= 5 % (Celik et al. 2008) on the finest three if monotone, 1.25 x their range <= 5 % if oscillatory; never divergent.",
             study.name.replace('_', " ")
         ),
-        &format!("GCI_fine of {qdesc}"),
-        g.gci_fine,
+        &format!("{how} of {qdesc}"),
+        measured,
         Expected::AtMost { bound: GCI_BOUND },
         "5 %: below the 6 % gaps between neighbouring shapes in the paper's Table 1, so the shape ranking stays resolved",
     )
     .with_evidence(t)
     .note(format!("{} (R = e21/e32 = {:.3})", g.convergence.name(), g.ratio))
-    .require(g.convergence == Convergence::Monotone, format!("not monotone: {}", g.convergence.name()))
+    .require(g.convergence != Convergence::Divergent, "divergent: the differences do not shrink")
     .require(completed, "a run stopped early")
     .require(unconverged == 0, format!("{unconverged} unconverged steps over the study's runs"));
+    r = r.metric("oscillation_uncertainty", oscillation);
     r = add_metrics(r, "", &g);
     if let Some(c) = coarse {
         r = add_metrics(r, "coarse_", &c).note(format!("coarsest three: {}", c.convergence.name()));

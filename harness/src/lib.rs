@@ -13,6 +13,7 @@ pub mod mirror_symmetry;
 pub mod recording;
 pub mod report;
 pub mod runner;
+pub mod solver_convergence;
 pub mod stress_ratio;
 pub mod suite;
 pub mod threshold_rate;

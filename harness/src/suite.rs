@@ -1,8 +1,10 @@
-//! All checks of issue #3 in one list, for `icepic verify` and the snapshot test.
+//! All verification checks in one list, for `icepic verify` and the snapshot test.
 
 use crate::report::CheckResult;
 use crate::runner::Level;
-use crate::{free_drift, grid_convergence, mass_conservation, mirror_symmetry, stress_ratio, threshold_rate};
+use crate::{
+    free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
+};
 
 /// A check: its name and the function that runs it at a level.
 pub struct Check {
@@ -16,6 +18,7 @@ pub const CHECKS: &[Check] = &[
     Check { name: "free_drift", run: free_drift::check },
     Check { name: "stress_ratio", run: stress_ratio::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
+    Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];

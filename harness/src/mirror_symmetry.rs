@@ -17,7 +17,7 @@
 use icepic_solver::scene::Structures;
 use icepic_solver::Scene;
 
-use crate::report::{CheckResult, Expected, Table};
+use crate::report::{CheckResult, Expected, Rounding, Table};
 use crate::runner::{self, Level};
 
 const CHECK: &str = "mirror_symmetry";
@@ -107,6 +107,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "round-off amplified by the momentum systems' condition (estimate in metrics), with a factor 100 to spare",
     )
     .with_evidence(t)
+    .with_rounding(Rounding::WithinBound)
     .metric("first_step_difference_rel", first)
     .metric("fx_difference_rel", dfx / peak)
     .metric("fy_sum_rel", dfy / peak)

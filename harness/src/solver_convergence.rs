@@ -93,6 +93,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Expected::AtMost { bound: SETTLED },
         "issue #10: until the peak changes by less than 0.5 %",
     )
+    .with_rounding(Rounding::WithinBound)
     .with_evidence(t)
     .require(last.unconverged_steps == 0, "the largest cap still leaves unconverged steps");
 

@@ -376,6 +376,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         "issue #3 (ratio within 1 %); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
     )
     .with_evidence(t)
+    .with_rounding(Rounding::WithinBound)
     .metric("p99_at_k1", first_p99)
     .metric("p99_at_kmax", last_p99)
     .metric("phi_deg", scene.rheology.friction_angle_deg)

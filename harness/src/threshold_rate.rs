@@ -24,7 +24,7 @@
 //!   T is at least the solver's default delta_min: the default sits in the insensitive range.
 //! - `default_floor`: the solver's default delta_min changes the peak by at most 0.5 %.
 
-use crate::report::{num, Cell, CheckResult, Expected, Table};
+use crate::report::{num, Cell, CheckResult, Expected, Rounding, Table};
 use crate::runner::{self, l2_relative, Level, Run};
 
 const CHECK: &str = "threshold_rate";
@@ -173,6 +173,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Expected::AtMost { bound: PEAK_TOLERANCE },
         "issue #3: 0.5 % on the peak",
     )
+    .with_rounding(Rounding::WithinBound)
     .with_evidence(t)
     .require(default.is_some_and(|r| r.run.summary.unconverged_solves == 0), "the default-floor run has unconverged steps")
     .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps");

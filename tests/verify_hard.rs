@@ -38,9 +38,10 @@ fn verify_hard_prints_an_outcome_per_scene_and_exits_1_exactly_when_one_failed()
 }
 
 #[test]
-fn verify_without_a_check_to_run_exits_2() {
-    let out = Command::new(env!("CARGO_BIN_EXE_icepic")).arg("verify").output().unwrap();
-    assert_eq!(out.status.code(), Some(2));
+fn hard_case_options_without_hard_are_rejected_with_exit_2() {
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_icepic")).args(["verify", "--catalogue", "scenes/hard"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

@@ -154,36 +154,20 @@ proptest! {
         run_checked(&d.scene())?;
     }
 
-    /// One pseudo-time pass per step (the paper's App. B scheme). Each pass is mirror-equivariant,
-    /// so the runs may differ by round-off only, but the current pseudo-time loop, while it does
-    /// not converge, amplifies round-off about tenfold per pass (1e-14 after 1 pass, 1e-7
-    /// after 20 were measured); one pass isolates the discretisation's symmetry from that.
-    #[test]
-    fn mirroring_the_scene_about_the_centre_line_flips_fy_and_keeps_fx(d in draw()) {
-        let mut scene = d.scene();
-        scene.solver.max_pseudo_iterations = 1;
-        assert_mirror_symmetric(&scene, MIRROR_TOLERANCE_ONE_PASS)?;
-    }
-
-    /// The same with the default settings, where the loop iterates to its tolerance.
+    /// A scene mirrored about the centre line gives the same Fx and the opposite Fy, with the
+    /// default settings (the nonlinear loop iterates to its tolerance).
     #[test]
     fn mirroring_the_scene_flips_fy_and_keeps_fx_with_the_converged_loop(d in draw()) {
         assert_mirror_symmetric(&d.scene(), MIRROR_TOLERANCE_CONVERGED)?;
     }
 }
 
-/// Mirror tolerance relative to the force scale (see `assert_mirror_symmetric`), one pass per
-/// step. The mirrored mask and ice rectangle are exact (whole-metre coordinates); the particle
-/// lattice and the direct solve's elimination order differ by round-off, ~1e-16 m/s in the
-/// velocities. In near-rigid ice the strain rate Delta is itself that round-off over a cell
-/// (~1e-17 1/s) against the floor delta_min = 1e-10, so eta = p sin(phi)/Delta may differ by
-/// ~1e-7 relative between the runs: 1e-6 (differences up to 3e-9 were seen).
-const MIRROR_TOLERANCE_ONE_PASS: f64 = 1e-6;
-
-/// With the loop converged to `solver.pseudo_tolerance` (1e-5 m/s against drift speeds of
-/// order 1 m/s) the two runs may stop at different iterations, each within the tolerance of
-/// the exact solution: force differences of order 1e-4 relative, so 1e-3.
-const MIRROR_TOLERANCE_CONVERGED: f64 = 1e-3;
+/// Relative to the force scale (see `assert_mirror_symmetric`). The mirrored mask and ice
+/// rectangle are exact (whole-metre coordinates); the particle lattice and the elimination order
+/// of the direct solves differ by round-off, and each run converges to `solver.pseudo_tolerance`
+/// (1e-5 m/s against drift speeds of order 1 m/s) with Newton's quadratic tail, so the two may
+/// differ by far less than the tolerance's 1e-5 of the force: 1e-6 (PROPTEST_CASES=400 passed).
+const MIRROR_TOLERANCE_CONVERGED: f64 = 1e-6;
 
 /// Run the scene and its mirror image and compare the forces of every step.
 fn assert_mirror_symmetric(scene: &Scene, tolerance: f64) -> Result<(), TestCaseError> {

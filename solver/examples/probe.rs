@@ -1,3 +1,6 @@
+//! Print one line per step: force, iterations, final residual, where it is largest, and the
+//! residual history. `cargo run --release -p icepic-solver --example probe -- [SCENE.toml]
+//! [KEY=VALUE]...` (overrides as for `icepic run --set`).
 use icepic_solver::{Scene, Simulation};
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -161,7 +161,8 @@ pub struct Ice {
     pub thickness: f64,
     /// Initial concentration A (area fraction, 0 < A <= 1). Paper: 0.8.
     pub concentration: f64,
-    /// Upstream-most and downstream-most x of the initial cover (m). Paper: node 30 to node 130.
+    /// Smallest and largest x of the initial cover (m): with the drift toward -x, x_min is its
+    /// downstream edge and x_max its upstream edge. Paper: node 30 to node 130.
     pub x_min: f64,
     pub x_max: f64,
     /// Extent across the channel (m); defaults to the full width (`null` = wall to wall).

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Parser, Subcommand};
-use icepic_solver::{RunError, Scene, Simulation};
+use icepic_solver::{RunError, Scene};
 
 #[derive(Parser)]
 #[command(
@@ -27,6 +27,10 @@ enum Command {
     Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
     Golden(crate::cmd_golden::GoldenArgs),
+    /// Draw a run's figures (force history; concentration, -sigma_xx, velocity at a time).
+    Plot(crate::cmd_plot::PlotArgs),
+    /// Write the self-contained HTML verification report.
+    Report(crate::cmd_report::ReportArgs),
 }
 
 #[derive(clap::Args)]
@@ -45,6 +49,9 @@ struct RunArgs {
     /// Print one JSON object with the summary to stdout.
     #[arg(long)]
     json: bool,
+    /// Also draw the figures (as `icepic plot`) into the --out folder, fields at the force peak.
+    #[arg(long, requires = "out")]
+    plot: bool,
 }
 
 pub fn main() -> i32 {
@@ -63,6 +70,8 @@ pub fn main() -> i32 {
         }
         Command::Verify(args) => crate::cmd_verify::run(args),
         Command::Golden(args) => crate::cmd_golden::main(args),
+        Command::Plot(args) => crate::cmd_plot::run(args),
+        Command::Report(args) => crate::cmd_report::run(args),
     }
 }
 
@@ -87,9 +96,9 @@ fn run(args: RunArgs) -> i32 {
         }
     };
     let bar = progress_bar(scene.steps() as u64);
-    let result = Simulation::run(&scene, |k, _| bar.set_position(k as u64));
+    let result = icepic_viz::plot::run_capturing(&scene, args.plot, |k, _| bar.set_position(k as u64));
     bar.finish_and_clear();
-    let out = match result {
+    let (out, capture) = match result {
         Ok(o) => o,
         Err(RunError::Scene(e)) => {
             eprintln!("error: {e}");
@@ -101,9 +110,15 @@ fn run(args: RunArgs) -> i32 {
         }
     };
     if let Some(dir) = &args.out {
-        if let Err(e) = write_outputs(dir, &scene, &out, &args) {
+        if let Err(e) = write_outputs(dir, &scene, &out, &capture.snapshots, &args) {
             eprintln!("error: {e}");
             return 1;
+        }
+        if let Some(fields) = capture.peak.as_ref().filter(|_| args.plot) {
+            if let Err(e) = crate::cmd_plot::write_run_figures(dir, &scene, &out, fields) {
+                eprintln!("error: {e}");
+                return 1;
+            }
         }
     }
     let s = &out.summary;
@@ -147,7 +162,13 @@ fn progress_bar(len: u64) -> indicatif::ProgressBar {
 
 /// Write `run.mcap`, `scene.toml` and (with `--csv`) `force.csv` into `dir`, each through a
 /// temporary file and a rename; `run.mcap` first, and nothing if the run cannot be recorded.
-fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput, args: &RunArgs) -> Result<(), String> {
+fn write_outputs(
+    dir: &Path,
+    scene: &Scene,
+    out: &icepic_solver::RunOutput,
+    snapshots: &[icepic_viz::snapshot::FieldSnapshot],
+    args: &RunArgs,
+) -> Result<(), String> {
     use icepic_harness::recording::{self, Provenance, RecordingInput, SceneFile};
     let scene_file = match &args.scene {
         Some(p) => Some(SceneFile {
@@ -158,7 +179,8 @@ fn write_outputs(dir: &Path, scene: &Scene, out: &icepic_solver::RunOutput, args
     };
     let input =
         RecordingInput { scene, scene_file, overrides: &args.set, provenance: Provenance::current(), golden: None };
-    let bytes = recording::encode(out, &input).map_err(|e| e.to_string())?;
+    let fields = icepic_viz::snapshot::channels(snapshots);
+    let bytes = recording::encode_with_channels(out, &input, &fields).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     recording::write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
     atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;

@@ -2,6 +2,8 @@
 
 mod cli;
 mod cmd_golden;
+mod cmd_plot;
+mod cmd_report;
 mod cmd_verify;
 mod cmd_verify_hard;
 

@@ -12,6 +12,8 @@
 //!   commit, build profile, creation date, the `--set` overrides and the run summary;
 //! - metadata `icepic.golden` (golden files only): the golden's name and per-field tolerances;
 //! - attachment: the scene file as given (or the resolved scene for the built-in default).
+//! - optional further JSON channels ([`ExtraChannel`]), e.g. the field snapshots `/fields/cells`
+//!   and `/fields/nodes` (`foxglove.Grid`) that `icepic run` writes when `record.fields_every > 0`.
 //!
 //! Messages are chunked and zstd-compressed, with chunk and data-section CRCs; the writer is
 //! single-threaded and the header's library string is pinned, so a file's bytes depend only on
@@ -331,12 +333,61 @@ fn describe_diagnostics(key: &str) -> Option<&'static str> {
 
 /// Encode a run as MCAP bytes. Refuses a run with a non-finite value or no steps.
 pub fn encode(out: &RunOutput, input: &RecordingInput) -> Result<Vec<u8>, RecordingError> {
+    encode_with_channels(out, input, &[])
+}
+
+/// A JSON channel beside `/force` and `/diagnostics` (e.g. the `foxglove.Grid` field snapshots
+/// of `icepic-viz`): its topic, schema (a JSON schema) and messages with their log times (ns).
+/// [`decode`] skips such channels; [`read_channel`] reads one back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExtraChannel {
+    pub topic: String,
+    pub schema_name: String,
+    pub schema: Value,
+    pub messages: Vec<(u64, Value)>,
+}
+
+/// [`encode`] with extra JSON channels; their messages are interleaved with the steps' by log
+/// time (a message at time t is written after the step at t).
+pub fn encode_with_channels(
+    out: &RunOutput,
+    input: &RecordingInput,
+    extra: &[ExtraChannel],
+) -> Result<Vec<u8>, RecordingError> {
     let rec = Recording::from_run(out, input)?;
-    encode_recording(&rec).map_err(|e| RecordingError::Refused(format!("MCAP writer: {e}")))
+    encode_recording_with(&rec, extra).map_err(|e| RecordingError::Refused(format!("MCAP writer: {e}")))
+}
+
+/// The messages (log time in ns, JSON value) of one topic, in file order; empty when the file
+/// has no such channel.
+pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, String> {
+    let mut channel = None;
+    let mut out = Vec::new();
+    let opts = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
+    let records =
+        mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(|e| format!("not a valid MCAP file: {e}"))?;
+    for r in records {
+        use mcap::records::Record;
+        match r.map_err(|e| format!("corrupt or truncated MCAP file: {e}"))? {
+            Record::Channel(c) if c.topic == topic => channel = Some(c.id),
+            Record::Message { header, data } if Some(header.channel_id) == channel => {
+                let value: Value = serde_json::from_slice(&data)
+                    .map_err(|e| format!("{topic} message {} is not JSON: {e}", header.sequence))?;
+                out.push((header.log_time, value));
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
 }
 
 /// Encode a recording (from a run, or read back and edited) as MCAP bytes.
 pub fn encode_recording(rec: &Recording) -> Result<Vec<u8>, mcap::McapError> {
+    encode_recording_with(rec, &[])
+}
+
+/// [`encode_recording`] with extra JSON channels (see [`encode_with_channels`]).
+pub fn encode_recording_with(rec: &Recording, extra: &[ExtraChannel]) -> Result<Vec<u8>, mcap::McapError> {
     let options = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_threads(0)
@@ -349,13 +400,36 @@ pub fn encode_recording(rec: &Recording) -> Result<Vec<u8>, mcap::McapError> {
     let ds = w.add_schema("icepic.StepDiagnostics", "jsonschema", &serde_json::to_vec(&diag_schema).expect("json"))?;
     let fc = w.add_channel(fs, FORCE_TOPIC, "json", &BTreeMap::new())?;
     let dc = w.add_channel(ds, DIAGNOSTICS_TOPIC, "json", &BTreeMap::new())?;
+    let mut extra_ids = Vec::with_capacity(extra.len());
+    for e in extra {
+        let sid = w.add_schema(&e.schema_name, "jsonschema", &serde_json::to_vec(&e.schema).expect("json"))?;
+        extra_ids.push(w.add_channel(sid, &e.topic, "json", &BTreeMap::new())?);
+    }
+    let mut next = vec![0usize; extra.len()];
+    let mut write_extra = |w: &mut mcap::Writer<Cursor<Vec<u8>>>, until: u64| -> Result<(), mcap::McapError> {
+        for (c, e) in extra.iter().enumerate() {
+            while let Some((time, msg)) = e.messages.get(next[c]).filter(|(t, _)| *t <= until) {
+                next[c] += 1;
+                let header = mcap::records::MessageHeader {
+                    channel_id: extra_ids[c],
+                    sequence: next[c] as u32,
+                    log_time: *time,
+                    publish_time: *time,
+                };
+                w.write_to_known_channel(&header, &serde_json::to_vec(msg).expect("json"))?;
+            }
+        }
+        Ok(())
+    };
     for (k, ((f, d), &time)) in rec.force.iter().zip(&rec.diagnostics).zip(&rec.force_times).enumerate() {
         let sequence = (k + 1) as u32;
         for (channel_id, msg) in [(fc, f), (dc, d)] {
             let header = mcap::records::MessageHeader { channel_id, sequence, log_time: time, publish_time: time };
             w.write_to_known_channel(&header, &serde_json::to_vec(msg).expect("json"))?;
         }
+        write_extra(&mut w, time)?;
     }
+    write_extra(&mut w, u64::MAX)?;
     w.write_metadata(&mcap::records::Metadata { name: RUN_METADATA.into(), metadata: rec.run.clone() })?;
     if let Some(g) = &rec.golden {
         w.write_metadata(&mcap::records::Metadata { name: GOLDEN_METADATA.into(), metadata: g.clone() })?;

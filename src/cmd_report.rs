@@ -1,0 +1,132 @@
+//! `icepic report`: the self-contained HTML verification report (see `icepic_viz::report`).
+
+use std::path::PathBuf;
+
+use icepic_harness::recording::{self, Provenance};
+use icepic_harness::report::CheckResult;
+use icepic_harness::runner::Level;
+use icepic_viz::report::{self, ReportInputs, StudyInput};
+
+#[derive(clap::Args)]
+pub struct ReportArgs {
+    /// The HTML file to write (atomically: a temporary file, then a rename).
+    #[arg(long, default_value = "report.html", value_name = "FILE")]
+    pub out: PathBuf,
+    /// Level of the verification checks run for the report: test, quick, standard or full.
+    #[arg(long, default_value = "quick", value_parser = ["test", "quick", "standard", "full"])]
+    pub level: String,
+    /// Use these results (the output of `icepic verify --json`) instead of running the checks.
+    #[arg(long, value_name = "FILE", conflicts_with = "level")]
+    pub verify: Option<PathBuf>,
+    /// Include the figures of this run file (Figs 2-5).
+    #[arg(long, value_name = "RUN.mcap")]
+    pub run: Option<PathBuf>,
+    /// The study folder: study.json (Figs 6-9, Tables 1-2), kulluk.json, and any *.png.
+    #[arg(long, value_name = "DIR")]
+    pub study: Option<PathBuf>,
+    /// The speed report's JSON, for the work-precision diagram.
+    #[arg(long, value_name = "FILE")]
+    pub bench: Option<PathBuf>,
+}
+
+#[derive(serde::Deserialize)]
+struct VerifyJson {
+    level: String,
+    results: Vec<CheckResult>,
+}
+
+pub fn run(args: ReportArgs) -> i32 {
+    match build(&args) {
+        Ok(inputs) => {
+            let html = match report::render(&inputs) {
+                Ok(h) => h,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return 1;
+                }
+            };
+            if let Err(e) = recording::write_atomic(&args.out, html.as_bytes()) {
+                eprintln!("error: {e}");
+                return 1;
+            }
+            println!("wrote {} ({} KiB)", args.out.display(), html.len() / 1024);
+            0
+        }
+        Err((code, e)) => {
+            eprintln!("error: {e}");
+            code
+        }
+    }
+}
+
+fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
+    let bad = |e: String| (2, e);
+    let (level, verify_source, results) = match &args.verify {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
+            let j: VerifyJson = serde_json::from_str(&text)
+                .map_err(|e| bad(format!("{}: not the output of icepic verify --json: {e}", p.display())))?;
+            (j.level, format!("results read from {}", p.display()), j.results)
+        }
+        None => {
+            let level: Level = serde_json::from_value(serde_json::Value::String(args.level.clone()))
+                .map_err(|e| bad(format!("--level {}: {e}", args.level)))?;
+            let clock = std::time::Instant::now();
+            let results = icepic_harness::suite::run_all(level, |name| {
+                eprintln!("report: verify {name} ({} s)", clock.elapsed().as_secs())
+            });
+            (level.name().to_string(), "run for this report".to_string(), results)
+        }
+    };
+    let run_figures = match &args.run {
+        None => None,
+        Some(p) => {
+            let dir = tempdir_for_figures()?;
+            let out = icepic_viz::plot::plot_file(p, &dir, None).map_err(|e| (1, e))?;
+            let pics = read_pictures(&dir).map_err(|e| (1, e))?;
+            let _ = std::fs::remove_dir_all(&dir);
+            Some((format!("{}: {}.", p.display(), out.source.describe()), pics))
+        }
+    };
+    let bench = match &args.bench {
+        None => Err("run the speed report (issue 6) and pass its JSON with --bench FILE".to_string()),
+        Some(p) => std::fs::read_to_string(p)
+            .map_err(|e| format!("{}: {e}", p.display()))
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| format!("{}: not JSON: {e}", p.display()))),
+    };
+    let study = match &args.study {
+        None => {
+            Err("run icepic study and icepic validate kulluk into one folder and pass it with --study DIR".to_string())
+        }
+        Some(d) => StudyInput::read(d),
+    };
+    let p = Provenance::current();
+    Ok(ReportInputs {
+        level,
+        verify_source,
+        results,
+        solver_version: p.solver_version,
+        git_commit: p.git_commit,
+        created_utc: p.created_utc,
+        run_figures,
+        bench,
+        study,
+    })
+}
+
+fn tempdir_for_figures() -> Result<PathBuf, (i32, String)> {
+    let dir = std::env::temp_dir().join(format!("icepic-report-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| (1, format!("{}: {e}", dir.display())))?;
+    Ok(dir)
+}
+
+fn read_pictures(dir: &std::path::Path) -> Result<Vec<icepic_viz::figures::Picture>, String> {
+    icepic_viz::plot::FIGURES
+        .iter()
+        .map(|stem| {
+            let png = std::fs::read(dir.join(format!("{stem}.png"))).map_err(|e| e.to_string())?;
+            let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).map_err(|e| e.to_string())?;
+            Ok(icepic_viz::figures::Picture { width: 0, height: 0, png, svg })
+        })
+        .collect()
+}

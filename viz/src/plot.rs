@@ -1,0 +1,206 @@
+//! The figures of one run, as `icepic plot RUN.mcap` and `icepic run --plot` write them:
+//! `fig2_force.{png,svg}` (force history), and at a chosen time (default: the time of the peak
+//! of Fx by the mask reaction) `fig3_concentration`, `fig4_sigma_xx` and `fig5_velocity`.
+//!
+//! The fields come from the run file's `foxglove.Grid` snapshots when it has them (the nearest
+//! snapshot to the chosen time), otherwise from a rerun of the stored scene up to that time
+//! (the solver is deterministic on one machine, `harness/tests/same_machine_determinism.rs`).
+
+use std::path::{Path, PathBuf};
+
+use icepic_harness::recording::{self, Recording};
+use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, Summary};
+
+use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
+use crate::snapshot::{self, FieldSnapshot};
+
+/// Where the field figures' data came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FieldSource {
+    /// A snapshot stored in the run file, at time `t` (s).
+    Recorded { t: f64 },
+    /// A rerun of the stored scene up to `t` (s).
+    Rerun { t: f64 },
+    /// Captured while the run was going (`icepic run --plot`).
+    Live { t: f64 },
+}
+
+impl FieldSource {
+    pub fn time(&self) -> f64 {
+        match *self {
+            FieldSource::Recorded { t } | FieldSource::Rerun { t } | FieldSource::Live { t } => t,
+        }
+    }
+    pub fn describe(&self) -> String {
+        match *self {
+            FieldSource::Recorded { t } => format!("fields at t = {t} s read from the run file's snapshots"),
+            FieldSource::Rerun { t } => {
+                format!("fields at t = {t} s computed by rerunning the stored scene (the file has no snapshots)")
+            }
+            FieldSource::Live { t } => format!("fields at t = {t} s captured during the run"),
+        }
+    }
+}
+
+/// The figure files, by stem; each is written as `.png` and `.svg`.
+pub const FIGURES: [&str; 4] = ["fig2_force", "fig3_concentration", "fig4_sigma_xx", "fig5_velocity"];
+
+/// What a plot wrote.
+#[derive(Debug, Clone)]
+pub struct PlotOutput {
+    pub files: Vec<PathBuf>,
+    pub source: FieldSource,
+    /// The time asked for (s): the requested one or the peak's.
+    pub requested_time: f64,
+}
+
+/// A run's scene title: shape, width, h, V, phi.
+pub fn describe_scene(scene: &Scene) -> String {
+    let shapes: Vec<String> =
+        scene.structures().iter().map(|s| format!("{} {} m", s.shape.name().replace('_', " "), s.width)).collect();
+    format!(
+        "{}, h = {} m, V = {} m/s, φ = {}°, {} m cells",
+        shapes.join(" + "),
+        scene.ice.thickness,
+        scene.drift.speed,
+        scene.rheology.friction_angle_deg,
+        scene.domain.cell_size
+    )
+}
+
+fn frame(scene: &Scene, title: String) -> MapFrame {
+    MapFrame { length: scene.domain.length, width: scene.domain.width, structures: scene.structures().to_vec(), title }
+}
+
+/// The four pictures of a run: force history (marking the fields' time) and the fields.
+pub fn pictures(scene: &Scene, forces: &[ForceSample], fields: &FieldSnapshot) -> Result<Vec<Picture>, String> {
+    let what = describe_scene(scene);
+    let t = fields.t;
+    let history = ForceHistory {
+        title: format!("Force on the structure: {what}"),
+        samples: forces.iter().map(|f| (f.t, f.fx, f.fx_line, f.fy)).collect(),
+        marker: Some(t),
+    };
+    Ok(vec![
+        figures::render(&history)?,
+        figures::render(&FieldMap::concentration(frame(scene, format!("Ice concentration at t = {t} s")), fields))?,
+        figures::render(&FieldMap::sigma_xx(
+            frame(scene, format!("Stress −σxx (compressive positive) at t = {t} s")),
+            fields,
+        ))?,
+        figures::render(&VelocityField::new(frame(scene, format!("Ice velocity at t = {t} s")), fields))?,
+    ])
+}
+
+/// Write the pictures of [`pictures`] into `dir` (each through a temporary file and a rename).
+pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let mut files = Vec::new();
+    for (stem, p) in FIGURES.iter().zip(pics) {
+        for (ext, bytes) in [("png", p.png.as_slice()), ("svg", p.svg.as_bytes())] {
+            let path = dir.join(format!("{stem}.{ext}"));
+            recording::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
+            files.push(path);
+        }
+    }
+    Ok(files)
+}
+
+/// The force samples of a recording.
+pub fn forces_of(rec: &Recording) -> Result<Vec<ForceSample>, String> {
+    rec.force
+        .iter()
+        .enumerate()
+        .map(|(k, v)| serde_json::from_value(v.clone()).map_err(|e| format!("/force message {k}: {e}")))
+        .collect()
+}
+
+/// The time of the peak of Fx (mask reaction), the first one if several are equal.
+pub fn peak_time(forces: &[ForceSample]) -> f64 {
+    let mut best = (f64::NEG_INFINITY, forces.first().map_or(0.0, |f| f.t));
+    for f in forces {
+        if f.fx > best.0 {
+            best = (f.fx, f.t);
+        }
+    }
+    best.1
+}
+
+/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
+/// capture its fields.
+pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
+    let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
+    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
+    for _ in 0..steps {
+        sim.step(&mut state).map_err(|e| format!("rerunning the stored scene: {e}"))?;
+    }
+    Ok(FieldSnapshot::capture(&sim, &state))
+}
+
+/// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
+/// the peak's time).
+pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutput, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let rec = recording::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
+    let forces = forces_of(&rec)?;
+    let requested_time = time.unwrap_or_else(|| peak_time(&forces));
+    let snapshots = snapshot::read_snapshots(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (fields, source) = match snapshots
+        .into_iter()
+        .min_by(|a, b| (a.t - requested_time).abs().total_cmp(&(b.t - requested_time).abs()))
+    {
+        Some(s) => {
+            let t = s.t;
+            (s, FieldSource::Recorded { t })
+        }
+        None => {
+            let s = rerun_to(&scene, requested_time)?;
+            let t = s.t;
+            (s, FieldSource::Rerun { t })
+        }
+    };
+    let files = write_pictures(dir, &pictures(&scene, &forces, &fields)?)?;
+    Ok(PlotOutput { files, source, requested_time })
+}
+
+/// What `icepic run` keeps beside the force history.
+#[derive(Debug, Clone, Default)]
+pub struct Capture {
+    /// Every `record.fields_every`-th step (none when it is 0).
+    pub snapshots: Vec<FieldSnapshot>,
+    /// The fields at the peak of Fx (mask reaction), when asked for.
+    pub peak: Option<FieldSnapshot>,
+}
+
+/// Run a scene as `Simulation::run` does, keeping the field snapshots the scene asks for
+/// (`record.fields_every`) and, with `keep_peak`, the fields at the force peak.
+pub fn run_capturing(
+    scene: &Scene,
+    keep_peak: bool,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<(RunOutput, Capture), RunError> {
+    let clock = std::time::Instant::now();
+    let (mut sim, mut state) = Simulation::new(scene)?;
+    let steps = scene.steps();
+    let every = scene.record.fields_every as usize;
+    let mut out =
+        RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
+    let mut cap = Capture::default();
+    let mut best = f64::NEG_INFINITY;
+    for _ in 0..steps {
+        let rec = sim.step(&mut state)?;
+        if every > 0 && state.step % every == 0 {
+            cap.snapshots.push(FieldSnapshot::capture(&sim, &state));
+        }
+        if keep_peak && rec.force.fx > best {
+            best = rec.force.fx;
+            cap.peak = Some(FieldSnapshot::capture(&sim, &state));
+        }
+        out.forces.push(rec.force);
+        out.diagnostics.push(rec.diagnostics);
+        progress(state.step, steps);
+    }
+    out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
+    Ok((out, cap))
+}

@@ -1,0 +1,672 @@
+//! `icepic report`: one self-contained HTML file (every picture an inline base64 PNG, the
+//! style inline, no script, no link to anything outside the file) with
+//! 1. the verification table of `icepic verify` (every claim, its value, bound and verdict, the
+//!    evidence tables folded);
+//! 2. the convergence plots: peak and plateau-mean Fx against cell size, time step and particles
+//!    per cell with the GCI band of the finest solution, from the `grid_convergence` claims;
+//! 3. optionally the figures of one run (`--run RUN.mcap`, the paper's Figs 2-5);
+//! 4. the work-precision diagram, from the speed report's JSON (`--bench FILE`);
+//! 5. the parametric study (`--study DIR`: `DIR/study.json`): Figs 6-9 and Tables 1-2 beside
+//!    the paper's, and the Kulluk comparison (`DIR/kulluk.json`).
+//!
+//! Inputs 4 and 5 come from other commands; a missing one is a section that says
+//! "not available" and how to make it. Their JSON layouts (read leniently: unknown keys are
+//! ignored, and a file that does not match is shown as plain tables) are in the README,
+//! section "The report's inputs".
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+use icepic_harness::report::{num, CheckResult, Verdict};
+use serde_json::Value;
+
+use crate::figures::{self, Picture, Series, XyChart};
+
+/// The paper's Table 1 (maximum force, MN) and Table 2 (shape coefficient S of Eq. 4.4).
+pub const PAPER_SHAPES: [(&str, &str, f64, f64); 5] = [
+    ("square", "Square, 100 m wide", 0.502, 0.30),
+    ("octagon", "Octagon, 100 m wide", 0.452, 0.27),
+    ("circle", "Circle, 100 m wide", 0.424, 0.25),
+    ("diamond", "Diamond, 100 m wide", 0.399, 0.24),
+    ("rotated_square", "Rotated square, 141 m wide", 0.490, 0.29),
+];
+
+/// Eq. 4.4 of the paper (MN): F = S exp(1.07 V) h^1.67 (sin phi / sin 40 deg)^1.8.
+pub fn paper_fit(s: f64, speed: f64, thickness: f64, phi_deg: f64) -> f64 {
+    s * (1.07 * speed).exp() * thickness.powf(1.67) * (phi_deg.to_radians().sin() / 40f64.to_radians().sin()).powf(1.8)
+}
+
+/// Everything the report shows.
+#[derive(Debug, Clone)]
+pub struct ReportInputs {
+    /// The level the verification ran at (`quick`, ...), and where its results came from.
+    pub level: String,
+    pub verify_source: String,
+    pub results: Vec<CheckResult>,
+    pub solver_version: String,
+    pub git_commit: Option<String>,
+    pub created_utc: String,
+    /// Figures of one run, with a caption (from [`crate::plot::pictures`]).
+    pub run_figures: Option<(String, Vec<Picture>)>,
+    /// The speed report's JSON (`--bench FILE`), or why it is missing.
+    pub bench: Result<Value, String>,
+    /// The study folder (`--study DIR`), or why it is missing.
+    pub study: Result<StudyInput, String>,
+}
+
+/// What a study folder holds.
+#[derive(Debug, Clone, Default)]
+pub struct StudyInput {
+    pub dir: PathBuf,
+    pub study: Option<Value>,
+    pub kulluk: Option<Value>,
+    /// Pictures the study drew itself (`DIR/*.png`), by file name.
+    pub images: Vec<(String, Vec<u8>)>,
+    /// Force histories of the shape runs, by shape: (t s, Fx N).
+    pub histories: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+impl StudyInput {
+    /// Read `dir/study.json`, `dir/kulluk.json`, `dir/*.png`, and the run files the study names.
+    pub fn read(dir: &Path) -> Result<StudyInput, String> {
+        if !dir.is_dir() {
+            return Err(format!("{}: no such folder", dir.display()));
+        }
+        let json = |name: &str| -> Result<Option<Value>, String> {
+            let p = dir.join(name);
+            if !p.exists() {
+                return Ok(None);
+            }
+            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: not JSON: {e}", p.display()))
+        };
+        let mut input = StudyInput {
+            dir: dir.to_path_buf(),
+            study: json("study.json")?,
+            kulluk: json("kulluk.json")?,
+            ..Default::default()
+        };
+        let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map_err(|e| format!("{}: {e}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "png"))
+            .collect();
+        names.sort();
+        for p in names {
+            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            input.images.push((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), bytes));
+        }
+        if let Some(shapes) = input.study.as_ref().and_then(|s| s.get("shapes")).and_then(Value::as_array) {
+            for s in shapes {
+                let name = s.get("shape").and_then(Value::as_str).unwrap_or("?").to_string();
+                if let Some(h) = s.get("history").and_then(Value::as_array) {
+                    let pts =
+                        h.iter().filter_map(|p| Some((p.get(0)?.as_f64()?, p.get(1)?.as_f64()?))).collect::<Vec<_>>();
+                    input.histories.push((name, pts));
+                } else if let Some(run) = s.get("run").and_then(Value::as_str) {
+                    let rec = icepic_harness::recording::read(&dir.join(run)).map_err(|e| e.to_string())?;
+                    let (t, fx) = (rec.series("force.t")?, rec.series("force.fx")?);
+                    input.histories.push((name, t.into_iter().zip(fx).collect()));
+                }
+            }
+        }
+        if input.study.is_none() && input.kulluk.is_none() && input.images.is_empty() {
+            return Err(format!("{}: holds neither study.json, kulluk.json nor pictures", dir.display()));
+        }
+        Ok(input)
+    }
+}
+
+pub fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn img(png: &[u8], alt: &str) -> String {
+    format!(
+        "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
+        escape(alt),
+        base64::engine::general_purpose::STANDARD.encode(png)
+    )
+}
+
+fn figure(p: &Picture, caption: &str) -> String {
+    format!("<figure>{}<figcaption>{}</figcaption></figure>\n", img(&p.png, caption), escape(caption))
+}
+
+fn not_available(what: &str, how: &str) -> String {
+    format!("<p class=\"na\">{} not available: {}</p>\n", escape(what), escape(how))
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
+table{border-collapse:collapse;margin:1em 0;font-size:0.9em}th,td{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
+th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}\
+.pass{color:#17692a;font-weight:bold}.fail{color:#b00020;font-weight:bold}.info{color:#555}\
+.na{color:#8a5a00;background:#fff6e0;padding:0.5em;border-left:4px solid #e0a000}\
+figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.9em;color:#444}\
+details{margin:0.2em 0}summary{cursor:pointer}code{background:#f4f4f4;padding:0 3px}";
+
+/// The report as one HTML document.
+pub fn render(r: &ReportInputs) -> Result<String, String> {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>icepic verification report</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
+    );
+    let _ = writeln!(h, "<h1>icepic verification report</h1>");
+    let _ = writeln!(
+        h,
+        "<p>Solver {} &middot; commit <code>{}</code> &middot; written {} &middot; checks at the <b>{}</b> level ({}).</p>",
+        escape(&r.solver_version),
+        escape(r.git_commit.as_deref().unwrap_or("unknown")),
+        escape(&r.created_utc),
+        escape(&r.level),
+        escape(&r.verify_source)
+    );
+    h.push_str(
+        "<p>The model is that of Sayed, Frederking &amp; Barker (ISOPE 2000); the figure numbers are the paper's.</p>\n",
+    );
+    h.push_str(
+        "<ol><li><a href=\"#verification\">Verification</a></li><li><a href=\"#convergence\">Convergence</a></li>\
+<li><a href=\"#run\">Figures of a run (Figs 2-5)</a></li><li><a href=\"#speed\">Work and precision</a></li>\
+<li><a href=\"#study\">Parametric study (Figs 6-9, Tables 1-2)</a></li><li><a href=\"#kulluk\">Kulluk</a></li></ol>\n",
+    );
+    verification_section(&mut h, &r.results);
+    convergence_section(&mut h, &r.results)?;
+    h.push_str("<h2 id=\"run\">Figures of a run (Figs 2-5)</h2>\n");
+    match &r.run_figures {
+        Some((caption, pics)) => {
+            let _ = writeln!(h, "<p>{}</p>", escape(caption));
+            let names = [
+                "Fig. 2: force history, both force methods",
+                "Fig. 3: ice concentration",
+                "Fig. 4: -sigma_xx, compressive positive",
+                "Fig. 5: velocity vectors",
+            ];
+            for (p, n) in pics.iter().zip(names) {
+                h.push_str(&figure(p, n));
+            }
+        }
+        None => h.push_str(&not_available(
+            "Run figures",
+            "pass a run file, e.g. icepic run --out base && icepic report --run base/run.mcap",
+        )),
+    }
+    speed_section(&mut h, &r.bench)?;
+    study_sections(&mut h, &r.study)?;
+    h.push_str("</body>\n</html>\n");
+    Ok(h)
+}
+
+fn verdict_cell(v: Verdict) -> String {
+    let class = match v {
+        Verdict::Pass => "pass",
+        Verdict::Fail => "fail",
+        Verdict::Info => "info",
+    };
+    format!("<td class=\"{class}\">{}</td>", v.label())
+}
+
+fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
+    let mut t = String::from("<table><tr>");
+    for c in columns {
+        let _ = write!(t, "<th>{}</th>", escape(c));
+    }
+    t.push_str("</tr>\n");
+    for r in rows {
+        t.push_str("<tr>");
+        for c in r {
+            let class = if c.parse::<f64>().is_ok() { " class=\"num\"" } else { "" };
+            let _ = write!(t, "<td{class}>{}</td>", escape(c));
+        }
+        t.push_str("</tr>\n");
+    }
+    t.push_str("</table>\n");
+    t
+}
+
+fn verification_section(h: &mut String, results: &[CheckResult]) {
+    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
+    let _ = writeln!(
+        h,
+        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims, <span class=\"{}\">{} failed</span>. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
+        results.len(),
+        if failed > 0 { "fail" } else { "pass" },
+        failed
+    );
+    h.push_str(
+        "<table><tr><th>claim</th><th>measured</th><th>expected</th><th>verdict</th><th>what and why</th></tr>\n",
+    );
+    for r in results {
+        let _ = write!(
+            h,
+            "<tr><td><code>{}</code></td><td class=\"num\">{}</td><td>{}</td>{}<td>{}<br><i>{}</i>; tolerance: {}",
+            escape(&r.id),
+            escape(&num(r.measured)),
+            escape(&r.expected.describe()),
+            verdict_cell(r.verdict),
+            escape(&r.claim),
+            escape(&r.quantity),
+            escape(&r.tolerance_source)
+        );
+        if !r.notes.is_empty() {
+            let _ = write!(h, "<br>notes: {}", escape(&r.notes.join("; ")));
+        }
+        if !r.evidence.rows.is_empty() {
+            let rows: Vec<Vec<String>> =
+                r.evidence.rows.iter().map(|row| row.iter().map(|c| c.to_string()).collect()).collect();
+            let _ =
+                write!(h, "<details><summary>evidence</summary>{}</details>", table_html(&r.evidence.columns, &rows));
+        }
+        h.push_str("</td></tr>\n");
+    }
+    h.push_str("</table>\n");
+}
+
+/// One refinement study's points from its `grid_convergence` claims.
+#[derive(Debug, Clone)]
+pub struct ConvergenceSeries {
+    pub study: String,
+    pub quantity: String,
+    /// (step, value N), fine to coarse as in the evidence.
+    pub points: Vec<(f64, f64)>,
+    pub gci_fine: f64,
+    pub extrapolated: f64,
+    pub verdict: Verdict,
+}
+
+/// The series of every `grid_convergence.<study>.<quantity>` claim.
+pub fn convergence_series(results: &[CheckResult]) -> Vec<ConvergenceSeries> {
+    results
+        .iter()
+        .filter(|r| r.check == "grid_convergence")
+        .filter_map(|r| {
+            let mut parts = r.id.splitn(3, '.').skip(1);
+            let (study, quantity) = (parts.next()?.to_string(), parts.next()?.to_string());
+            let value_col = r.evidence.columns.iter().position(|c| c == "value")?;
+            let points = r
+                .evidence
+                .rows
+                .iter()
+                .filter_map(|row| Some((cell_f64(row.first()?)?, cell_f64(row.get(value_col)?)?)))
+                .collect();
+            Some(ConvergenceSeries {
+                study,
+                quantity,
+                points,
+                gci_fine: r.metrics.get("gci_fine").copied().unwrap_or(f64::NAN),
+                extrapolated: r.metrics.get("extrapolated").copied().unwrap_or(f64::NAN),
+                verdict: r.verdict,
+            })
+        })
+        .collect()
+}
+
+fn cell_f64(c: &icepic_harness::report::Cell) -> Option<f64> {
+    use icepic_harness::report::Cell;
+    match c {
+        Cell::Num(x) => Some(*x),
+        Cell::Int(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// The convergence chart of one study: every quantity's points, its GCI band around the finest
+/// value, and the Richardson-extrapolated value.
+pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart {
+    let (x_label, to_x): (&str, fn(f64) -> f64) = match study {
+        "grid" => ("cell size dx (m)", |h| h),
+        "time_step" => ("time step dt (s)", |h| h),
+        "particles_per_cell" => ("particles per cell at concentration 1 (h = ppc^-1/2)", |h| (h * h).recip()),
+        _ => ("step h", |h| h),
+    };
+    let mut out = Vec::new();
+    for s in series {
+        let mn: Vec<(f64, f64)> = s.points.iter().map(|&(h, f)| (to_x(h), f * 1e-6)).collect();
+        let f1 = mn.first().map_or(f64::NAN, |p| p.1);
+        let name = s.quantity.replace("_fx", " Fx").replace('_', " ");
+        let mut pts = Series::points(
+            format!("{name} ({}; GCI_fine = {:.2} %)", s.verdict.label(), 100.0 * s.gci_fine),
+            mn.clone(),
+        );
+        if s.gci_fine.is_finite() {
+            let half = (s.gci_fine * f1).abs();
+            pts.band = Some((f1 - half, f1 + half));
+        }
+        out.push(pts);
+        if s.extrapolated.is_finite() {
+            let xs: Vec<f64> = mn.iter().map(|p| p.0).collect();
+            let (lo, hi) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(0.0, f64::max));
+            out.push(Series::curve(
+                format!("{name}, Richardson extrapolation"),
+                vec![(lo, s.extrapolated * 1e-6), (hi, s.extrapolated * 1e-6)],
+            ));
+        }
+    }
+    XyChart {
+        title: format!("Convergence under {} refinement", study.replace('_', " ")),
+        x_label: x_label.into(),
+        y_label: "force Fx (MN)".into(),
+        log_x: true,
+        log_y: false,
+        y_from_zero: false,
+        series: out,
+    }
+}
+
+fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), String> {
+    h.push_str("<h2 id=\"convergence\">Convergence</h2>\n");
+    let all = convergence_series(results);
+    if all.is_empty() {
+        h.push_str(&not_available("Convergence plots", "the verification results hold no grid_convergence claims"));
+        return Ok(());
+    }
+    h.push_str("<p>The shaded band is the finest solution &plusmn; its GCI (Celik et al. 2008, safety factor 1.25); the dashed line is the Richardson-extrapolated value.</p>\n");
+    let mut studies: Vec<&str> = all.iter().map(|s| s.study.as_str()).collect();
+    studies.dedup();
+    for study in studies {
+        let series: Vec<&ConvergenceSeries> = all.iter().filter(|s| s.study == study).collect();
+        let pic = figures::render(&convergence_chart(study, &series))?;
+        h.push_str(&figure(&pic, &format!("Force against the {} (grid_convergence.{study})", study.replace('_', " "))));
+    }
+    Ok(())
+}
+
+/// Points of a work-precision diagram: (label, wall s, error), from the speed report's JSON.
+/// Accepted: an array `work_precision` (or `points`) of objects with a `label` (or `method`,
+/// `solver`), a time (`wall_seconds`, `wall_s`, `seconds`, `time_s`) and an `error`.
+pub fn work_precision_points(bench: &Value) -> Vec<(String, f64, f64)> {
+    let arr = ["work_precision", "points"].iter().find_map(|k| bench.get(*k).and_then(Value::as_array));
+    let Some(arr) = arr else { return Vec::new() };
+    arr.iter()
+        .filter_map(|p| {
+            let label =
+                ["label", "method", "solver"].iter().find_map(|k| p.get(*k).and_then(Value::as_str)).unwrap_or("run");
+            let time = ["wall_seconds", "wall_s", "seconds", "time_s"].iter().find_map(|k| p.get(*k)?.as_f64())?;
+            let error = ["error", "relative_error"].iter().find_map(|k| p.get(*k)?.as_f64())?;
+            Some((label.to_string(), time, error))
+        })
+        .collect()
+}
+
+fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), String> {
+    h.push_str("<h2 id=\"speed\">Work and precision</h2>\n");
+    let bench = match bench {
+        Ok(b) => b,
+        Err(why) => {
+            h.push_str(&not_available("The work-precision diagram", why));
+            return Ok(());
+        }
+    };
+    let pts = work_precision_points(bench);
+    if pts.is_empty() {
+        h.push_str(&not_available(
+            "The work-precision diagram",
+            "the --bench file has no work_precision points (label, wall_seconds, error); its content follows",
+        ));
+    } else {
+        let mut labels: Vec<&str> = pts.iter().map(|p| p.0.as_str()).collect();
+        labels.sort();
+        labels.dedup();
+        let series = labels
+            .iter()
+            .map(|l| {
+                let mut xy: Vec<(f64, f64)> = pts.iter().filter(|p| p.0 == *l).map(|p| (p.1, p.2)).collect();
+                xy.sort_by(|a, b| a.0.total_cmp(&b.0));
+                Series::points(*l, xy)
+            })
+            .collect();
+        let chart = XyChart {
+            title: "Work-precision diagram".into(),
+            x_label: "wall time (s)".into(),
+            y_label: "error against the reference".into(),
+            log_x: true,
+            log_y: true,
+            y_from_zero: false,
+            series,
+        };
+        h.push_str(&figure(&figures::render(&chart)?, "Error against wall time, one line per method or setting"));
+    }
+    h.push_str(&generic(bench));
+    Ok(())
+}
+
+/// Any JSON as HTML: arrays of objects as tables, objects as nested lists.
+pub fn generic(v: &Value) -> String {
+    match v {
+        Value::Array(a) if !a.is_empty() && a.iter().all(Value::is_object) => {
+            let mut cols: Vec<String> = Vec::new();
+            for o in a {
+                for k in o.as_object().expect("object").keys() {
+                    if !cols.contains(k) {
+                        cols.push(k.clone());
+                    }
+                }
+            }
+            let rows: Vec<Vec<String>> =
+                a.iter().map(|o| cols.iter().map(|c| o.get(c).map_or(String::new(), scalar)).collect()).collect();
+            table_html(&cols, &rows)
+        }
+        Value::Object(o) => {
+            let mut s = String::from("<ul>");
+            for (k, x) in o {
+                let _ = write!(s, "<li><b>{}</b>: {}</li>", escape(k), generic(x));
+            }
+            s.push_str("</ul>");
+            s
+        }
+        _ => escape(&scalar(v)),
+    }
+}
+
+fn scalar(v: &Value) -> String {
+    match v {
+        Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| if n.is_f64() { num(x) } else { n.to_string() }),
+        Value::String(s) => s.clone(),
+        Value::Null => "null".into(),
+        Value::Array(a) if a.len() > 12 => format!("[{} values]", a.len()),
+        other => other.to_string(),
+    }
+}
+
+fn shape_row(study: &Value, shape: &str) -> Option<Value> {
+    study.get("shapes")?.as_array()?.iter().find(|s| s.get("shape").and_then(Value::as_str) == Some(shape)).cloned()
+}
+
+fn f(v: Option<&Value>) -> Option<f64> {
+    v.and_then(Value::as_f64)
+}
+
+fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<(), String> {
+    h.push_str("<h2 id=\"study\">Parametric study (Figs 6-9, Tables 1-2)</h2>\n");
+    let input = match study {
+        Ok(s) => s,
+        Err(why) => {
+            h.push_str(&not_available("The parametric study", why));
+            h.push_str(&paper_tables_only());
+            h.push_str("<h2 id=\"kulluk\">Kulluk</h2>\n");
+            h.push_str(&not_available("The Kulluk comparison", why));
+            return Ok(());
+        }
+    };
+    let _ = writeln!(h, "<p>From <code>{}</code>.</p>", escape(&input.dir.display().to_string()));
+    if !input.histories.is_empty() {
+        let series = input
+            .histories
+            .iter()
+            .map(|(name, pts)| {
+                let mut s = Series::points(name.replace('_', " "), pts.iter().map(|&(t, fx)| (t, fx * 1e-6)).collect());
+                s.markers = false;
+                s
+            })
+            .collect();
+        let chart = XyChart {
+            title: "Fig. 6: total force for structures of various shapes".into(),
+            x_label: "time t (s)".into(),
+            y_label: "Fx (MN)".into(),
+            log_x: false,
+            log_y: false,
+            y_from_zero: true,
+            series,
+        };
+        h.push_str(&figure(
+            &figures::render(&chart)?,
+            "Fig. 6: force histories by shape (h = 1 m, V = 0.5 m/s, φ = 40°)",
+        ));
+    }
+    match &input.study {
+        Some(s) => {
+            for (key, fig, x_label, to_x, fit) in sweeps() {
+                if let Some(chart) = sweep_chart(s, key, fig, x_label, to_x, fit) {
+                    h.push_str(&figure(&figures::render(&chart)?, &chart.title));
+                }
+            }
+            h.push_str(&study_tables(s));
+        }
+        None => {
+            h.push_str(&not_available("study.json", "the folder has no study.json"));
+            h.push_str(&paper_tables_only());
+        }
+    }
+    for (name, png) in &input.images {
+        h.push_str(&format!(
+            "<figure>{}<figcaption>{} (drawn by the study)</figcaption></figure>\n",
+            img(png, name),
+            escape(name)
+        ));
+    }
+    h.push_str("<h2 id=\"kulluk\">Kulluk</h2>\n");
+    h.push_str("<p>Paper: Gulf Kulluk, 70 m at the waterline, managed ice h = 2 m, drift 0.25-0.50 m/s; measured mooring forces less than 0.8 to 1.0 MN (Wright 1999); the paper's Eq. 4.4 with φ = 30° gives 0.66-0.86 MN.</p>\n");
+    match &input.kulluk {
+        Some(k) => h.push_str(&generic(k)),
+        None => h.push_str(&not_available(
+            "The Kulluk comparison",
+            "run icepic validate kulluk into the study folder (kulluk.json)",
+        )),
+    }
+    Ok(())
+}
+
+type Sweep = (&'static str, &'static str, &'static str, fn(f64) -> f64, fn(f64, f64) -> f64);
+
+/// The study's sweeps: key in study.json, figure title, x label, x from the swept value, and
+/// the paper's fit (MN) at x for shape coefficient S.
+fn sweeps() -> [Sweep; 3] {
+    [
+        (
+            "thickness",
+            "Fig. 7: total force against ice thickness",
+            "ice thickness h (m)",
+            |h| h,
+            |s, h| paper_fit(s, 0.5, h, 40.0),
+        ),
+        (
+            "friction_angle",
+            "Fig. 8: total force against sin φ",
+            "sin φ (-)",
+            |phi| phi.to_radians().sin(),
+            |s, sphi| paper_fit(s, 0.5, 1.0, sphi.asin().to_degrees()),
+        ),
+        (
+            "speed",
+            "Fig. 9: total force against ice velocity",
+            "ice velocity V (m/s)",
+            |v| v,
+            |s, v| paper_fit(s, v, 1.0, 40.0),
+        ),
+    ]
+}
+
+/// A sweep `study.sweeps.<key>`: `{shape?, points: [{value, peak_fx_n}]}`.
+fn sweep_chart(
+    study: &Value,
+    key: &str,
+    title: &str,
+    x_label: &str,
+    to_x: fn(f64) -> f64,
+    fit: fn(f64, f64) -> f64,
+) -> Option<XyChart> {
+    let sweep = study.get("sweeps")?.get(key)?;
+    let shape = sweep.get("shape").and_then(Value::as_str).unwrap_or("circle");
+    let mut pts: Vec<(f64, f64)> = sweep
+        .get("points")?
+        .as_array()?
+        .iter()
+        .filter_map(|p| Some((to_x(f(p.get("value"))?), f(p.get("peak_fx_n"))? * 1e-6)))
+        .collect();
+    if pts.is_empty() {
+        return None;
+    }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let s = PAPER_SHAPES.iter().find(|p| p.0 == shape).map_or(0.25, |p| p.3);
+    let (lo, hi) = (pts[0].0, pts[pts.len() - 1].0);
+    let curve = (0..=40).map(|k| lo + (hi - lo) * k as f64 / 40.0).map(|x| (x, fit(s, x))).collect();
+    Some(XyChart {
+        title: format!("{title} ({})", shape.replace('_', " ")),
+        x_label: x_label.into(),
+        y_label: "peak Fx (MN)".into(),
+        log_x: false,
+        log_y: false,
+        y_from_zero: true,
+        series: vec![Series::points("icepic", pts), Series::curve(format!("paper, Eq. 4.4 with S = {s}"), curve)],
+    })
+}
+
+fn paper_tables_only() -> String {
+    let rows: Vec<Vec<String>> = PAPER_SHAPES
+        .iter()
+        .map(|(_, name, fmax, s)| {
+            vec![name.to_string(), format!("{fmax:.3}"), format!("{:.2}", fmax / 0.502), format!("{s:.2}")]
+        })
+        .collect();
+    format!(
+        "<p>The paper's Tables 1 and 2, for comparison when the study is run:</p>{}",
+        table_html(
+            &["structure".into(), "paper max force (MN)".into(), "paper normalised".into(), "paper S".into()],
+            &rows
+        )
+    )
+}
+
+/// Tables 1 and 2 beside the paper's: `study.shapes[] = {shape, peak_fx_n}` and
+/// `study.shape_coefficients[] = {shape, s}`.
+fn study_tables(study: &Value) -> String {
+    let square = shape_row(study, "square").and_then(|r| f(r.get("peak_fx_n")));
+    let mut t1 = Vec::new();
+    let mut t2 = Vec::new();
+    for (key, name, fmax, s) in PAPER_SHAPES {
+        let ours = shape_row(study, key).and_then(|r| f(r.get("peak_fx_n"))).map(|x| x * 1e-6);
+        let fmt = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
+        let norm = ours.zip(square).map(|(o, q)| o / (q * 1e-6));
+        let diff = ours.map(|o| 100.0 * (o - fmax) / fmax);
+        t1.push(vec![
+            name.to_string(),
+            fmt(ours, 3),
+            format!("{fmax:.3}"),
+            fmt(diff, 1),
+            fmt(norm, 2),
+            format!("{:.2}", fmax / 0.502),
+        ]);
+        let our_s = study
+            .get("shape_coefficients")
+            .and_then(Value::as_array)
+            .and_then(|a| a.iter().find(|x| x.get("shape").and_then(Value::as_str) == Some(key)))
+            .and_then(|x| f(x.get("s")));
+        t2.push(vec![name.to_string(), fmt(our_s, 2), format!("{s:.2}")]);
+    }
+    format!(
+        "<h3>Table 1: maximum force, base case</h3>{}<h3>Table 2: shape coefficient S of Eq. 4.4</h3>{}",
+        table_html(
+            &[
+                "structure".into(),
+                "icepic (MN)".into(),
+                "paper (MN)".into(),
+                "difference (%)".into(),
+                "icepic normalised".into(),
+                "paper normalised".into()
+            ],
+            &t1
+        ),
+        table_html(&["structure".into(), "icepic S".into(), "paper S".into()], &t2)
+    )
+}

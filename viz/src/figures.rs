@@ -537,14 +537,16 @@ pub struct Series {
     pub dashed: bool,
     /// A horizontal band (lo, hi) in this series' colour (e.g. the GCI band).
     pub band: Option<(f64, f64)>,
+    /// Index into the palette; default: the series' position.
+    pub color: Option<usize>,
 }
 
 impl Series {
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
-        Series { label: label.into(), points, markers: true, line: true, dashed: false, band: None }
+        Series { label: label.into(), points, markers: true, line: true, dashed: false, band: None, color: None }
     }
     pub fn curve(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
-        Series { label: label.into(), points, markers: false, line: true, dashed: true, band: None }
+        Series { label: label.into(), points, markers: false, line: true, dashed: true, band: None, color: None }
     }
 }
 
@@ -627,7 +629,7 @@ impl XyChart {
             .map_err(err)?;
         let (x_lo, x_hi) = range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), self.log_x, false);
         for (k, s) in self.series.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
+            let color = PALETTE[s.color.unwrap_or(k) % PALETTE.len()];
             if let Some((lo, hi)) = s.band {
                 let (lo, hi) = (lo.max(y_range.0), hi.min(y_range.1));
                 chart

@@ -321,7 +321,7 @@ pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart 
         _ => ("step h", |h| h),
     };
     let mut out = Vec::new();
-    for s in series {
+    for (k, s) in series.iter().enumerate() {
         let mn: Vec<(f64, f64)> = s.points.iter().map(|&(h, f)| (to_x(h), f * 1e-6)).collect();
         let f1 = mn.first().map_or(f64::NAN, |p| p.1);
         let name = s.quantity.replace("_fx", " Fx").replace('_', " ");
@@ -333,14 +333,17 @@ pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart 
             let half = (s.gci_fine * f1).abs();
             pts.band = Some((f1 - half, f1 + half));
         }
+        pts.color = Some(k);
         out.push(pts);
         if s.extrapolated.is_finite() {
             let xs: Vec<f64> = mn.iter().map(|p| p.0).collect();
             let (lo, hi) = (xs.iter().cloned().fold(f64::INFINITY, f64::min), xs.iter().cloned().fold(0.0, f64::max));
-            out.push(Series::curve(
+            let mut ext = Series::curve(
                 format!("{name}, Richardson extrapolation"),
                 vec![(lo, s.extrapolated * 1e-6), (hi, s.extrapolated * 1e-6)],
-            ));
+            );
+            ext.color = Some(k);
+            out.push(ext);
         }
     }
     XyChart {
@@ -608,7 +611,11 @@ fn sweep_chart(
         log_x: false,
         log_y: false,
         y_from_zero: true,
-        series: vec![Series::points("icepic", pts), Series::curve(format!("paper, Eq. 4.4 with S = {s}"), curve)],
+        series: vec![Series::points("icepic", pts), {
+            let mut c = Series::curve(format!("paper, Eq. 4.4 with S = {s}"), curve);
+            c.color = Some(5);
+            c
+        }],
     })
 }
 

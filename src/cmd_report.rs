@@ -81,11 +81,8 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
     let run_figures = match &args.run {
         None => None,
         Some(p) => {
-            let dir = tempdir_for_figures()?;
-            let out = icepic_viz::plot::plot_file(p, &dir, None).map_err(|e| (1, e))?;
-            let pics = read_pictures(&dir).map_err(|e| (1, e))?;
-            let _ = std::fs::remove_dir_all(&dir);
-            Some((format!("{}: {}.", p.display(), out.source.describe()), pics))
+            let (pics, source, _) = icepic_viz::plot::pictures_of_file(p, None).map_err(|e| (1, e))?;
+            Some((format!("{}: {}.", p.display(), source.describe()), pics))
         }
     };
     let bench = match &args.bench {
@@ -112,21 +109,4 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
         bench,
         study,
     })
-}
-
-fn tempdir_for_figures() -> Result<PathBuf, (i32, String)> {
-    let dir = std::env::temp_dir().join(format!("icepic-report-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| (1, format!("{}: {e}", dir.display())))?;
-    Ok(dir)
-}
-
-fn read_pictures(dir: &std::path::Path) -> Result<Vec<icepic_viz::figures::Picture>, String> {
-    icepic_viz::plot::FIGURES
-        .iter()
-        .map(|stem| {
-            let png = std::fs::read(dir.join(format!("{stem}.png"))).map_err(|e| e.to_string())?;
-            let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).map_err(|e| e.to_string())?;
-            Ok(icepic_viz::figures::Picture { width: 0, height: 0, png, svg })
-        })
-        .collect()
 }

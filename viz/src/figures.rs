@@ -493,7 +493,7 @@ impl Figure for ForceHistory {
             .map_err(err)?;
         let series: [(&str, RGBColor, fn(&(f64, f64, f64, f64)) -> f64); 3] = [
             ("Fx, mask reaction (method a)", RGBColor(31, 119, 180), |s| s.1),
-            ("Fx, -sigma_xx at the face (method b)", RGBColor(214, 39, 40), |s| s.2),
+            ("Fx, −σxx along the face (method b)", RGBColor(214, 39, 40), |s| s.2),
             ("Fy, mask reaction", RGBColor(120, 120, 120), |s| s.3),
         ];
         for (label, color, get) in series {

@@ -140,6 +140,14 @@ pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
 /// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
 /// the peak's time).
 pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutput, String> {
+    let (pics, source, requested_time) = pictures_of_file(path, time)?;
+    let files = write_pictures(dir, &pics)?;
+    Ok(PlotOutput { files, source, requested_time })
+}
+
+/// The four pictures of a run file (as [`plot_file`], without writing them), where their
+/// fields came from, and the time asked for.
+pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>, FieldSource, f64), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let rec = recording::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
@@ -160,8 +168,7 @@ pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutpu
             (s, FieldSource::Rerun { t })
         }
     };
-    let files = write_pictures(dir, &pictures(&scene, &forces, &fields)?)?;
-    Ok(PlotOutput { files, source, requested_time })
+    Ok((pictures(&scene, &forces, &fields)?, source, requested_time))
 }
 
 /// What `icepic run` keeps beside the force history.

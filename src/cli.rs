@@ -27,6 +27,10 @@ enum Command {
     Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
     Golden(crate::cmd_golden::GoldenArgs),
+    /// The paper's parametric study (section 4): run, shard, merge, fit Eq. 4.4; Slurm arrays.
+    Study(crate::cmd_study::StudyArgs),
+    /// Validation against field data: `icepic validate kulluk`.
+    Validate(crate::cmd_validate::ValidateArgs),
 }
 
 #[derive(clap::Args)]
@@ -63,6 +67,8 @@ pub fn main() -> i32 {
         }
         Command::Verify(args) => crate::cmd_verify::run(args),
         Command::Golden(args) => crate::cmd_golden::main(args),
+        Command::Study(args) => crate::cmd_study::main(args),
+        Command::Validate(args) => crate::cmd_validate::run(args),
     }
 }
 

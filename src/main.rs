@@ -2,6 +2,8 @@
 
 mod cli;
 mod cmd_golden;
+mod cmd_study;
+mod cmd_validate;
 mod cmd_verify;
 mod cmd_verify_hard;
 

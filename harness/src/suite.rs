@@ -2,7 +2,7 @@
 
 use crate::report::CheckResult;
 use crate::runner::Level;
-use crate::{free_drift, grid_convergence, mass_conservation, mirror_symmetry, stress_ratio, threshold_rate};
+use crate::{free_drift, grid_convergence, kulluk, mass_conservation, mirror_symmetry, stress_ratio, threshold_rate};
 
 /// A check: its name and the function that runs it at a level.
 pub struct Check {
@@ -18,6 +18,7 @@ pub const CHECKS: &[Check] = &[
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
+    Check { name: "kulluk", run: kulluk::check },
 ];
 
 /// Run every check at `level`, calling `progress(name)` before each.

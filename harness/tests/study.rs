@@ -1,0 +1,61 @@
+//! The study runner on a tiny sweep (the circle's thickness axis, 20 m cells, 4 particles per
+//! cell, 10 s): results do not depend on the number of threads, a rerun skips finished scenes,
+//! and the shards of a sweep merge to the same results as one run.
+
+use std::path::Path;
+
+use icepic_harness::study::merge;
+use icepic_harness::study::plan::{plan, Axis, PlannedScene, Resolution, Shard, StudySpec};
+use icepic_harness::study::run::{plan_file, run_plan, write_json, Outcome, SceneResult};
+use icepic_solver::scene::Shape;
+
+fn sweep() -> Vec<PlannedScene> {
+    let spec = StudySpec {
+        shapes: vec![Shape::Circle],
+        axes: vec![Axis::H],
+        resolution: Resolution::TINY,
+        overrides: vec!["time.duration=10".into()],
+        ..StudySpec::default()
+    };
+    plan(&spec).unwrap()
+}
+
+fn run(dir: &Path, shard: Shard, threads: usize) -> Vec<(SceneResult, Outcome)> {
+    let p = sweep();
+    write_json(&dir.join("plan.json"), &plan_file(&p, "one-at-a-time", "tiny", &[])).unwrap();
+    run_plan(&p, shard, dir, threads, |_| {}).unwrap()
+}
+
+fn strip(r: &[(SceneResult, Outcome)]) -> Vec<SceneResult> {
+    let mut v: Vec<SceneResult> = r.iter().map(|(r, _)| r.without_timing()).collect();
+    v.sort_by(|a, b| a.key.cmp(&b.key));
+    v
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads_and_resume_skips_finished_scenes() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let one = run(a.path(), Shard::ALL, 1);
+    let two = run(b.path(), Shard::ALL, 2);
+    assert_eq!(one.len(), 4);
+    assert!(one.iter().all(|(r, o)| *o == Outcome::Ran && r.ok()), "every scene ran and succeeded");
+    assert_eq!(strip(&one), strip(&two), "bit-identical results (wall time aside)");
+    let again = run(a.path(), Shard::ALL, 2);
+    assert!(again.iter().all(|(_, o)| *o == Outcome::Skipped));
+    assert_eq!(strip(&again), strip(&one));
+
+    // Shards 0/3, 1/3, 2/3 (sizes 2, 1, 1) into their own folders merge to the same results.
+    let c = tempfile::tempdir().unwrap();
+    let mut sizes = Vec::new();
+    for k in 0..3 {
+        let dir = c.path().join(format!("shard-{k}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        sizes.push(run(&dir, Shard { index: k, count: 3 }, 1).len());
+    }
+    assert_eq!(sizes, vec![2, 1, 1]);
+    let got = merge::collect(&[c.path().to_path_buf()]).unwrap();
+    let mut merged: Vec<SceneResult> = got.results.values().map(|r| r.without_timing()).collect();
+    merged.sort_by(|a, b| a.key.cmp(&b.key));
+    assert_eq!(merged, strip(&one));
+    assert_eq!(got.plan.unwrap().scenes.len(), 4);
+}

@@ -1,0 +1,70 @@
+//! `icepic study` end to end on a tiny sweep (the circle's thickness axis, 10 s): a local run
+//! and the merge of two shards write the same report.json; --emit-slurm writes a job array with
+//! one task per shard and a dependent merge.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const SWEEP: &[&str] = &["--resolution", "tiny", "--shape", "circle", "--vary", "h", "--set", "time.duration=10"];
+
+/// One icepic process at a time (the machine's cores are shared; a local run uses two threads).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn icepic(args: &[&str]) -> Output {
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    Command::new(env!("CARGO_BIN_EXE_icepic")).args(args).env_remove("CI").output().unwrap()
+}
+
+fn study(extra: &[&str]) -> Output {
+    let mut a = vec!["study"];
+    a.extend_from_slice(SWEEP);
+    a.extend_from_slice(extra);
+    let o = icepic(&a);
+    assert!(o.status.success(), "icepic {a:?}:\n{}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn merged_shards_report_equals_the_local_report() {
+    let t = tempfile::tempdir().unwrap();
+    let local = t.path().join("local");
+    study(&["--out", path(&local), "--threads", "2"]);
+    for k in 0..2 {
+        let shard = format!("{k}/2");
+        study(&["--shard", &shard, "--threads", "1", "--out", path(&t.path().join(format!("shards/shard-{k}")))]);
+    }
+    let merged = t.path().join("merged");
+    let o = icepic(&["study", "merge", path(&t.path().join("shards")), "--out", path(&merged)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Table 1") && text.contains("Exponents"), "{text}");
+    let a = std::fs::read(local.join("report.json")).unwrap();
+    let b = std::fs::read(merged.join("report.json")).unwrap();
+    assert!(a == b, "report.json differs between the local run and the merged shards");
+}
+
+#[test]
+fn merge_of_one_shard_reports_the_missing_scenes_and_exits_1() {
+    let t = tempfile::tempdir().unwrap();
+    study(&["--shard", "1/2", "--out", path(&t.path().join("s1"))]);
+    let o = icepic(&["study", "merge", path(t.path())]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("missing (2)"));
+}
+
+#[test]
+fn emit_slurm_writes_an_array_of_one_task_per_shard_and_a_dependent_merge() {
+    let t = tempfile::tempdir().unwrap();
+    study(&["--emit-slurm", path(t.path()), "--shards", "3"]);
+    let array = std::fs::read_to_string(t.path().join("study.sbatch")).unwrap();
+    assert!(array.contains("#SBATCH --array=0-2\n"), "{array}");
+    assert!(array.contains("SLURM_ARRAY_TASK_ID") && array.contains("--shard \"$K/3\""), "{array}");
+    assert!(array.contains("#SBATCH --time=") && array.contains("#SBATCH --mem="));
+    let submit = std::fs::read_to_string(t.path().join("submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterok:"), "{submit}");
+    assert!(std::fs::read_to_string(t.path().join("merge.sbatch")).unwrap().contains("study merge"));
+}

@@ -57,6 +57,7 @@ fn a_valid_scene_writes_its_outputs_so_the_absence_checks_mean_something() {
         .args(["--set", "ice.x_max=200", "--set", "ice.particles_per_cell=4", "--set", "time.duration=2", "--json"])
         .arg("--out")
         .arg(&out)
+        .arg("--csv")
         .output()
         .unwrap();
     assert_eq!(status.status.code(), Some(0), "{}", String::from_utf8_lossy(&status.stderr));

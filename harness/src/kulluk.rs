@@ -20,7 +20,7 @@ use icepic_solver::Scene;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::report::{num, CheckResult, Expected, Table};
+use crate::report::{num, CheckResult, Expected, Table, Verdict};
 use crate::runner::Level;
 use crate::study::fit::{eq44, exp_coefficient, paper_table2, power_exponent, PAPER_H_EXPONENT, PAPER_V_COEFFICIENT};
 use crate::study::plan::Resolution;
@@ -408,6 +408,10 @@ pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
         .metric("change_over_range", tr.change)
         .with_evidence(evidence.clone())
         .require(tr.failed == 0, format!("{} run(s) of the series failed (see the evidence)", tr.failed));
+        if tr.failed > 0 {
+            // A failed run fails the claim even where the value is only reported.
+            c.verdict = Verdict::Fail;
+        }
         if small {
             c = c.note(format!("resolution {}: a mechanics test, not a validation", study.resolution.name));
         }

@@ -31,6 +31,10 @@ enum Command {
     Plot(crate::cmd_plot::PlotArgs),
     /// Write the self-contained HTML verification report.
     Report(crate::cmd_report::ReportArgs),
+    /// The paper's parametric study (section 4): run, shard, merge, fit Eq. 4.4; Slurm arrays.
+    Study(crate::cmd_study::StudyArgs),
+    /// Validation against field data: `icepic validate kulluk`.
+    Validate(crate::cmd_validate::ValidateArgs),
 }
 
 #[derive(clap::Args)]
@@ -72,6 +76,8 @@ pub fn main() -> i32 {
         Command::Golden(args) => crate::cmd_golden::main(args),
         Command::Plot(args) => crate::cmd_plot::run(args),
         Command::Report(args) => crate::cmd_report::run(args),
+        Command::Study(args) => crate::cmd_study::main(args),
+        Command::Validate(args) => crate::cmd_validate::run(args),
     }
 }
 

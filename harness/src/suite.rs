@@ -3,7 +3,8 @@
 use crate::report::CheckResult;
 use crate::runner::Level;
 use crate::{
-    free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
+    free_drift, grid_convergence, kulluk, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio,
+    threshold_rate,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -21,6 +22,7 @@ pub const CHECKS: &[Check] = &[
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
+    Check { name: "kulluk", run: kulluk::check },
 ];
 
 /// Run every check at `level`, calling `progress(name)` before each.

@@ -27,6 +27,8 @@ enum Command {
     Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
     Golden(crate::cmd_golden::GoldenArgs),
+    /// Benchmarks: `speed-error`, the work-precision report.
+    Bench(crate::cmd_bench::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -63,6 +65,7 @@ pub fn main() -> i32 {
         }
         Command::Verify(args) => crate::cmd_verify::run(args),
         Command::Golden(args) => crate::cmd_golden::main(args),
+        Command::Bench(args) => crate::cmd_bench::main(args),
     }
 }
 

@@ -16,3 +16,4 @@ pub mod runner;
 pub mod stress_ratio;
 pub mod suite;
 pub mod threshold_rate;
+pub mod work_precision;

@@ -277,7 +277,8 @@ pub fn identity(level: Level) -> CheckResult {
             m.into(),
             cen.p99().into(),
             cen.within(RATIO_TOLERANCE).into(),
-            (cen.centre.iter().filter(|&&d| d <= RATIO_TOLERANCE).count() as f64 / cen.centre.len().max(1) as f64).into(),
+            (cen.centre.iter().filter(|&&d| d <= RATIO_TOLERANCE).count() as f64 / cen.centre.len().max(1) as f64)
+                .into(),
             (eta_mismatch <= ROUND_OFF).into(),
             run.summary.unconverged_solves.into(),
             run.status().into(),

@@ -240,7 +240,9 @@ impl<'a> Momentum<'a> {
     ) -> Result<LinearOutcome, NotPositiveDefinite> {
         let s = self.settings;
         match s.linear {
-            LinearMethod::Direct => banded::solve(sys, x, active).map_err(|node| NotPositiveDefinite { node }),
+            LinearMethod::Direct => {
+                banded::solve_with(sys, x, active, s.factorisation).map_err(|node| NotPositiveDefinite { node })
+            }
             LinearMethod::Sor => Ok(sor::solve(sys, x, s.sor_omega, s.linear_tolerance, s.max_sor_sweeps, None)),
         }
     }

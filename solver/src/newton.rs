@@ -239,7 +239,7 @@ pub fn solve(
                 h.clear_column(dof - base);
             }
         }
-        h.factor().map_err(|r| NotPositiveDefinite { node: (r + base) / 2 })?;
+        h.factor_with(s.factorisation).map_err(|r| NotPositiveDefinite { node: (r + base) / 2 })?;
         for n in 0..nn {
             d[2 * n] = -work.ru[n];
             d[2 * n + 1] = -work.rv[n];

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::SceneError;
+pub use crate::linear::banded::Factorisation;
 
 /// Linear solver for each decoupled system of App. B (one velocity component, one level).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -63,6 +64,12 @@ pub struct SolverSettings {
     pub delta_min: f64,
     /// Keep the momentum advection terms of App. B (u du/dx + v du/dy, lagged on u^n).
     pub momentum_advection: bool,
+    /// How the banded Cholesky factor of the direct solves (Newton's tangent, and
+    /// `linear = "direct"`) is computed: `row_dot` (one dot product per entry) or `tiled` (4 x 2
+    /// register tiles, about 2.8 times faster on the base-case band). The two agree to
+    /// round-off; each is bit-reproducible (see [`Factorisation`]). Default `tiled`: the base
+    /// case runs twice as fast with the same force history to 1e-12 (README, "Performance").
+    pub factorisation: Factorisation,
 }
 
 impl Default for SolverSettings {
@@ -78,6 +85,7 @@ impl Default for SolverSettings {
             min_thickness: 0.05,
             delta_min: 1e-10,
             momentum_advection: true,
+            factorisation: Factorisation::Tiled,
         }
     }
 }

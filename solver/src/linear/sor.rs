@@ -30,22 +30,7 @@ pub fn solve(
         return LinearOutcome { sweeps: 0, residual, reason: StopReason::Converged };
     }
     for sweep in 1..=max_sweeps {
-        let mut max_update: f64 = 0.0;
-        for n in 0..x.len() {
-            if sys.fixed[n] {
-                continue;
-            }
-            let s = &sys.stencil[n];
-            let mut off = 0.0;
-            for (m, k) in sys.neighbours(n) {
-                if !sys.fixed[m] {
-                    off += s[k] * x[m];
-                }
-            }
-            let new = (1.0 - omega) * x[n] + omega * (sys.rhs[n] - off) / s[CENTRE];
-            max_update = max_update.max((new - x[n]).abs());
-            x[n] = new;
-        }
+        let max_update = self::sweep(sys, x, omega);
         let check = sweep % CHECK_EVERY == 0 || sweep == max_sweeps || trace.is_some();
         if check {
             residual = sys.scaled_residual(x).0;
@@ -62,4 +47,25 @@ pub fn solve(
         }
     }
     LinearOutcome { sweeps: max_sweeps, residual, reason: StopReason::IterationLimit }
+}
+
+/// One point-SOR sweep over the free nodes in index order; returns the largest update (m/s).
+pub fn sweep(sys: &NodeSystem, x: &mut [f64], omega: f64) -> f64 {
+    let mut max_update: f64 = 0.0;
+    for n in 0..x.len() {
+        if sys.fixed[n] {
+            continue;
+        }
+        let s = &sys.stencil[n];
+        let mut off = 0.0;
+        for (m, k) in sys.neighbours(n) {
+            if !sys.fixed[m] {
+                off += s[k] * x[m];
+            }
+        }
+        let new = (1.0 - omega) * x[n] + omega * (sys.rhs[n] - off) / s[CENTRE];
+        max_update = max_update.max((new - x[n]).abs());
+        x[n] = new;
+    }
+    max_update
 }

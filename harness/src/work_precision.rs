@@ -1,0 +1,529 @@
+//! Speed against error: the work-precision report of `icepic bench speed-error`.
+//!
+//! The base case is run at a list of settings of the resolution knobs (cell size, particles per
+//! cell, time step, nonlinear tolerance and iteration cap, nonlinear method, factorisation).
+//! For each, the wall time is the minimum over repeated runs (after a warm-up run, on a machine
+//! that may be shared: the minimum is the least disturbed), and the error is measured against a
+//! reference run, the finest setting of the plan (stated in the report): the relative error of
+//! the peak Fx and the relative L2 error of the Fx history over time (the reference history
+//! interpolated linearly to each sample time). A setting is on the Pareto front when no other
+//! setting is both faster and more accurate (per error measure). As in SciML's work-precision
+//! diagrams (NOTES.md), error is drawn against time on log-log axes.
+
+use std::path::Path;
+use std::time::Instant;
+
+use icepic_solver::simulation::StageTimes;
+use icepic_solver::{ForceSample, Scene, Simulation};
+use serde::{Deserialize, Serialize};
+
+/// One point of the plan: a name and the `--set` overrides of the base case that make it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Setting {
+    pub name: String,
+    pub overrides: Vec<String>,
+}
+
+impl Setting {
+    fn new(name: &str, overrides: &[&str]) -> Setting {
+        Setting { name: name.into(), overrides: overrides.iter().map(|s| s.to_string()).collect() }
+    }
+
+    pub fn scene(&self, base: &Scene) -> Result<Scene, String> {
+        base.with_overrides(&self.overrides).map_err(|e| format!("{}: {e}", self.name))
+    }
+}
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// `default` or `quick`.
+    pub name: String,
+    /// Overrides applied to the built-in base case before each setting's own.
+    pub base_overrides: Vec<String>,
+    /// The finest setting: the errors are measured against it.
+    pub reference: Setting,
+    pub settings: Vec<Setting>,
+    /// Timed runs per setting at most (the minimum is reported).
+    pub repeats: u32,
+    /// A setting whose first run takes longer than this (s) is not repeated: its time is
+    /// already well above the noise.
+    pub single_run_above_seconds: f64,
+}
+
+impl Plan {
+    /// The paper's base case (300 s) over the knobs: about 20-30 minutes on one core.
+    /// The reference is 10 m cells, 60 particles per cell, dt = 0.5 s, tolerance 1e-6 m/s: finer
+    /// in every knob than the settings, except the cell size (5 m cells would take hours), so
+    /// the cell-size errors are against 10 m.
+    pub fn default_plan() -> Plan {
+        let s = Setting::new;
+        Plan {
+            name: "default".into(),
+            base_overrides: vec![],
+            reference: s(
+                "reference 10 m, 60 ppc, dt 0.5, tol 1e-6",
+                &["ice.particles_per_cell=60", "time.dt=0.5", "solver.pseudo_tolerance=1e-6"],
+            ),
+            settings: vec![
+                s("10 m, 30 ppc, dt 1 (default)", &[]),
+                s("10 m, 30 ppc, dt 1, row_dot (old default)", &["solver.factorisation=\"row_dot\""]),
+                s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
+                s("10 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
+                s("10 m, 15 ppc, dt 2", &["ice.particles_per_cell=15", "time.dt=2"]),
+                s("10 m, 8 ppc, dt 2", &["ice.particles_per_cell=8", "time.dt=2"]),
+                s("10 m, 30 ppc, dt 1, tol 1e-4", &["solver.pseudo_tolerance=1e-4"]),
+                s(
+                    "10 m, 15 ppc, dt 2, tol 1e-3",
+                    &["ice.particles_per_cell=15", "time.dt=2", "solver.pseudo_tolerance=1e-3"],
+                ),
+                s("10 m, 30 ppc, dt 1, cap 6", &["solver.max_pseudo_iterations=6"]),
+                s(
+                    "10 m, 15 ppc, dt 2, cap 4",
+                    &["ice.particles_per_cell=15", "time.dt=2", "solver.max_pseudo_iterations=4"],
+                ),
+                s("20 m, 30 ppc, dt 1", &["domain.cell_size=20"]),
+                s("20 m, 30 ppc, dt 2", &["domain.cell_size=20", "time.dt=2"]),
+                s("20 m, 8 ppc, dt 2", &["domain.cell_size=20", "ice.particles_per_cell=8", "time.dt=2"]),
+                s("20 m, 8 ppc, dt 4", &["domain.cell_size=20", "ice.particles_per_cell=8", "time.dt=4"]),
+                s(
+                    "20 m, 8 ppc, dt 2, zhang_hibler",
+                    &[
+                        "domain.cell_size=20",
+                        "ice.particles_per_cell=8",
+                        "time.dt=2",
+                        "solver.nonlinear=\"zhang_hibler\"",
+                        "solver.max_pseudo_iterations=200",
+                    ],
+                ),
+            ],
+            repeats: 2,
+            single_run_above_seconds: 30.0,
+        }
+    }
+
+    /// `--quick`: the base case at 20 m cells for 200 s (the peak is near 170 s), a few minutes.
+    /// The reference is 20 m, 30 ppc, dt 0.5 s, tolerance 1e-6 m/s.
+    pub fn quick_plan() -> Plan {
+        let s = Setting::new;
+        Plan {
+            name: "quick".into(),
+            base_overrides: vec!["domain.cell_size=20".into(), "time.duration=200".into()],
+            reference: s("reference 20 m, 30 ppc, dt 0.5, tol 1e-6", &["time.dt=0.5", "solver.pseudo_tolerance=1e-6"]),
+            settings: vec![
+                s("20 m, 30 ppc, dt 1", &[]),
+                s("20 m, 30 ppc, dt 1, row_dot", &["solver.factorisation=\"row_dot\""]),
+                s("20 m, 30 ppc, dt 2", &["time.dt=2"]),
+                s("20 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
+                s("20 m, 8 ppc, dt 2", &["ice.particles_per_cell=8", "time.dt=2"]),
+                s("20 m, 8 ppc, dt 4", &["ice.particles_per_cell=8", "time.dt=4"]),
+                s("20 m, 30 ppc, dt 1, tol 1e-4", &["solver.pseudo_tolerance=1e-4"]),
+                s(
+                    "20 m, 8 ppc, dt 2, cap 4",
+                    &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4"],
+                ),
+                s("40 m, 8 ppc, dt 2", &["domain.cell_size=40", "ice.particles_per_cell=8", "time.dt=2"]),
+            ],
+            repeats: 2,
+            single_run_above_seconds: 30.0,
+        }
+    }
+}
+
+/// One setting's measurements.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub name: String,
+    pub overrides: Vec<String>,
+    /// Minimum wall time over the timed runs (s), and every timed run's.
+    pub wall_seconds: f64,
+    pub wall_seconds_all: Vec<f64>,
+    pub steps: usize,
+    pub particles_initial: usize,
+    pub peak_fx_newtons: f64,
+    pub peak_time_seconds: f64,
+    /// |peak - reference peak| / reference peak.
+    pub peak_error: f64,
+    /// sqrt(sum (Fx - Fx_ref(t))^2 / sum Fx_ref(t)^2) over this run's samples.
+    pub l2_error: f64,
+    pub mean_iterations: f64,
+    pub unconverged_steps: usize,
+    pub pareto_peak: bool,
+    pub pareto_l2: bool,
+    /// Per-stage wall time summed over the steps of the fastest run (s).
+    pub stage_seconds: StageTimes,
+    /// "ok" or why the run stopped.
+    pub status: String,
+}
+
+/// The report: the plan, the reference run and the settings' rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub plan: String,
+    pub base_overrides: Vec<String>,
+    pub reference: Row,
+    pub rows: Vec<Row>,
+    /// How the times were taken (shared machine, minimum over runs).
+    pub timing_note: String,
+    pub solver_version: String,
+}
+
+/// One run and its timing.
+struct Measured {
+    forces: Vec<ForceSample>,
+    row: Row,
+}
+
+fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
+    let scene = match setting.scene(base) {
+        Ok(s) => s,
+        Err(e) => return failed(setting, e),
+    };
+    let mut times = Vec::new();
+    let mut best: Option<icepic_solver::RunOutput> = None;
+    let mut status = "ok".to_string();
+    for k in 0..plan.repeats.max(1) {
+        let clock = Instant::now();
+        match Simulation::run(&scene, |_, _| {}) {
+            Ok(out) => {
+                let t = clock.elapsed().as_secs_f64();
+                times.push(t);
+                if best.as_ref().is_none_or(|b| t < b.summary.wall_seconds) {
+                    let mut out = out;
+                    out.summary.wall_seconds = t;
+                    best = Some(out);
+                }
+                if k == 0 && t > plan.single_run_above_seconds {
+                    break;
+                }
+            }
+            Err(e) => {
+                status = e.to_string().chars().take(80).collect();
+                times.push(clock.elapsed().as_secs_f64());
+                break;
+            }
+        }
+    }
+    let Some(out) = best else {
+        let mut m = failed(setting, status);
+        m.row.wall_seconds_all = times;
+        return m;
+    };
+    let mut stages = StageTimes::default();
+    for d in &out.diagnostics {
+        let t = d.times;
+        stages.advect += t.advect;
+        stages.particles_to_grid += t.particles_to_grid;
+        stages.ridging += t.ridging;
+        stages.pressure += t.pressure;
+        stages.momentum += t.momentum;
+        stages.force += t.force;
+    }
+    let s = &out.summary;
+    let row = Row {
+        name: setting.name.clone(),
+        overrides: setting.overrides.clone(),
+        wall_seconds: s.wall_seconds,
+        wall_seconds_all: times,
+        steps: s.steps,
+        particles_initial: out.diagnostics.first().map_or(0, |d| d.particles),
+        peak_fx_newtons: s.peak_fx_newtons,
+        peak_time_seconds: s.peak_time_seconds,
+        peak_error: f64::NAN,
+        l2_error: f64::NAN,
+        mean_iterations: s.mean_pseudo_iterations,
+        unconverged_steps: s.unconverged_solves,
+        pareto_peak: false,
+        pareto_l2: false,
+        stage_seconds: stages,
+        status,
+    };
+    Measured { forces: out.forces, row }
+}
+
+fn failed(setting: &Setting, status: String) -> Measured {
+    Measured {
+        forces: Vec::new(),
+        row: Row {
+            name: setting.name.clone(),
+            overrides: setting.overrides.clone(),
+            wall_seconds: f64::NAN,
+            wall_seconds_all: Vec::new(),
+            steps: 0,
+            particles_initial: 0,
+            peak_fx_newtons: f64::NAN,
+            peak_time_seconds: f64::NAN,
+            peak_error: f64::NAN,
+            l2_error: f64::NAN,
+            mean_iterations: f64::NAN,
+            unconverged_steps: 0,
+            pareto_peak: false,
+            pareto_l2: false,
+            stage_seconds: StageTimes::default(),
+            status,
+        },
+    }
+}
+
+/// The reference's Fx at time t, linearly interpolated (0 before the first sample, as at
+/// t = 0 the ice has not yet been stopped; the last value after the last one).
+pub fn interpolate(reference: &[ForceSample], t: f64) -> f64 {
+    if reference.is_empty() {
+        return f64::NAN;
+    }
+    let k = reference.partition_point(|f| f.t < t);
+    if k == 0 {
+        let f = &reference[0];
+        return if f.t <= 0.0 { f.fx } else { f.fx * (t / f.t).max(0.0) };
+    }
+    if k == reference.len() {
+        return reference[k - 1].fx;
+    }
+    let (a, b) = (&reference[k - 1], &reference[k]);
+    let w = (t - a.t) / (b.t - a.t);
+    a.fx + w * (b.fx - a.fx)
+}
+
+/// Relative L2 error of a history against the reference over the history's samples.
+pub fn l2_error(history: &[ForceSample], reference: &[ForceSample]) -> f64 {
+    if history.is_empty() {
+        return f64::NAN;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for f in history {
+        let r = interpolate(reference, f.t);
+        num += (f.fx - r).powi(2);
+        den += r * r;
+    }
+    (num / den).sqrt()
+}
+
+/// For points (time, error), which are on the Pareto front: no other point has a time and an
+/// error both no larger and one of them smaller. NaN points are never on it.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
+    let ok = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    points
+        .iter()
+        .map(|p| ok(p) && !points.iter().any(|q| ok(q) && q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1)))
+        .collect()
+}
+
+/// Run the plan; `progress(line)` is told about each run as it ends.
+pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String> {
+    let base = Scene::default().with_overrides(&plan.base_overrides).map_err(|e| e.to_string())?;
+    // Warm-up: a short run of the first setting, untimed (caches, page faults, CPU clock).
+    if let Some(first) = plan.settings.first() {
+        let warm = first.scene(&base)?.with_override("time.duration=10").map_err(|e| e.to_string())?;
+        let _ = Simulation::run(&warm, |_, _| {});
+    }
+    let single = Plan { repeats: 1, ..plan.clone() };
+    let reference = measure(&base, &plan.reference, &single);
+    if reference.row.status != "ok" {
+        return Err(format!("the reference run failed: {}", reference.row.status));
+    }
+    progress(&format!("{:>8.1} s  {}", reference.row.wall_seconds, reference.row.name));
+    let mut rows = Vec::new();
+    for setting in &plan.settings {
+        let m = measure(&base, setting, plan);
+        let mut row = m.row;
+        if row.status == "ok" {
+            let peak_ref = reference.row.peak_fx_newtons;
+            row.peak_error = (row.peak_fx_newtons - peak_ref).abs() / peak_ref;
+            row.l2_error = l2_error(&m.forces, &reference.forces);
+        }
+        progress(&format!("{:>8.1} s  {}", row.wall_seconds, row.name));
+        rows.push(row);
+    }
+    let peak = pareto_front(&rows.iter().map(|r| (r.wall_seconds, r.peak_error)).collect::<Vec<_>>());
+    let l2 = pareto_front(&rows.iter().map(|r| (r.wall_seconds, r.l2_error)).collect::<Vec<_>>());
+    for (k, r) in rows.iter_mut().enumerate() {
+        r.pareto_peak = peak[k];
+        r.pareto_l2 = l2[k];
+    }
+    let mut reference_row = reference.row;
+    reference_row.peak_error = 0.0;
+    reference_row.l2_error = 0.0;
+    Ok(Report {
+        plan: plan.name.clone(),
+        base_overrides: plan.base_overrides.clone(),
+        reference: reference_row,
+        rows,
+        timing_note: format!(
+            "wall time of the whole run, minimum over up to {} runs per setting (one if the first took over {} s), \
+             after an untimed warm-up run, on one thread; the machine may be shared with other work, so times are \
+             upper bounds",
+            plan.repeats, plan.single_run_above_seconds
+        ),
+        solver_version: icepic_solver::VERSION.into(),
+    })
+}
+
+/// The fastest setting whose peak error is at most `limit`.
+pub fn fastest_within(report: &Report, limit: f64) -> Option<&Row> {
+    report.rows.iter().filter(|r| r.peak_error <= limit).min_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds))
+}
+
+/// The table printed by `icepic bench speed-error`.
+pub fn table(report: &Report) -> String {
+    let mut s = String::new();
+    let r = &report.reference;
+    s.push_str(&format!(
+        "reference: {}  peak Fx {:.4} MN at t = {} s, {:.1} s\n",
+        r.name,
+        r.peak_fx_newtons / 1e6,
+        r.peak_time_seconds,
+        r.wall_seconds
+    ));
+    s.push_str(&format!(
+        "{:<46} {:>8} {:>9} {:>9} {:>9} {:>6} {:>5}  {}\n",
+        "setting", "time s", "peak MN", "peak err", "L2 err", "iters", "unconv", "front (peak, L2)"
+    ));
+    for r in &report.rows {
+        let front = match (r.pareto_peak, r.pareto_l2) {
+            (true, true) => "* *",
+            (true, false) => "*  ",
+            (false, true) => "  *",
+            _ => "",
+        };
+        s.push_str(&format!(
+            "{:<46} {:>8.2} {:>9.4} {:>8.2}% {:>8.2}% {:>6.1} {:>5}  {}{}\n",
+            r.name,
+            r.wall_seconds,
+            r.peak_fx_newtons / 1e6,
+            100.0 * r.peak_error,
+            100.0 * r.l2_error,
+            r.mean_iterations,
+            r.unconverged_steps,
+            front,
+            if r.status == "ok" { String::new() } else { format!(" ({})", r.status) }
+        ));
+    }
+    for limit in [0.01, 0.05] {
+        match fastest_within(report, limit) {
+            Some(r) => s.push_str(&format!(
+                "fastest within {:.0} % of the reference peak: {} ({:.2} s, {:.2} %)\n",
+                100.0 * limit,
+                r.name,
+                r.wall_seconds,
+                100.0 * r.peak_error
+            )),
+            None => s.push_str(&format!("no setting within {:.0} % of the reference peak\n", 100.0 * limit)),
+        }
+    }
+    s.push_str(&format!("{}\n", report.timing_note));
+    s
+}
+
+/// The per-stage breakdown of one row, one line.
+pub fn stage_line(r: &Row) -> String {
+    let t = &r.stage_seconds;
+    let total = t.advect + t.particles_to_grid + t.ridging + t.pressure + t.momentum + t.force;
+    let pct = |x: f64| 100.0 * x / total;
+    format!(
+        "{}: advect {:.2} s ({:.1} %), particles to grid {:.2} s ({:.1} %), ridging {:.2} s ({:.1} %), pressure {:.3} s ({:.1} %), momentum {:.2} s ({:.1} %), force {:.3} s ({:.1} %)",
+        r.name,
+        t.advect,
+        pct(t.advect),
+        t.particles_to_grid,
+        pct(t.particles_to_grid),
+        t.ridging,
+        pct(t.ridging),
+        t.pressure,
+        pct(t.pressure),
+        t.momentum,
+        pct(t.momentum),
+        t.force,
+        pct(t.force)
+    )
+}
+
+/// DejaVu Sans (assets/DejaVuSans.ttf, its license beside it): the diagram's only font, so that
+/// drawing needs no system fonts.
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+/// Write the diagram as SVG and PNG: error against wall time, log-log, the peak-force error and
+/// the L2 error as two series, each Pareto front joined by a line.
+pub fn draw(report: &Report, svg: &Path, png: &Path) -> Result<(), String> {
+    use plotters::prelude::*;
+    // Registering twice is harmless (the second replaces the first with the same font).
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "bundled font is invalid")?;
+    let size = (1000, 700);
+    draw_on(report, SVGBackend::new(svg, size).into_drawing_area())?;
+    draw_on(report, BitMapBackend::new(png, size).into_drawing_area())?;
+    Ok(())
+}
+
+fn draw_on<DB: plotters::prelude::DrawingBackend>(
+    report: &Report,
+    root: plotters::drawing::DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status == "ok" && r.wall_seconds > 0.0).collect();
+    let floor = 1e-5;
+    let errs = ok.iter().flat_map(|r| [r.peak_error.max(floor), r.l2_error.max(floor)]);
+    let (emin, emax) = errs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let (tmin, tmax) =
+        ok.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.wall_seconds), b.max(r.wall_seconds)));
+    if ok.is_empty() {
+        return Err("no completed setting to draw".into());
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("icepic work-precision ({} plan; reference: {})", report.plan, report.reference.name),
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((tmin / 1.5..tmax * 1.5).log_scale(), (emin / 2.0..emax * 2.0).log_scale())
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time of the run (s), minimum over repeats")
+        .y_desc("relative error against the reference")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(e)?;
+    let series: [(&str, RGBColor, fn(&Row) -> f64, fn(&Row) -> bool); 2] = [
+        ("peak Fx error", RED, |r| r.peak_error, |r| r.pareto_peak),
+        ("L2 error of the Fx history", BLUE, |r| r.l2_error, |r| r.pareto_l2),
+    ];
+    for (label, colour, err, front) in series {
+        chart
+            .draw_series(ok.iter().map(|r| Circle::new((r.wall_seconds, err(r).max(floor)), 5, colour.filled())))
+            .map_err(e)?
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+        let mut line: Vec<(f64, f64)> =
+            ok.iter().filter(|r| front(r)).map(|r| (r.wall_seconds, err(r).max(floor))).collect();
+        line.sort_by(|a, b| a.0.total_cmp(&b.0));
+        chart.draw_series(LineSeries::new(line, colour.stroke_width(2))).map_err(e)?;
+    }
+    chart
+        .draw_series(
+            ok.iter().map(|r| {
+                Text::new(format!("  {}", r.name), (r.wall_seconds, r.peak_error.max(floor)), ("sans-serif", 11))
+            }),
+        )
+        .map_err(e)?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Write `speed_error.json` (the report), `speed_error.svg` and `speed_error.png` into `dir`.
+pub fn write(report: &Report, dir: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let json = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("speed_error.json"), json).map_err(|e| format!("{}: {e}", dir.display()))?;
+    draw(report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
+}

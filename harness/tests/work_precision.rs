@@ -1,0 +1,67 @@
+//! Claims about the work-precision report: the error measures, the Pareto front, and that a
+//! small plan runs end to end into a JSON report and the two diagrams.
+
+use icepic_harness::work_precision::{self, l2_error, pareto_front, Plan, Setting};
+use icepic_solver::ForceSample;
+
+fn history(dt: f64, steps: usize, f: impl Fn(f64) -> f64) -> Vec<ForceSample> {
+    (1..=steps)
+        .map(|k| {
+            let t = k as f64 * dt;
+            ForceSample { t, fx: f(t), fy: 0.0, fx_line: 0.0, fy_line: 0.0, max_stress: 0.0 }
+        })
+        .collect()
+}
+
+#[test]
+fn l2_error_is_zero_against_itself_and_the_scale_error_for_a_scaled_history() {
+    let reference = history(0.5, 40, |t| 1e5 * t);
+    assert_eq!(l2_error(&reference, &reference), 0.0);
+    let scaled = history(0.5, 40, |t| 1.02e5 * t);
+    assert!((l2_error(&scaled, &reference) - 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn l2_error_interpolates_the_reference_to_a_coarser_time_step() {
+    // A linear history sampled at dt = 2 against the same line sampled at dt = 0.5: no error.
+    let reference = history(0.5, 40, |t| 3e4 * t + 1e4);
+    let coarse = history(2.0, 10, |t| 3e4 * t + 1e4);
+    assert!(l2_error(&coarse, &reference) < 1e-14);
+}
+
+#[test]
+fn pareto_front_keeps_exactly_the_points_nothing_beats_in_both_time_and_error() {
+    let points = [(1.0, 0.5), (2.0, 0.1), (3.0, 0.2), (4.0, 0.01), (0.5, f64::NAN), (2.0, 0.1)];
+    // (3, 0.2) is beaten by (2, 0.1); the two equal points do not beat each other; NaN is out.
+    assert_eq!(pareto_front(&points), vec![true, true, false, true, false, true]);
+}
+
+#[test]
+fn a_small_plan_writes_a_json_report_and_both_diagrams() {
+    let plan = Plan {
+        name: "test".into(),
+        base_overrides: vec!["domain.cell_size=40".into(), "ice.particles_per_cell=4".into(), "time.duration=6".into()],
+        reference: Setting { name: "reference dt 0.5".into(), overrides: vec!["time.dt=0.5".into()] },
+        settings: vec![
+            Setting { name: "dt 1".into(), overrides: vec![] },
+            Setting { name: "dt 2".into(), overrides: vec!["time.dt=2".into()] },
+        ],
+        repeats: 1,
+        single_run_above_seconds: 30.0,
+    };
+    let report = work_precision::run(&plan, |_| {}).unwrap();
+    assert_eq!(report.rows.len(), 2);
+    assert!(report.rows.iter().all(|r| r.status == "ok" && r.peak_error.is_finite() && r.l2_error.is_finite()));
+    assert!(report.rows.iter().any(|r| r.pareto_peak) && report.rows.iter().any(|r| r.pareto_l2));
+    assert_eq!(report.rows[1].steps, 3);
+    let dir = tempfile::tempdir().unwrap();
+    work_precision::write(&report, dir.path()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("speed_error.json")).unwrap()).unwrap();
+    assert_eq!(json["rows"].as_array().unwrap().len(), 2);
+    assert!(json["rows"][0]["stage_seconds"]["momentum"].is_number());
+    let svg = std::fs::read_to_string(dir.path().join("speed_error.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("dt 2"));
+    let png = std::fs::read(dir.path().join("speed_error.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}

@@ -1,0 +1,161 @@
+//! Criterion benches of each stage of one base-case step (README, "Performance"): the paper's
+//! base case (130 x 50 cells of 10 m, 30 particles per cell, dt = 1 s) taken `WARM_STEPS` steps
+//! in, when the ice has reached the structure and is deforming. Each bench repeats one stage on
+//! that state; stages that change their input get a fresh copy per iteration (not timed).
+//!
+//! `cargo bench -p icepic-solver --bench stages`; `ICEPIC_BENCH_WARM_STEPS` changes the state.
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use icepic_solver::linear::{sor, NodeSystem};
+use icepic_solver::momentum::{Momentum, Work};
+use icepic_solver::particle_to_grid::particles_to_grid;
+use icepic_solver::rheology::viscosities;
+use icepic_solver::settings::{Factorisation, NonlinearMethod};
+use icepic_solver::stress_divergence::{viscous_stencil, CENTRE};
+use icepic_solver::{advection, pressure, ridging, Scene, Simulation, State};
+
+const WARM_STEPS: usize = 30;
+
+/// The base case `WARM_STEPS` in: the simulation and state after that step, and the
+/// velocities before it (the u^n of its momentum solve).
+struct Fixture {
+    sim: Simulation,
+    state: State,
+    u_old: Vec<f64>,
+    v_old: Vec<f64>,
+}
+
+fn fixture() -> Fixture {
+    let steps = std::env::var("ICEPIC_BENCH_WARM_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(WARM_STEPS);
+    let scene = Scene::default();
+    let (mut sim, mut state) = Simulation::new(&scene).expect("base case is valid");
+    let (mut u_old, mut v_old) = (state.u.clone(), state.v.clone());
+    for _ in 0..steps {
+        u_old.clone_from(&state.u);
+        v_old.clone_from(&state.v);
+        sim.step(&mut state).expect("base case runs");
+    }
+    Fixture { sim, state, u_old, v_old }
+}
+
+/// The u system of App. B at the fixture's velocities (eta, drag and inertia from them).
+fn u_system(f: &Fixture) -> NodeSystem {
+    let sim = &f.sim;
+    let g = sim.grid;
+    let mut eta = vec![0.0; g.cells()];
+    viscosities(&g, &sim.rheology, &sim.pressure, &f.state.u, &f.state.v, &mut eta);
+    let mut sys = NodeSystem::empty(g);
+    viscous_stencil(&g, &eta, &mut sys.stencil);
+    let dt = sim.scene.time.dt;
+    let drag = sim.forcing.water_drag;
+    for n in 0..g.nodes() {
+        let (a, m) = (sim.nodes.area[n], sim.nodes.mass[n]);
+        let d = drag * (f.state.u[n] - sim.forcing.water[0]).hypot(f.state.v[n]);
+        sys.scale[n] = a * (m / dt + d);
+        sys.stencil[n][CENTRE] += sys.scale[n];
+        sys.rhs[n] = a * (m * f.u_old[n] / dt + d * sim.forcing.water[0]);
+        sys.fixed[n] = sim.nodes.fixed_u[n];
+    }
+    sys
+}
+
+fn stages(c: &mut Criterion) {
+    let f = fixture();
+    let g = f.sim.grid;
+    let dt = f.sim.scene.time.dt;
+    let mut group = c.benchmark_group("stage");
+    group.sample_size(20);
+
+    group.bench_function("advection", |b| {
+        b.iter_batched_ref(
+            || f.state.particles.clone(),
+            |p| black_box(advection::advect(&g, &f.state.u, &f.state.v, dt, p)),
+            BatchSize::LargeInput,
+        )
+    });
+    group.bench_function("grid_to_particles", |b| {
+        let p = &f.state.particles;
+        b.iter(|| {
+            let mut s = 0.0;
+            for k in 0..p.len() {
+                let (u, v) = advection::velocity_at(&g, &f.state.u, &f.state.v, p.x[k], p.y[k]);
+                s += u + v;
+            }
+            black_box(s)
+        })
+    });
+    let mut fields = f.sim.fields.clone();
+    group.bench_function("particles_to_grid", |b| {
+        b.iter(|| particles_to_grid(&g, black_box(&f.state.particles), &mut fields))
+    });
+    // Ridging starts from the fields as particles_to_grid leaves them (concentrations above 1).
+    particles_to_grid(&g, &f.state.particles, &mut fields);
+    group.bench_function("ridging", |b| {
+        b.iter_batched_ref(
+            || (fields.clone(), f.state.particles.clone()),
+            |(fl, p)| black_box(ridging::correct(&g, fl, p)),
+            BatchSize::LargeInput,
+        )
+    });
+    let mut p = vec![0.0; g.cells()];
+    group.bench_function("pressure", |b| {
+        b.iter(|| pressure::pressure(&f.sim.scene.rheology, black_box(&f.sim.fields), &mut p))
+    });
+    let mut eta = vec![0.0; g.cells()];
+    group.bench_function("viscosities", |b| {
+        b.iter(|| viscosities(&g, &f.sim.rheology, &f.sim.pressure, black_box(&f.state.u), &f.state.v, &mut eta))
+    });
+    let sys = u_system(&f);
+    let mut x = f.state.u.clone();
+    group.bench_function("sor_sweep", |b| b.iter(|| black_box(sor::sweep(&sys, &mut x, 1.5))));
+    group.finish();
+
+    let mut group = c.benchmark_group("momentum_solve");
+    group.sample_size(10);
+    let methods = [
+        ("newton_tiled", NonlinearMethod::Newton, Factorisation::Tiled),
+        ("newton_row_dot", NonlinearMethod::Newton, Factorisation::RowDot),
+    ];
+    for (name, nonlinear, factorisation) in methods {
+        let mut settings = f.sim.scene.solver.clone();
+        settings.nonlinear = nonlinear;
+        settings.factorisation = factorisation;
+        let m = Momentum {
+            grid: &g,
+            rheology: &f.sim.rheology,
+            settings: &settings,
+            dt,
+            pressure: &f.sim.pressure,
+            nodes: &f.sim.nodes,
+            forcing: f.sim.forcing,
+            u_old: &f.u_old,
+            v_old: &f.v_old,
+        };
+        let mut work = Work::new(&g);
+        let mut eta = vec![0.0; g.cells()];
+        group.bench_function(name, |b| {
+            b.iter_batched_ref(
+                || (f.u_old.clone(), f.v_old.clone()),
+                |(u, v)| black_box(m.solve(u, v, &mut eta, &mut work).expect("solves")),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("step");
+    group.sample_size(10);
+    group.bench_function("base_case", |b| {
+        b.iter_batched_ref(
+            || (f.sim.clone(), f.state.clone()),
+            |(sim, state)| black_box(sim.step(state).expect("steps")),
+            BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+}
+
+criterion_group!(benches, stages);
+criterion_main!(benches);

@@ -54,7 +54,16 @@ fn a_valid_scene_writes_its_outputs_so_the_absence_checks_mean_something() {
     let status = Command::new(env!("CARGO_BIN_EXE_icepic"))
         .args(["run", "--set", "domain.length=200", "--set", "domain.width=100", "--set", "domain.cell_size=20"])
         .args(["--set", "structure.width=40", "--set", "structure.center=[60,50]", "--set", "ice.x_min=100"])
-        .args(["--set", "ice.x_max=200", "--set", "ice.particles_per_cell=4", "--set", "time.duration=2", "--json"])
+        .args([
+            "--set",
+            "ice.x_max=200",
+            "--set",
+            "ice.particles_per_cell=4",
+            "--set",
+            "time.duration=2",
+            "--json",
+            "--csv",
+        ])
         .arg("--out")
         .arg(&out)
         .output()

@@ -138,6 +138,9 @@ pub struct Row {
     /// Minimum wall time over the timed runs (s), and every timed run's.
     pub wall_seconds: f64,
     pub wall_seconds_all: Vec<f64>,
+    /// CPU time of the running thread over the fastest run (s; Linux /proc/thread-self/schedstat,
+    /// NaN elsewhere): on a shared machine the wall time includes waiting for a core, this does not.
+    pub cpu_seconds: f64,
     pub steps: usize,
     pub particles_initial: usize,
     pub peak_fx_newtons: f64,
@@ -156,6 +159,17 @@ pub struct Row {
     pub status: String,
 }
 
+impl Row {
+    /// The time the front and the diagram use: CPU time where known, else wall time.
+    pub fn time(&self) -> f64 {
+        if self.cpu_seconds.is_finite() {
+            self.cpu_seconds
+        } else {
+            self.wall_seconds
+        }
+    }
+}
+
 /// The report: the plan, the reference run and the settings' rows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
@@ -166,6 +180,14 @@ pub struct Report {
     /// How the times were taken (shared machine, minimum over runs).
     pub timing_note: String,
     pub solver_version: String,
+}
+
+/// CPU time of the calling thread so far (s), NaN where /proc/thread-self/schedstat is missing.
+pub fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()))
+        .map_or(f64::NAN, |ns| ns * 1e-9)
 }
 
 /// One run and its timing.
@@ -180,20 +202,25 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
         Err(e) => return failed(setting, e),
     };
     let mut times = Vec::new();
-    let mut best: Option<icepic_solver::RunOutput> = None;
+    let mut best: Option<(f64, icepic_solver::RunOutput)> = None;
+    let mut cpu_seconds = f64::NAN;
     let mut status = "ok".to_string();
     for k in 0..plan.repeats.max(1) {
         let clock = Instant::now();
+        let cpu = thread_cpu_seconds();
         match Simulation::run(&scene, |_, _| {}) {
-            Ok(out) => {
-                let t = clock.elapsed().as_secs_f64();
-                times.push(t);
-                if best.as_ref().is_none_or(|b| t < b.summary.wall_seconds) {
-                    let mut out = out;
-                    out.summary.wall_seconds = t;
-                    best = Some(out);
+            Ok(mut out) => {
+                let wall = clock.elapsed().as_secs_f64();
+                let used = thread_cpu_seconds() - cpu;
+                times.push(wall);
+                // The least disturbed run: least CPU time where it is known, else least wall time.
+                let key = if used.is_finite() { used } else { wall };
+                if best.as_ref().is_none_or(|(b, _)| key < *b) {
+                    out.summary.wall_seconds = wall;
+                    cpu_seconds = used;
+                    best = Some((key, out));
                 }
-                if k == 0 && t > plan.single_run_above_seconds {
+                if k == 0 && wall > plan.single_run_above_seconds {
                     break;
                 }
             }
@@ -204,6 +231,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
             }
         }
     }
+    let best = best.map(|(_, out)| out);
     let Some(out) = best else {
         let mut m = failed(setting, status);
         m.row.wall_seconds_all = times;
@@ -225,6 +253,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
         overrides: setting.overrides.clone(),
         wall_seconds: s.wall_seconds,
         wall_seconds_all: times,
+        cpu_seconds,
         steps: s.steps,
         particles_initial: out.diagnostics.first().map_or(0, |d| d.particles),
         peak_fx_newtons: s.peak_fx_newtons,
@@ -249,6 +278,7 @@ fn failed(setting: &Setting, status: String) -> Measured {
             overrides: setting.overrides.clone(),
             wall_seconds: f64::NAN,
             wall_seconds_all: Vec::new(),
+            cpu_seconds: f64::NAN,
             steps: 0,
             particles_initial: 0,
             peak_fx_newtons: f64::NAN,
@@ -321,7 +351,10 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
     if reference.row.status != "ok" {
         return Err(format!("the reference run failed: {}", reference.row.status));
     }
-    progress(&format!("{:>8.1} s  {}", reference.row.wall_seconds, reference.row.name));
+    progress(&format!(
+        "{:>8.1} s wall {:>8.1} s cpu  {}",
+        reference.row.wall_seconds, reference.row.cpu_seconds, reference.row.name
+    ));
     let mut rows = Vec::new();
     for setting in &plan.settings {
         let m = measure(&base, setting, plan);
@@ -331,11 +364,11 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
             row.peak_error = (row.peak_fx_newtons - peak_ref).abs() / peak_ref;
             row.l2_error = l2_error(&m.forces, &reference.forces);
         }
-        progress(&format!("{:>8.1} s  {}", row.wall_seconds, row.name));
+        progress(&format!("{:>8.1} s wall {:>8.1} s cpu  {}", row.wall_seconds, row.cpu_seconds, row.name));
         rows.push(row);
     }
-    let peak = pareto_front(&rows.iter().map(|r| (r.wall_seconds, r.peak_error)).collect::<Vec<_>>());
-    let l2 = pareto_front(&rows.iter().map(|r| (r.wall_seconds, r.l2_error)).collect::<Vec<_>>());
+    let peak = pareto_front(&rows.iter().map(|r| (r.time(), r.peak_error)).collect::<Vec<_>>());
+    let l2 = pareto_front(&rows.iter().map(|r| (r.time(), r.l2_error)).collect::<Vec<_>>());
     for (k, r) in rows.iter_mut().enumerate() {
         r.pareto_peak = peak[k];
         r.pareto_l2 = l2[k];
@@ -349,9 +382,10 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
         reference: reference_row,
         rows,
         timing_note: format!(
-            "wall time of the whole run, minimum over up to {} runs per setting (one if the first took over {} s), \
-             after an untimed warm-up run, on one thread; the machine may be shared with other work, so times are \
-             upper bounds",
+            "whole runs on one thread, after an untimed warm-up run; per setting the run with the least CPU time \
+             of up to {} (one if the first took over {} s wall); the Pareto fronts and the diagram use that CPU \
+             time (the thread's time on a core, /proc/thread-self/schedstat), because on a shared machine the wall \
+             time also counts waiting for a core; both are in the table",
             plan.repeats, plan.single_run_above_seconds
         ),
         solver_version: icepic_solver::VERSION.into(),
@@ -360,7 +394,7 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
 
 /// The fastest setting whose peak error is at most `limit`.
 pub fn fastest_within(report: &Report, limit: f64) -> Option<&Row> {
-    report.rows.iter().filter(|r| r.peak_error <= limit).min_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds))
+    report.rows.iter().filter(|r| r.peak_error <= limit).min_by(|a, b| a.time().total_cmp(&b.time()))
 }
 
 /// The table printed by `icepic bench speed-error`.
@@ -368,15 +402,16 @@ pub fn table(report: &Report) -> String {
     let mut s = String::new();
     let r = &report.reference;
     s.push_str(&format!(
-        "reference: {}  peak Fx {:.4} MN at t = {} s, {:.1} s\n",
+        "reference: {}  peak Fx {:.4} MN at t = {} s, {:.1} s (cpu {:.1} s)\n",
         r.name,
         r.peak_fx_newtons / 1e6,
         r.peak_time_seconds,
-        r.wall_seconds
+        r.wall_seconds,
+        r.cpu_seconds
     ));
     s.push_str(&format!(
-        "{:<46} {:>8} {:>9} {:>9} {:>9} {:>6} {:>5}  {}\n",
-        "setting", "time s", "peak MN", "peak err", "L2 err", "iters", "unconv", "front (peak, L2)"
+        "{:<46} {:>8} {:>8} {:>9} {:>9} {:>9} {:>6} {:>5}  {}\n",
+        "setting", "time s", "cpu s", "peak MN", "peak err", "L2 err", "iters", "unconv", "front (peak, L2)"
     ));
     for r in &report.rows {
         let front = match (r.pareto_peak, r.pareto_l2) {
@@ -386,9 +421,10 @@ pub fn table(report: &Report) -> String {
             _ => "",
         };
         s.push_str(&format!(
-            "{:<46} {:>8.2} {:>9.4} {:>8.2}% {:>8.2}% {:>6.1} {:>5}  {}{}\n",
+            "{:<46} {:>8.2} {:>8.2} {:>9.4} {:>8.2}% {:>8.2}% {:>6.1} {:>5}  {}{}\n",
             r.name,
             r.wall_seconds,
+            r.cpu_seconds,
             r.peak_fx_newtons / 1e6,
             100.0 * r.peak_error,
             100.0 * r.l2_error,
@@ -401,9 +437,10 @@ pub fn table(report: &Report) -> String {
     for limit in [0.01, 0.05] {
         match fastest_within(report, limit) {
             Some(r) => s.push_str(&format!(
-                "fastest within {:.0} % of the reference peak: {} ({:.2} s, {:.2} %)\n",
+                "fastest within {:.0} % of the reference peak: {} ({:.2} s cpu, {:.2} s wall, {:.2} %)\n",
                 100.0 * limit,
                 r.name,
+                r.cpu_seconds,
                 r.wall_seconds,
                 100.0 * r.peak_error
             )),
@@ -460,12 +497,11 @@ fn draw_on<DB: plotters::prelude::DrawingBackend>(
     use plotters::prelude::*;
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status == "ok" && r.wall_seconds > 0.0).collect();
+    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status == "ok" && r.time() > 0.0).collect();
     let floor = 1e-5;
     let errs = ok.iter().flat_map(|r| [r.peak_error.max(floor), r.l2_error.max(floor)]);
     let (emin, emax) = errs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
-    let (tmin, tmax) =
-        ok.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.wall_seconds), b.max(r.wall_seconds)));
+    let (tmin, tmax) = ok.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.time()), b.max(r.time())));
     if ok.is_empty() {
         return Err("no completed setting to draw".into());
     }
@@ -481,7 +517,7 @@ fn draw_on<DB: plotters::prelude::DrawingBackend>(
         .map_err(e)?;
     chart
         .configure_mesh()
-        .x_desc("wall time of the run (s), minimum over repeats")
+        .x_desc("CPU time of the run (s), least over repeats")
         .y_desc("relative error against the reference")
         .label_style(("sans-serif", 14))
         .draw()
@@ -492,20 +528,18 @@ fn draw_on<DB: plotters::prelude::DrawingBackend>(
     ];
     for (label, colour, err, front) in series {
         chart
-            .draw_series(ok.iter().map(|r| Circle::new((r.wall_seconds, err(r).max(floor)), 5, colour.filled())))
+            .draw_series(ok.iter().map(|r| Circle::new((r.time(), err(r).max(floor)), 5, colour.filled())))
             .map_err(e)?
             .label(label)
             .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
-        let mut line: Vec<(f64, f64)> =
-            ok.iter().filter(|r| front(r)).map(|r| (r.wall_seconds, err(r).max(floor))).collect();
+        let mut line: Vec<(f64, f64)> = ok.iter().filter(|r| front(r)).map(|r| (r.time(), err(r).max(floor))).collect();
         line.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart.draw_series(LineSeries::new(line, colour.stroke_width(2))).map_err(e)?;
     }
     chart
         .draw_series(
-            ok.iter().map(|r| {
-                Text::new(format!("  {}", r.name), (r.wall_seconds, r.peak_error.max(floor)), ("sans-serif", 11))
-            }),
+            ok.iter()
+                .map(|r| Text::new(format!("  {}", r.name), (r.time(), r.peak_error.max(floor)), ("sans-serif", 11))),
         )
         .map_err(e)?;
     chart

@@ -86,6 +86,35 @@ fn stages(c: &mut Criterion) {
             black_box(s)
         })
     });
+    // Does a parallel advection pay? The same per-particle midpoint rule over fixed chunks of
+    // particles (disjoint outputs, so bit-identical to the serial loop whatever the thread
+    // count), on pools of 1 and 2 threads.
+    let serial = {
+        let mut p = f.state.particles.clone();
+        advect_positions(&g, &f.state.u, &f.state.v, dt, &mut p.x, &mut p.y);
+        (p.x, p.y)
+    };
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let mut p = f.state.particles.clone();
+        pool.install(|| advect_positions_parallel(&g, &f.state.u, &f.state.v, dt, &mut p.x, &mut p.y));
+        assert!(p.x.iter().zip(&serial.0).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(p.y.iter().zip(&serial.1).all(|(a, b)| a.to_bits() == b.to_bits()));
+        group.bench_function(format!("advection_positions_rayon_{threads}_threads"), |b| {
+            b.iter_batched_ref(
+                || (f.state.particles.x.clone(), f.state.particles.y.clone()),
+                |(x, y)| pool.install(|| advect_positions_parallel(&g, &f.state.u, &f.state.v, dt, x, y)),
+                BatchSize::LargeInput,
+            )
+        });
+    }
+    group.bench_function("advection_positions_serial", |b| {
+        b.iter_batched_ref(
+            || (f.state.particles.x.clone(), f.state.particles.y.clone()),
+            |(x, y)| advect_positions(&g, &f.state.u, &f.state.v, dt, x, y),
+            BatchSize::LargeInput,
+        )
+    });
     let mut fields = f.sim.fields.clone();
     group.bench_function("particles_to_grid", |b| {
         b.iter(|| particles_to_grid(&g, black_box(&f.state.particles), &mut fields))
@@ -155,6 +184,40 @@ fn stages(c: &mut Criterion) {
         )
     });
     group.finish();
+}
+
+/// The position update of [`advection::advect`] (midpoint rule, wall reflection), without the
+/// removal at the open edges.
+fn advect_positions(g: &icepic_solver::grid::Grid, u: &[f64], v: &[f64], dt: f64, x: &mut [f64], y: &mut [f64]) {
+    let width = g.width();
+    for (px, py) in x.iter_mut().zip(y.iter_mut()) {
+        let (u0, v0) = advection::velocity_at(g, u, v, *px, *py);
+        let (xm, ym) = (*px + 0.5 * dt * u0, (*py + 0.5 * dt * v0).clamp(0.0, width));
+        let (um, vm) = advection::velocity_at(g, u, v, xm, ym);
+        *px += dt * um;
+        let yn = *py + dt * vm;
+        *py = if yn < 0.0 {
+            -yn
+        } else if yn > width {
+            2.0 * width - yn
+        } else {
+            yn
+        }
+        .clamp(0.0, width);
+    }
+}
+
+/// [`advect_positions`] over chunks of 4096 particles in parallel.
+fn advect_positions_parallel(
+    g: &icepic_solver::grid::Grid,
+    u: &[f64],
+    v: &[f64],
+    dt: f64,
+    x: &mut [f64],
+    y: &mut [f64],
+) {
+    use rayon::prelude::*;
+    x.par_chunks_mut(4096).zip(y.par_chunks_mut(4096)).for_each(|(x, y)| advect_positions(g, u, v, dt, x, y));
 }
 
 criterion_group!(benches, stages);

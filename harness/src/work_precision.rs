@@ -122,7 +122,7 @@ impl Plan {
                     "20 m, 8 ppc, dt 2, cap 4",
                     &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4"],
                 ),
-                s("40 m, 8 ppc, dt 2", &["domain.cell_size=40", "ice.particles_per_cell=8", "time.dt=2"]),
+                s("50 m, 8 ppc, dt 2", &["domain.cell_size=50", "ice.particles_per_cell=8", "time.dt=2"]),
             ],
             repeats: 2,
             single_run_above_seconds: 30.0,

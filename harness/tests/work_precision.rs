@@ -40,7 +40,7 @@ fn pareto_front_keeps_exactly_the_points_nothing_beats_in_both_time_and_error() 
 fn a_small_plan_writes_a_json_report_and_both_diagrams() {
     let plan = Plan {
         name: "test".into(),
-        base_overrides: vec!["domain.cell_size=40".into(), "ice.particles_per_cell=4".into(), "time.duration=6".into()],
+        base_overrides: vec!["domain.cell_size=50".into(), "ice.particles_per_cell=4".into(), "time.duration=6".into()],
         reference: Setting { name: "reference dt 0.5".into(), overrides: vec!["time.dt=0.5".into()] },
         settings: vec![
             Setting { name: "dt 1".into(), overrides: vec![] },

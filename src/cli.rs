@@ -35,6 +35,8 @@ enum Command {
     Study(crate::cmd_study::StudyArgs),
     /// Validation against field data: `icepic validate kulluk`.
     Validate(crate::cmd_validate::ValidateArgs),
+    /// Benchmarks: `speed-error`, the work-precision report.
+    Bench(crate::cmd_bench::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -78,6 +80,7 @@ pub fn main() -> i32 {
         Command::Report(args) => crate::cmd_report::run(args),
         Command::Study(args) => crate::cmd_study::main(args),
         Command::Validate(args) => crate::cmd_validate::run(args),
+        Command::Bench(args) => crate::cmd_bench::main(args),
     }
 }
 

@@ -19,3 +19,4 @@ pub mod stress_ratio;
 pub mod study;
 pub mod suite;
 pub mod threshold_rate;
+pub mod work_precision;

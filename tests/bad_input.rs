@@ -66,11 +66,10 @@ fn a_valid_scene_writes_its_outputs_so_the_absence_checks_mean_something() {
         ])
         .arg("--out")
         .arg(&out)
-        .arg("--csv")
         .output()
         .unwrap();
     assert_eq!(status.status.code(), Some(0), "{}", String::from_utf8_lossy(&status.stderr));
-    assert!(out.join("run.mcap").is_file() && out.join("scene.toml").is_file());
+    assert!(out.join("run.mcap").is_file() && out.join("scene.toml").is_file() && out.join("force.csv").is_file());
 }
 
 #[test]

@@ -267,7 +267,10 @@ fn run_main(a: &RunStudyArgs) -> i32 {
 /// Print the report, write report.json; exit 1 if scenes are missing.
 fn finish(rep: &StudyReport, out: Option<&Path>, json: bool, timing: Option<&str>) -> i32 {
     if let Some(dir) = out {
-        if let Err(e) = run::write_json(&dir.join("report.json"), rep) {
+        // report.json is the study's own record; study.json is what `icepic report --study` reads.
+        let written = run::write_json(&dir.join("report.json"), rep)
+            .and_then(|()| run::write_json(&dir.join("study.json"), &icepic_harness::study::report_input(rep)));
+        if let Err(e) = written {
             eprintln!("error: {e}");
             return 1;
         }

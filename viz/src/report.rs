@@ -376,17 +376,21 @@ fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), St
 }
 
 /// Points of a work-precision diagram: (label, wall s, error), from the speed report's JSON.
-/// Accepted: an array `work_precision` (or `points`) of objects with a `label` (or `method`,
-/// `solver`), a time (`wall_seconds`, `wall_s`, `seconds`, `time_s`) and an `error`.
+/// Accepted: an array `work_precision` (or `points`, or the `rows` of `icepic bench
+/// speed-error`) of objects with a `label` (or `method`, `solver`, `name`), a time
+/// (`wall_seconds`, `wall_s`, `seconds`, `time_s`) and an `error` (or `relative_error`,
+/// `peak_error`).
 pub fn work_precision_points(bench: &Value) -> Vec<(String, f64, f64)> {
-    let arr = ["work_precision", "points"].iter().find_map(|k| bench.get(*k).and_then(Value::as_array));
+    let arr = ["work_precision", "points", "rows"].iter().find_map(|k| bench.get(*k).and_then(Value::as_array));
     let Some(arr) = arr else { return Vec::new() };
     arr.iter()
         .filter_map(|p| {
-            let label =
-                ["label", "method", "solver"].iter().find_map(|k| p.get(*k).and_then(Value::as_str)).unwrap_or("run");
+            let label = ["label", "method", "solver", "name"]
+                .iter()
+                .find_map(|k| p.get(*k).and_then(Value::as_str))
+                .unwrap_or("run");
             let time = ["wall_seconds", "wall_s", "seconds", "time_s"].iter().find_map(|k| p.get(*k)?.as_f64())?;
-            let error = ["error", "relative_error"].iter().find_map(|k| p.get(*k)?.as_f64())?;
+            let error = ["error", "relative_error", "peak_error"].iter().find_map(|k| p.get(*k)?.as_f64())?;
             Some((label.to_string(), time, error))
         })
         .collect()

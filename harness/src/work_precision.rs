@@ -123,6 +123,11 @@ impl Plan {
                     &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4"],
                 ),
                 s("50 m, 8 ppc, dt 2", &["domain.cell_size=50", "ice.particles_per_cell=8", "time.dt=2"]),
+                // The paper's scheme beside Newton (its steps end unconverged; capped for cost).
+                s(
+                    "20 m, 8 ppc, dt 2, zhang_hibler (cap 60)",
+                    &["ice.particles_per_cell=8", "time.dt=2", "solver.nonlinear=\"zhang_hibler\""],
+                ),
             ],
             repeats: 2,
             single_run_above_seconds: 30.0,

@@ -59,3 +59,27 @@ fn results_are_identical_for_one_and_two_threads_and_resume_skips_finished_scene
     assert_eq!(merged, strip(&one));
     assert_eq!(got.plan.unwrap().scenes.len(), 4);
 }
+
+/// `study.json` (what `icepic report --study` reads) holds the thickness sweep of the circle
+/// with the peak forces of the results, in order of h, and the base run as the circle's Table 1
+/// entry.
+#[test]
+fn report_input_carries_the_sweeps_and_the_base_peak() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = strip(&run(dir.path(), Shard::ALL, 2));
+    let entries = plan_file(&sweep(), "one-at-a-time", "tiny", &[]).scenes;
+    let rep = icepic_harness::study::report(&results, &entries, "one-at-a-time", "tiny");
+    let json = icepic_harness::study::report_input(&rep);
+    let points = json["sweeps"]["thickness"]["points"].as_array().unwrap();
+    assert_eq!(points.len(), results.len(), "one point per thickness");
+    let hs: Vec<f64> = points.iter().map(|p| p["value"].as_f64().unwrap()).collect();
+    assert!(hs.windows(2).all(|w| w[0] < w[1]), "sorted by h: {hs:?}");
+    for p in points {
+        let h = p["value"].as_f64().unwrap();
+        let r = results.iter().find(|r| r.point.h == h).unwrap();
+        assert_eq!(p["peak_fx_n"].as_f64().unwrap(), r.peak_fx_newtons / 1e6 * 1e6);
+    }
+    let shapes = json["shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), 1);
+    assert_eq!(shapes[0]["shape"], "circle");
+}

@@ -123,10 +123,12 @@ impl Plan {
                     &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4"],
                 ),
                 s("50 m, 8 ppc, dt 2", &["domain.cell_size=50", "ice.particles_per_cell=8", "time.dt=2"]),
-                // The paper's scheme beside Newton (its steps end unconverged; capped for cost).
+                // The paper's scheme beside Newton. At the default floor its loop stalls far from
+                // balance and the run stops (solver_convergence check), so it runs at the floor
+                // where it converges, delta_min = 1e-4 (the threshold-rate check: peak within 5e-4).
                 s(
-                    "20 m, 8 ppc, dt 2, zhang_hibler (cap 60)",
-                    &["ice.particles_per_cell=8", "time.dt=2", "solver.nonlinear=\"zhang_hibler\""],
+                    "20 m, 30 ppc, dt 1, zhang_hibler, delta_min 1e-4",
+                    &["solver.nonlinear=\"zhang_hibler\"", "solver.delta_min=1e-4", "solver.max_pseudo_iterations=200"],
                 ),
             ],
             repeats: 2,

@@ -66,7 +66,7 @@ fn solve_node_block(block: &[f64; 3], fixed_u: bool, fixed_v: bool, x: &mut [f64
 /// With w = n this is the primal tangent (I - n n^T) / |e|; with the dual it keeps the
 /// stiffness of a cell whose stress direction is known but whose strain rate is near zero.
 fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
-    let norm = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]).sqrt();
+    let norm = norm4(&e);
     let mut t = [[0.0; 4]; 4];
     if norm < floor {
         for (r, row) in t.iter_mut().enumerate() {
@@ -114,15 +114,21 @@ fn update_dual(
                     bd[r] += b[r][k] * dk;
                 }
             }
-            let norm = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]).sqrt().max(floor);
+            let norm = norm4(&e).max(floor);
             let mut w: [f64; 4] = std::array::from_fn(|r| e[r] / norm + (0..4).map(|q| tan[r][q] * bd[q]).sum::<f64>());
-            let wn = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]).sqrt();
+            let wn = norm4(&w);
             if wn > 1.0 {
                 w.iter_mut().for_each(|x| *x /= wn);
             }
             dual[c] = w;
         }
     }
+}
+
+/// Euclidean norm of a cell's strain-rate (or dual) vector: |e| = Delta.
+#[inline]
+fn norm4(x: &[f64; 4]) -> f64 {
+    (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt()
 }
 
 /// psi of the module docs, per unit p sin(phi).
@@ -169,7 +175,7 @@ pub fn solve(
         .map(|c| {
             let (i, j) = g.cell_ij(c);
             let e = strain_vector(&Gradients::of_cell(g, i, j, u, v));
-            let norm = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3]).sqrt().max(floor);
+            let norm = norm4(&e).max(floor);
             e.map(|x| x / norm)
         })
         .collect();
@@ -337,9 +343,8 @@ pub fn potential_change(
                 }
                 div += dk * if k < 4 { AX[k] } else { AY[k - 4] } * 0.5 / g.dx;
             }
-            let norm = |x: &[f64; 4]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]).sqrt();
             let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
-            total += area * (p * sin_phi * (psi(norm(&e1), floor) - psi(norm(&e), floor)) - p * div);
+            total += area * (p * sin_phi * (psi(norm4(&e1), floor) - psi(norm4(&e), floor)) - p * div);
         }
     }
     total

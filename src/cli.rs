@@ -178,7 +178,7 @@ fn write_outputs(
     snapshots: &[icepic_viz::snapshot::FieldSnapshot],
     args: &RunArgs,
 ) -> Result<(), String> {
-    use icepic_harness::recording::{self, Provenance, RecordingInput, SceneFile};
+    use icepic_harness::record::{self, Provenance, RecordingInput, SceneFile};
     let scene_file = match &args.scene {
         Some(p) => Some(SceneFile {
             name: p.display().to_string(),
@@ -189,9 +189,9 @@ fn write_outputs(
     let input =
         RecordingInput { scene, scene_file, overrides: &args.set, provenance: Provenance::current(), golden: None };
     let fields = icepic_viz::snapshot::channels(snapshots);
-    let bytes = recording::encode_with_channels(out, &input, &fields).map_err(|e| e.to_string())?;
+    let bytes = record::encode_with_channels(out, &input, &fields).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    recording::write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
+    record::write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
     atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
     if !args.csv {
         return Ok(());

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use icepic_harness::work_precision::{self, Plan};
+use icepic_harness::bench::work_precision::{self, Plan};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {

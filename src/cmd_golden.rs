@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use icepic_harness::golden::{self, GoldenError, GoldenSet, RefreshOptions};
+use icepic_harness::regression::golden::{self, GoldenError, GoldenSet, RefreshOptions};
 
 #[derive(clap::Args)]
 pub struct GoldenArgs {

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use icepic_harness::recording::{self, Provenance};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
+use icepic_harness::record::{self, Provenance};
 use icepic_viz::report::{self, ReportInputs, StudyInput};
 
 #[derive(clap::Args)]
@@ -45,7 +45,7 @@ pub fn run(args: ReportArgs) -> i32 {
                     return 1;
                 }
             };
-            if let Err(e) = recording::write_atomic(&args.out, html.as_bytes()) {
+            if let Err(e) = record::write_atomic(&args.out, html.as_bytes()) {
                 eprintln!("error: {e}");
                 return 1;
             }
@@ -72,7 +72,7 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
             let level: Level = serde_json::from_value(serde_json::Value::String(args.level.clone()))
                 .map_err(|e| bad(format!("--level {}: {e}", args.level)))?;
             let clock = std::time::Instant::now();
-            let results = icepic_harness::suite::run_all(level, |name| {
+            let results = icepic_harness::check::suite::run_all(level, |name| {
                 eprintln!("report: verify {name} ({} s)", clock.elapsed().as_secs())
             });
             (level.name().to_string(), "run for this report".to_string(), results)

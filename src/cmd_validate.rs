@@ -1,9 +1,9 @@
 //! `icepic validate kulluk`: the Kulluk field comparison (paper section 4), printed as a table.
 
-use icepic_harness::kulluk;
-use icepic_harness::report::{any_failed, render_summary};
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::{any_failed, render_summary};
 use icepic_harness::study::plan::Resolution;
+use icepic_harness::validation::kulluk;
 
 #[derive(clap::Args)]
 pub struct ValidateArgs {

@@ -1,8 +1,8 @@
 //! `icepic verify`: run the harness's analytic checks and print one table (or JSON). Exit code 1
 //! when any claim fails.
 
-use icepic_harness::report::{any_failed, render_summary, CheckResult, Verdict};
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::{any_failed, render_summary, CheckResult, Verdict};
 
 #[derive(clap::Args)]
 pub struct VerifyArgs {
@@ -49,8 +49,9 @@ pub fn run(args: VerifyArgs) -> i32 {
         Level::Standard
     };
     let clock = std::time::Instant::now();
-    let results =
-        icepic_harness::suite::run_all(level, |name| eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs()));
+    let results = icepic_harness::check::suite::run_all(level, |name| {
+        eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs())
+    });
     let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
     if args.json {
         let j = VerifyJson { solver_version: icepic_solver::VERSION, level, failed, results: &results };

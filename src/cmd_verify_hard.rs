@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use icepic_harness::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
+use icepic_harness::regression::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
 
 /// Run every scene of the catalogue in `catalogue` (default: scenes/hard) with `set` applied.
 pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {

@@ -55,7 +55,7 @@ fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
     let out = dir.path().join("out");
     let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()], None);
     assert!(o.status.success(), "{}", text(&o));
-    let rec = icepic_harness::recording::read(&out.join("run.mcap")).unwrap();
+    let rec = icepic_harness::record::read(&out.join("run.mcap")).unwrap();
     assert_eq!(rec.force.len(), 4);
     assert_eq!(rec.attachments[0].text, TINY, "the scene file is attached as given");
     assert!(!out.join("force.csv").exists());

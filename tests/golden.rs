@@ -5,7 +5,7 @@
 //! After `icepic golden refresh`, update the snapshot with
 //! `INSTA_UPDATE=always cargo test --test golden` (CI=true never writes it: a mismatch fails).
 
-use icepic_harness::golden::{self, GoldenSet};
+use icepic_harness::regression::golden::{self, GoldenSet};
 
 fn set() -> GoldenSet {
     GoldenSet::new(concat!(env!("CARGO_MANIFEST_DIR"), "/golden"))

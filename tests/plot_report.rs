@@ -82,7 +82,7 @@ fn plot_of_a_missing_file_is_bad_input() {
 
 #[test]
 fn report_from_verify_json_is_written_atomically_and_names_missing_inputs() {
-    use icepic_harness::report::{CheckResult, Expected};
+    use icepic_harness::check::{CheckResult, Expected};
     let dir = tempfile::tempdir().unwrap();
     let r = CheckResult::new("c", "c.claim", "a claim", "q", 0.5, Expected::AtMost { bound: 1.0 }, "why");
     let json = serde_json::json!({"solver_version": "x", "level": "quick", "failed": 0, "results": [r]});

@@ -1,7 +1,7 @@
 //! Run one check at one level and print its results: `cargo run --release -p icepic-harness
 //! --example one_check -- stress_ratio quick`.
-use icepic_harness::report::render_summary;
-use icepic_harness::runner::Level;
+use icepic_harness::check::render_summary;
+use icepic_harness::check::runner::Level;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -13,7 +13,7 @@ fn main() {
     };
     let clock = std::time::Instant::now();
     let name = args.first().map(String::as_str).unwrap_or("");
-    let check = icepic_harness::suite::CHECKS.iter().find(|c| c.name == name).expect("a check name");
+    let check = icepic_harness::check::suite::CHECKS.iter().find(|c| c.name == name).expect("a check name");
     let results = (check.run)(level);
     for r in &results {
         println!("{} [{}] {}\n{}", r.id, r.verdict.label(), r.notes.join("; "), r.evidence.render());

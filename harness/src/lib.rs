@@ -1,22 +1,20 @@
-//! icepic-harness: verification, regression and validation checks for the icepic solver. Each
-//! check runs the solver on scenes it builds and returns typed results ([`report::CheckResult`]);
-//! `icepic verify` and `cargo test` call the same checks.
+//! icepic-harness: verification, regression and validation checks for the icepic solver, and
+//! the run files they read and write. Each check runs the solver on scenes it builds and returns
+//! typed results ([`check::CheckResult`]); `icepic verify` and `cargo test` call the same checks.
+//!
+//! - [`check`]: what a check is and how it runs (result types, the size levels and run loop, the
+//!   suite of `icepic verify`, the grid convergence index);
+//! - [`checks`]: the verification checks themselves, one file each;
+//! - [`regression`]: golden force histories and the hard-case catalogue;
+//! - [`record`]: the MCAP run file (writing, reading, channel schemas, field snapshots);
+//! - [`study`]: the paper's parametric study (section 4) and its Slurm arrays;
+//! - [`validation`]: comparisons with field data (the Kulluk);
+//! - [`mod@bench`]: the work-precision report of `icepic bench speed-error`.
 
-pub mod convergence;
-pub mod free_drift;
-pub mod gci;
-pub mod golden;
-pub mod grid_convergence;
-pub mod hard_cases;
-pub mod kulluk;
-pub mod mass_conservation;
-pub mod mirror_symmetry;
-pub mod recording;
-pub mod report;
-pub mod runner;
-pub mod solver_convergence;
-pub mod stress_ratio;
+pub mod bench;
+pub mod check;
+pub mod checks;
+pub mod record;
+pub mod regression;
 pub mod study;
-pub mod suite;
-pub mod threshold_rate;
-pub mod work_precision;
+pub mod validation;

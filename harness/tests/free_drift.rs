@@ -6,12 +6,12 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, claim};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();
-    R.get_or_init(|| icepic_harness::free_drift::check(Level::Test))
+    R.get_or_init(|| icepic_harness::checks::free_drift::check(Level::Test))
 }
 
 /// Tolerance: backward-Euler global error bound t dt k^2 |w0|^3 plus the sum of the steps'

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use icepic_harness::golden::{self, GoldenError, GoldenSet, RefreshOptions, RefreshOutcome};
-use icepic_harness::recording;
+use icepic_harness::record;
+use icepic_harness::regression::golden::{self, GoldenError, GoldenSet, RefreshOptions, RefreshOutcome};
 
 const TINY: &str = r#"
 [domain]
@@ -68,7 +68,7 @@ fn corrupt_golden_file_is_an_error_naming_the_file() {
     for k in 0..good.len() {
         let mut bad = good.clone();
         bad[k] ^= 0x55;
-        assert!(recording::decode(&bad).is_err(), "flipping byte {k} of {} went unnoticed", good.len());
+        assert!(record::decode(&bad).is_err(), "flipping byte {k} of {} went unnoticed", good.len());
     }
     // Through the check, a corrupt file fails before any run, naming the file.
     let mut bad = good.clone();
@@ -83,7 +83,7 @@ fn truncated_golden_file_is_an_error_naming_the_file() {
     let path = set.golden_path("tiny");
     let good = std::fs::read(&path).unwrap();
     for len in [0, 1, 8, good.len() / 3, good.len() / 2, good.len() - 9, good.len() - 1] {
-        assert!(recording::decode(&good[..len]).is_err(), "truncation to {len} bytes went unnoticed");
+        assert!(record::decode(&good[..len]).is_err(), "truncation to {len} bytes went unnoticed");
     }
     std::fs::write(&path, &good[..good.len() / 2]).unwrap();
     let err = golden::check(&set, "tiny", &[]).unwrap_err();
@@ -102,9 +102,9 @@ fn missing_golden_file_is_an_error_naming_the_file() {
 fn a_run_recording_without_tolerances_is_not_a_golden() {
     let (_dir, set) = tiny_set(true);
     let path = set.golden_path("tiny");
-    let mut rec = recording::read(&path).unwrap();
+    let mut rec = record::read(&path).unwrap();
     rec.golden = None;
-    std::fs::write(&path, recording::encode_recording(&rec).unwrap()).unwrap();
+    std::fs::write(&path, record::encode_recording(&rec).unwrap()).unwrap();
     let err = golden::check(&set, "tiny", &[]).unwrap_err();
     assert_names_file(&err, &path);
     assert!(err.to_string().contains("tolerances"), "{err}");
@@ -187,7 +187,7 @@ fn refresh_describes_the_change_before_writing_and_keeps_an_unchanged_file() {
 
     let mut report = String::new();
     assert_eq!(golden::refresh(&set, "tiny", ALLOW, &mut report).unwrap(), RefreshOutcome::Updated);
-    let after = recording::read(&path).unwrap();
+    let after = record::read(&path).unwrap();
     assert!(after.scene_toml().contains("particles_per_cell = 5.0"));
     for key in ["solver_version", "git_commit", "created_utc", "settings_hash", "build_profile"] {
         assert!(after.run.contains_key(key), "provenance lacks {key}");

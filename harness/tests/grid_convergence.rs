@@ -7,12 +7,12 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, assert_reported, claim};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();
-    R.get_or_init(|| icepic_harness::grid_convergence::check(Level::Test))
+    R.get_or_init(|| icepic_harness::checks::grid_convergence::check(Level::Test))
 }
 
 const IDS: [&str; 6] = [

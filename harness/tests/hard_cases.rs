@@ -6,7 +6,7 @@
 //!   `RunError` (stage, step, location);
 //! - `every_pseudo_time_loop_converges`: every step's nonlinear loop reaches its tolerance.
 
-use icepic_harness::hard_cases::{
+use icepic_harness::regression::hard_cases::{
     catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case, HardCaseReport,
 };
 use icepic_solver::RunError;

@@ -7,9 +7,9 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, assert_reported, claim};
-use icepic_harness::kulluk;
-use icepic_harness::report::{CheckResult, Expected, Verdict};
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::{CheckResult, Expected, Verdict};
+use icepic_harness::validation::kulluk;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();

@@ -5,12 +5,12 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, claim};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();
-    R.get_or_init(|| icepic_harness::mass_conservation::check(Level::Test))
+    R.get_or_init(|| icepic_harness::checks::mass_conservation::check(Level::Test))
 }
 
 /// Tolerance 1e-12 relative (mass_conservation::RELATIVE): issue #3; round-off is ~1e-14.

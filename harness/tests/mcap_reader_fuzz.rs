@@ -1,11 +1,11 @@
 //! Fuzzing the MCAP reader (issue #7): arbitrary bytes, and a real recording truncated,
-//! spliced or overwritten at random, never make `recording::decode` panic; a damaged file is an
+//! spliced or overwritten at random, never make `record::decode` panic; a damaged file is an
 //! error. Counts: 2000 arbitrary inputs and 2000 mutations of a real file per `cargo test`
 //! (PROPTEST_CASES raises both).
 
 use std::sync::OnceLock;
 
-use icepic_harness::recording::{self, Provenance, RecordingInput};
+use icepic_harness::record::{self, Provenance, RecordingInput};
 use icepic_solver::{Scene, Simulation};
 use proptest::prelude::*;
 
@@ -34,7 +34,7 @@ fn good() -> &'static [u8] {
             provenance: Provenance::current(),
             golden: None,
         };
-        recording::encode(&out, &input).unwrap()
+        record::encode(&out, &input).unwrap()
     })
 }
 
@@ -47,7 +47,7 @@ proptest! {
 
     #[test]
     fn arbitrary_bytes_never_panic_the_reader(bytes in proptest::collection::vec(any::<u8>(), 0..4096)) {
-        let _ = recording::decode(&bytes);
+        let _ = record::decode(&bytes);
     }
 
     #[test]
@@ -56,18 +56,18 @@ proptest! {
         let cut = cut % good.len();
         let at = at % good.len();
         // Truncated.
-        prop_assert!(recording::decode(&good[..cut]).is_err());
+        prop_assert!(record::decode(&good[..cut]).is_err());
         // Overwritten in place (if the junk changes anything, the CRCs must catch it).
         let mut bad = good.to_vec();
         let end = (at + junk.len()).min(bad.len());
         bad[at..end].copy_from_slice(&junk[..end - at]);
         if bad != good {
-            prop_assert!(recording::decode(&bad).is_err());
+            prop_assert!(record::decode(&bad).is_err());
         }
         // Spliced: junk inserted.
         let mut spliced = good[..at].to_vec();
         spliced.extend_from_slice(&junk);
         spliced.extend_from_slice(&good[at..]);
-        let _ = recording::decode(&spliced);
+        let _ = record::decode(&spliced);
     }
 }

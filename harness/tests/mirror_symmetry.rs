@@ -4,8 +4,8 @@
 mod common;
 
 use common::{assert_pass, assert_reported};
-use icepic_harness::mirror_symmetry;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::checks::mirror_symmetry;
 
 #[test]
 fn mirrored_scene_is_the_mirror_image() {

@@ -5,9 +5,9 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, assert_reported, claim};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
-use icepic_harness::stress_ratio;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
+use icepic_harness::checks::stress_ratio;
 
 fn identity() -> &'static CheckResult {
     static R: OnceLock<CheckResult> = OnceLock::new();

@@ -5,9 +5,9 @@ mod common;
 use std::sync::OnceLock;
 
 use common::{assert_pass, assert_reported, claim};
-use icepic_harness::report::CheckResult;
-use icepic_harness::runner::Level;
-use icepic_harness::threshold_rate;
+use icepic_harness::check::runner::Level;
+use icepic_harness::check::CheckResult;
+use icepic_harness::checks::threshold_rate;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();

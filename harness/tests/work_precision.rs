@@ -1,7 +1,7 @@
 //! Claims about the work-precision report: the error measures, the Pareto front, and that a
 //! small plan runs end to end into a JSON report and the two diagrams.
 
-use icepic_harness::work_precision::{self, l2_error, pareto_front, Plan, Setting};
+use icepic_harness::bench::work_precision::{self, l2_error, pareto_front, Plan, Setting};
 use icepic_solver::ForceSample;
 
 fn history(dt: f64, steps: usize, f: impl Fn(f64) -> f64) -> Vec<ForceSample> {

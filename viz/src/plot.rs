@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use icepic_harness::recording::{self, Recording};
+use icepic_harness::record::{self, Recording};
 use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, Summary};
 
 use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
@@ -99,7 +99,7 @@ pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, Stri
     for (stem, p) in FIGURES.iter().zip(pics) {
         for (ext, bytes) in [("png", p.png.as_slice()), ("svg", p.svg.as_bytes())] {
             let path = dir.join(format!("{stem}.{ext}"));
-            recording::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
+            record::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
             files.push(path);
         }
     }
@@ -149,7 +149,7 @@ pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutpu
 /// fields came from, and the time asked for.
 pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>, FieldSource, f64), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let rec = recording::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let rec = record::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
     let forces = forces_of(&rec)?;
     let requested_time = time.unwrap_or_else(|| peak_time(&forces));

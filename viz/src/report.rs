@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
-use icepic_harness::report::{num, CheckResult, Verdict};
+use icepic_harness::check::{num, CheckResult, Verdict};
 use serde_json::Value;
 
 use crate::figures::{self, Picture, Series, XyChart};
@@ -105,7 +105,7 @@ impl StudyInput {
                         h.iter().filter_map(|p| Some((p.get(0)?.as_f64()?, p.get(1)?.as_f64()?))).collect::<Vec<_>>();
                     input.histories.push((name, pts));
                 } else if let Some(run) = s.get("run").and_then(Value::as_str) {
-                    let rec = icepic_harness::recording::read(&dir.join(run)).map_err(|e| e.to_string())?;
+                    let rec = icepic_harness::record::read(&dir.join(run)).map_err(|e| e.to_string())?;
                     let (t, fx) = (rec.series("force.t")?, rec.series("force.fx")?);
                     input.histories.push((name, t.into_iter().zip(fx).collect()));
                 }
@@ -302,8 +302,8 @@ pub fn convergence_series(results: &[CheckResult]) -> Vec<ConvergenceSeries> {
         .collect()
 }
 
-fn cell_f64(c: &icepic_harness::report::Cell) -> Option<f64> {
-    use icepic_harness::report::Cell;
+fn cell_f64(c: &icepic_harness::check::Cell) -> Option<f64> {
+    use icepic_harness::check::Cell;
     match c {
         Cell::Num(x) => Some(*x),
         Cell::Int(i) => Some(*i as f64),

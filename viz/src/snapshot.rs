@@ -15,7 +15,7 @@
 //! simulation time.
 
 use base64::Engine as _;
-use icepic_harness::recording::ExtraChannel;
+use icepic_harness::record::ExtraChannel;
 use icepic_solver::rheology::Gradients;
 use icepic_solver::{Simulation, State};
 use serde_json::{json, Value};
@@ -134,7 +134,7 @@ pub fn channels(snapshots: &[FieldSnapshot]) -> Vec<ExtraChannel> {
     let mut nodes = Vec::with_capacity(snapshots.len());
     for s in snapshots {
         let (c, n) = s.to_grid_messages();
-        let t = icepic_harness::recording::log_time(s.t);
+        let t = icepic_harness::record::log_time(s.t);
         cells.push((t, c));
         nodes.push((t, n));
     }
@@ -156,8 +156,8 @@ pub fn channels(snapshots: &[FieldSnapshot]) -> Vec<ExtraChannel> {
 
 /// Every snapshot stored in MCAP bytes (empty when the run recorded none).
 pub fn read_snapshots(buf: &[u8]) -> Result<Vec<FieldSnapshot>, String> {
-    let cells = icepic_harness::recording::read_channel(buf, CELLS_TOPIC)?;
-    let nodes = icepic_harness::recording::read_channel(buf, NODES_TOPIC)?;
+    let cells = icepic_harness::record::read_channel(buf, CELLS_TOPIC)?;
+    let nodes = icepic_harness::record::read_channel(buf, NODES_TOPIC)?;
     if cells.len() != nodes.len() {
         return Err(format!("{} {CELLS_TOPIC} messages but {} {NODES_TOPIC}", cells.len(), nodes.len()));
     }
@@ -224,7 +224,7 @@ fn grid_message(
             }
         }
     }
-    let ns = icepic_harness::recording::log_time(t);
+    let ns = icepic_harness::record::log_time(t);
     let fields: Vec<Value> =
         names.iter().enumerate().map(|(k, n)| json!({"name": n, "offset": 4 * k, "type": FLOAT32})).collect();
     json!({

@@ -1,7 +1,7 @@
 //! `icepic plot` and `icepic run --plot` as library calls: the figures, the field snapshots in
 //! the run file, and the rerun when the file has none. A small channel on a 20 m grid.
 
-use icepic_harness::recording::{self, Provenance, RecordingInput};
+use icepic_harness::record::{self, Provenance, RecordingInput};
 use icepic_solver::Scene;
 use icepic_viz::plot::{self, FieldSource, FIGURES};
 use icepic_viz::snapshot::{self, FieldSnapshot};
@@ -36,7 +36,7 @@ fn write_run(dir: &std::path::Path, scene: &Scene) -> (std::path::PathBuf, plot:
     let (out, cap) = plot::run_capturing(scene, true, |_, _| {}).unwrap();
     let input =
         RecordingInput { scene, scene_file: None, overrides: &[], provenance: Provenance::current(), golden: None };
-    let bytes = recording::encode_with_channels(&out, &input, &snapshot::channels(&cap.snapshots)).unwrap();
+    let bytes = record::encode_with_channels(&out, &input, &snapshot::channels(&cap.snapshots)).unwrap();
     let path = dir.join("run.mcap");
     std::fs::write(&path, bytes).unwrap();
     (path, cap)
@@ -85,7 +85,7 @@ fn recorded_snapshots_equal_the_live_fields_to_f32_rounding() {
     let dir = tempfile::tempdir().unwrap();
     let (run, cap) = write_run(dir.path(), &scene(6));
     let bytes = std::fs::read(&run).unwrap();
-    recording::decode(&bytes).expect("a run file with field channels still reads as a recording");
+    record::decode(&bytes).expect("a run file with field channels still reads as a recording");
     let back = snapshot::read_snapshots(&bytes).unwrap();
     assert_eq!(back.len(), cap.snapshots.len());
     let close = |a: &[f64], b: &[f64], what: &str| {

@@ -3,7 +3,7 @@
 //! input shown as "not available" with the command that makes it.
 
 use base64::Engine as _;
-use icepic_harness::report::{CheckResult, Expected, Table};
+use icepic_harness::check::{CheckResult, Expected, Table};
 use icepic_viz::report::{self, ReportInputs, StudyInput};
 use serde_json::json;
 
@@ -12,7 +12,7 @@ fn grid_claim(study: &str, quantity: &str, h: [f64; 3], f: [f64; 3]) -> CheckRes
     for k in 0..3 {
         t.push(vec![h[k].into(), f[k].into(), "ok".into()]);
     }
-    let g = icepic_harness::gci::gci(h, f);
+    let g = icepic_harness::check::gci::gci(h, f);
     CheckResult::new(
         "grid_convergence",
         &format!("grid_convergence.{study}.{quantity}"),
@@ -155,7 +155,7 @@ fn convergence_band_is_the_finest_value_plus_minus_its_gci() {
     let chart = report::convergence_chart("grid", &grid);
     let peak = &chart.series[0];
     let (lo, hi) = peak.band.unwrap();
-    let g = icepic_harness::gci::gci([5.0, 10.0, 20.0], [3.0e5, 2.9e5, 2.6e5]);
+    let g = icepic_harness::check::gci::gci([5.0, 10.0, 20.0], [3.0e5, 2.9e5, 2.6e5]);
     assert!((hi - lo - 2.0 * g.gci_fine * 0.3).abs() < 1e-12, "band width 2 GCI f1 in MN");
     assert!(((lo + hi) / 2.0 - 0.3).abs() < 1e-12, "centred on the finest value");
     let ppc: Vec<_> = series.iter().filter(|s| s.study == "particles_per_cell").collect();

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use icepic_solver::scene::Shape;
 use serde::{Deserialize, Serialize};
 
-use crate::report::{num, Table};
+use crate::check::{num, Table};
 use fit::{
     axis_fits, joint_fit, paper_exponent, paper_table1, paper_table2, shape_coefficients_at_paper_exponents, AxisFit,
     JointFit,

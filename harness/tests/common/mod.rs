@@ -2,7 +2,7 @@
 
 #![allow(dead_code)]
 
-use icepic_harness::report::{CheckResult, Verdict};
+use icepic_harness::check::{CheckResult, Verdict};
 
 /// The claim `id` among `results`.
 pub fn claim<'a>(results: &'a [CheckResult], id: &str) -> &'a CheckResult {

@@ -16,8 +16,8 @@
 //! particle volumes has a round-off of about sqrt(N) eps ~ 1e-14 relative (N eps ~ 1e-11 in the
 //! worst case, never approached by sums of same-signed terms of similar size).
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, Level};
+use crate::check::runner::{self, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "mass_conservation";
 pub const RELATIVE: f64 = 1e-12;

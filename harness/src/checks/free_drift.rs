@@ -27,8 +27,8 @@
 use icepic_solver::scene::Structures;
 use icepic_solver::{Scene, Simulation};
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, Level};
+use crate::check::runner::{self, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "free_drift";
 

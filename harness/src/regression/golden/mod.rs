@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use icepic_solver::{RunOutput, Scene, Simulation};
 
-use crate::recording::{self, Provenance, Recording, RecordingInput, SceneFile};
+use crate::record::{self, Provenance, Recording, RecordingInput, SceneFile};
 pub use compare::{Comparison, Tolerance};
 
 /// Why a golden could not be checked or refreshed. Each is a failure.
@@ -107,8 +107,8 @@ impl GoldenSet {
     /// Read and check the golden file of `name`.
     pub fn read_golden(&self, name: &str) -> Result<Recording, GoldenError> {
         let path = self.golden_path(name);
-        let rec = recording::read(&path).map_err(|e| match e {
-            recording::RecordingError::File { reason, .. } => GoldenError::GoldenFile { path: path.clone(), reason },
+        let rec = record::read(&path).map_err(|e| match e {
+            record::RecordingError::File { reason, .. } => GoldenError::GoldenFile { path: path.clone(), reason },
             other => GoldenError::GoldenFile { path: path.clone(), reason: other.to_string() },
         })?;
         compare::tolerances_of(&rec).map_err(|reason| GoldenError::GoldenFile { path: path.clone(), reason })?;
@@ -257,12 +257,12 @@ pub fn refresh(
         let _ = writeln!(report, "  dry run: nothing written");
         return Ok(RefreshOutcome::WouldWrite);
     }
-    let bytes = recording::encode_recording(&fresh.recording)
+    let bytes = record::encode_recording(&fresh.recording)
         .map_err(|e| GoldenError::Refused { name: name.into(), reason: format!("MCAP writer: {e}") })?;
     // Read back what we are about to store: a golden that does not decode is never written.
-    recording::decode(&bytes)
+    record::decode(&bytes)
         .map_err(|e| GoldenError::Refused { name: name.into(), reason: format!("self-check: {e}") })?;
-    recording::write_atomic(&path, &bytes)
+    record::write_atomic(&path, &bytes)
         .map_err(|e| GoldenError::GoldenFile { path: path.clone(), reason: e.to_string() })?;
     let _ = writeln!(report, "  wrote {} ({} bytes)", path.display(), bytes.len());
     Ok(outcome)

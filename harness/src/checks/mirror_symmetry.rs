@@ -17,8 +17,8 @@
 use icepic_solver::scene::Structures;
 use icepic_solver::Scene;
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, Level};
+use crate::check::runner::{self, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "mirror_symmetry";
 pub const RELATIVE: f64 = 1e-6;

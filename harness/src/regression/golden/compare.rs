@@ -12,7 +12,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::recording::Recording;
+use crate::record::Recording;
 
 /// Per-field tolerance, stored with every golden file (metadata `icepic.golden`, key
 /// `tolerances`).

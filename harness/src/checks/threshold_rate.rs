@@ -24,8 +24,8 @@
 //!   T is at least the solver's default delta_min: the default sits in the insensitive range.
 //! - `default_floor`: the solver's default delta_min changes the peak by at most 0.5 %.
 
-use crate::report::{num, Cell, CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, l2_relative, Level, Run};
+use crate::check::runner::{self, l2_relative, Level, Run};
+use crate::check::{num, Cell, CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "threshold_rate";
 /// Issue #3: insensitive means within 0.5 % on the peak force.

@@ -20,8 +20,8 @@ use icepic_solver::Scene;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::report::{num, CheckResult, Expected, Table, Verdict};
-use crate::runner::Level;
+use crate::check::runner::Level;
+use crate::check::{num, CheckResult, Expected, Table, Verdict};
 use crate::study::fit::{eq44, exp_coefficient, paper_table2, power_exponent, PAPER_H_EXPONENT, PAPER_V_COEFFICIENT};
 use crate::study::plan::Resolution;
 use crate::study::run::plateau_mean;

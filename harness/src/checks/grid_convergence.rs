@@ -1,5 +1,5 @@
 //! Check 4: convergence of the force under refinement of the grid, the time step and the
-//! particles per cell, by the GCI procedure of Celik et al. (2008) ([`crate::gci`]).
+//! particles per cell, by the GCI procedure of Celik et al. (2008) ([`crate::check::gci`]).
 //!
 //! The scene is a reduced channel (so that 5 m and 2.5 m cells stay affordable): 600 m x 240 m,
 //! a square structure 80 m wide centred at (160, 120) m, ice (h = 1 m, A = 0.8, V = 0.5 m/s, the
@@ -27,9 +27,9 @@
 use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::Scene;
 
-use crate::gci::{gci, Convergence, Gci, SAFETY_FACTOR};
-use crate::report::{CheckResult, Expected, Table};
-use crate::runner::{self, Level, Run};
+use crate::check::gci::{gci, Convergence, Gci, SAFETY_FACTOR};
+use crate::check::runner::{self, Level, Run};
+use crate::check::{CheckResult, Expected, Table};
 
 const CHECK: &str = "grid_convergence";
 pub const GCI_BOUND: f64 = 0.05;

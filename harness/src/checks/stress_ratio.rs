@@ -25,8 +25,8 @@
 use icepic_solver::rheology::{Gradients, MohrCoulomb};
 use icepic_solver::{Scene, Simulation, State};
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, quantile, Level};
+use crate::check::runner::{self, quantile, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "stress_ratio";
 
@@ -360,7 +360,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
     }
     let kmax = *ks.last().expect("non-empty");
     let converged_at: Vec<String> =
-        t.rows.iter().filter(|row| row[2] == crate::report::Cell::Bool(true)).map(|row| row[0].to_string()).collect();
+        t.rows.iter().filter(|row| row[2] == crate::check::Cell::Bool(true)).map(|row| row[0].to_string()).collect();
     notes.push(if converged_at.is_empty() {
         format!("the step converged for none of k = {ks:?}")
     } else {

@@ -1,11 +1,11 @@
 //! All verification checks in one list, for `icepic verify` and the snapshot test.
 
-use crate::report::CheckResult;
-use crate::runner::Level;
-use crate::{
-    free_drift, grid_convergence, kulluk, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio,
-    threshold_rate,
+use crate::check::runner::Level;
+use crate::check::CheckResult;
+use crate::checks::{
+    free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
 };
+use crate::validation::kulluk;
 
 /// A check: its name and the function that runs it at a level.
 pub struct Check {

@@ -483,7 +483,7 @@ pub fn stage_line(r: &Row) -> String {
 
 /// DejaVu Sans (assets/fonts/DejaVuSans.ttf, its license beside it): the diagram's only font, so that
 /// drawing needs no system fonts.
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
 /// Write the diagram as SVG and PNG: error against wall time, log-log, the peak-force error and
 /// the L2 error as two series, each Pareto front joined by a line.

@@ -1,0 +1,3 @@
+//! Validation against field data: the Kulluk ([`kulluk`]).
+
+pub mod kulluk;

@@ -105,7 +105,7 @@ fn run(args: RunArgs) -> i32 {
         }
     };
     let bar = progress_bar(scene.steps() as u64);
-    let result = icepic_viz::plot::run_capturing(&scene, args.plot, |k, _| bar.set_position(k as u64));
+    let result = icepic_harness::record::capture::run_capturing(&scene, args.plot, |k, _| bar.set_position(k as u64));
     bar.finish_and_clear();
     let (out, capture) = match result {
         Ok(o) => o,
@@ -175,9 +175,10 @@ fn write_outputs(
     dir: &Path,
     scene: &Scene,
     out: &icepic_solver::RunOutput,
-    snapshots: &[icepic_viz::snapshot::FieldSnapshot],
+    snapshots: &[icepic_harness::record::fields::FieldSnapshot],
     args: &RunArgs,
 ) -> Result<(), String> {
+    use icepic_harness::files::write_atomic;
     use icepic_harness::record::{self, Provenance, RecordingInput, SceneFile};
     let scene_file = match &args.scene {
         Some(p) => Some(SceneFile {
@@ -188,11 +189,11 @@ fn write_outputs(
     };
     let input =
         RecordingInput { scene, scene_file, overrides: &args.set, provenance: Provenance::current(), golden: None };
-    let fields = icepic_viz::snapshot::channels(snapshots);
+    let fields = icepic_harness::record::fields::channels(snapshots);
     let bytes = record::encode_with_channels(out, &input, &fields).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    record::write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
-    atomic_write(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
+    write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes()).map_err(|e| e.to_string())?;
     if !args.csv {
         return Ok(());
     }
@@ -204,11 +205,5 @@ fn write_outputs(
             f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual
         ));
     }
-    atomic_write(&dir.join("force.csv"), csv.as_bytes())
-}
-
-pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+    write_atomic(&dir.join("force.csv"), csv.as_bytes()).map_err(|e| e.to_string())
 }

@@ -73,7 +73,7 @@ fn speed_error(args: SpeedErrorArgs) -> i32 {
     };
     let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
     if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| e.to_string()).and_then(|_| {
-        crate::cli::atomic_write(&json, text.as_bytes())?;
+        icepic_harness::files::write_atomic(&json, text.as_bytes()).map_err(|e| e.to_string())?;
         work_precision::draw(&report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
     }) {
         eprintln!("error: {e}");

@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use icepic_harness::record::fields::FieldSnapshot;
 use icepic_solver::{RunOutput, Scene};
 use icepic_viz::plot::{self, FieldSource};
-use icepic_viz::snapshot::FieldSnapshot;
 
 #[derive(clap::Args)]
 pub struct PlotArgs {

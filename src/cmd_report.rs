@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::CheckResult;
-use icepic_harness::record::{self, Provenance};
+use icepic_harness::record::Provenance;
 use icepic_viz::report::{self, ReportInputs, StudyInput};
 
 #[derive(clap::Args)]
@@ -45,7 +45,7 @@ pub fn run(args: ReportArgs) -> i32 {
                     return 1;
                 }
             };
-            if let Err(e) = record::write_atomic(&args.out, html.as_bytes()) {
+            if let Err(e) = icepic_harness::files::write_atomic(&args.out, html.as_bytes()) {
                 eprintln!("error: {e}");
                 return 1;
             }

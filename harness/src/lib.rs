@@ -9,11 +9,13 @@
 //! - [`record`]: the MCAP run file (writing, reading, channel schemas, field snapshots);
 //! - [`study`]: the paper's parametric study (section 4) and its Slurm arrays;
 //! - [`validation`]: comparisons with field data (the Kulluk);
+//! - [`files`]: the atomic file write every output goes through;
 //! - [`mod@bench`]: the work-precision report of `icepic bench speed-error`.
 
 pub mod bench;
 pub mod check;
 pub mod checks;
+pub mod files;
 pub mod record;
 pub mod regression;
 pub mod study;

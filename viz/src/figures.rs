@@ -15,7 +15,7 @@ use plotters::prelude::*;
 
 use icepic_solver::scene::{Shape, Structure};
 
-use crate::snapshot::FieldSnapshot;
+use icepic_harness::record::fields::FieldSnapshot;
 
 /// A rendered figure.
 #[derive(Debug, Clone)]

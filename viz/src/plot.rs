@@ -8,11 +8,11 @@
 
 use std::path::{Path, PathBuf};
 
-use icepic_harness::record::{self, Recording};
-use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, Summary};
+use icepic_harness::record::fields::{self as snapshot, FieldSnapshot};
+use icepic_harness::record::{self, capture, Recording};
+use icepic_solver::{ForceSample, Scene};
 
 use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
-use crate::snapshot::{self, FieldSnapshot};
 
 /// Where the field figures' data came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,7 +99,7 @@ pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, Stri
     for (stem, p) in FIGURES.iter().zip(pics) {
         for (ext, bytes) in [("png", p.png.as_slice()), ("svg", p.svg.as_bytes())] {
             let path = dir.join(format!("{stem}.{ext}"));
-            record::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
+            icepic_harness::files::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
             files.push(path);
         }
     }
@@ -124,17 +124,6 @@ pub fn peak_time(forces: &[ForceSample]) -> f64 {
         }
     }
     best.1
-}
-
-/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
-/// capture its fields.
-pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
-    let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 0..steps {
-        sim.step(&mut state).map_err(|e| format!("rerunning the stored scene: {e}"))?;
-    }
-    Ok(FieldSnapshot::capture(&sim, &state))
 }
 
 /// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
@@ -163,51 +152,10 @@ pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>,
             (s, FieldSource::Recorded { t })
         }
         None => {
-            let s = rerun_to(&scene, requested_time)?;
+            let s = capture::rerun_to(&scene, requested_time)?;
             let t = s.t;
             (s, FieldSource::Rerun { t })
         }
     };
     Ok((pictures(&scene, &forces, &fields)?, source, requested_time))
-}
-
-/// What `icepic run` keeps beside the force history.
-#[derive(Debug, Clone, Default)]
-pub struct Capture {
-    /// Every `record.fields_every`-th step (none when it is 0).
-    pub snapshots: Vec<FieldSnapshot>,
-    /// The fields at the peak of Fx (mask reaction), when asked for.
-    pub peak: Option<FieldSnapshot>,
-}
-
-/// Run a scene as `Simulation::run` does, keeping the field snapshots the scene asks for
-/// (`record.fields_every`) and, with `keep_peak`, the fields at the force peak.
-pub fn run_capturing(
-    scene: &Scene,
-    keep_peak: bool,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<(RunOutput, Capture), RunError> {
-    let clock = std::time::Instant::now();
-    let (mut sim, mut state) = Simulation::new(scene)?;
-    let steps = scene.steps();
-    let every = scene.record.fields_every as usize;
-    let mut out =
-        RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
-    let mut cap = Capture::default();
-    let mut best = f64::NEG_INFINITY;
-    for _ in 0..steps {
-        let rec = sim.step(&mut state)?;
-        if every > 0 && state.step % every == 0 {
-            cap.snapshots.push(FieldSnapshot::capture(&sim, &state));
-        }
-        if keep_peak && rec.force.fx > best {
-            best = rec.force.fx;
-            cap.peak = Some(FieldSnapshot::capture(&sim, &state));
-        }
-        out.forces.push(rec.force);
-        out.diagnostics.push(rec.diagnostics);
-        progress(state.step, steps);
-    }
-    out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
-    Ok((out, cap))
 }

@@ -1,10 +1,11 @@
-//! `icepic plot` and `icepic run --plot` as library calls: the figures, the field snapshots in
-//! the run file, and the rerun when the file has none. A small channel on a 20 m grid.
+//! `icepic plot` and `icepic run --plot` as library calls: the figures, from the field snapshots
+//! in the run file or from the rerun when the file has none. A small channel on a 20 m grid.
 
+use icepic_harness::record::capture::{self, Capture};
+use icepic_harness::record::fields::{self as snapshot, FieldSnapshot};
 use icepic_harness::record::{self, Provenance, RecordingInput};
 use icepic_solver::Scene;
 use icepic_viz::plot::{self, FieldSource, FIGURES};
-use icepic_viz::snapshot::{self, FieldSnapshot};
 
 /// 400 m x 200 m, a 60 m square, ice from its face to the upstream end; 12 steps of 1 s.
 fn scene(fields_every: u32) -> Scene {
@@ -32,8 +33,8 @@ fields_every = {fields_every}
     Scene::from_toml(&toml).unwrap()
 }
 
-fn write_run(dir: &std::path::Path, scene: &Scene) -> (std::path::PathBuf, plot::Capture) {
-    let (out, cap) = plot::run_capturing(scene, true, |_, _| {}).unwrap();
+fn write_run(dir: &std::path::Path, scene: &Scene) -> (std::path::PathBuf, Capture) {
+    let (out, cap) = capture::run_capturing(scene, true, |_, _| {}).unwrap();
     let input =
         RecordingInput { scene, scene_file: None, overrides: &[], provenance: Provenance::current(), golden: None };
     let bytes = record::encode_with_channels(&out, &input, &snapshot::channels(&cap.snapshots)).unwrap();
@@ -81,40 +82,12 @@ fn plot_reads_the_recorded_snapshot_nearest_the_peak() {
 }
 
 #[test]
-fn recorded_snapshots_equal_the_live_fields_to_f32_rounding() {
-    let dir = tempfile::tempdir().unwrap();
-    let (run, cap) = write_run(dir.path(), &scene(6));
-    let bytes = std::fs::read(&run).unwrap();
-    record::decode(&bytes).expect("a run file with field channels still reads as a recording");
-    let back = snapshot::read_snapshots(&bytes).unwrap();
-    assert_eq!(back.len(), cap.snapshots.len());
-    let close = |a: &[f64], b: &[f64], what: &str| {
-        assert_eq!(a.len(), b.len());
-        for (x, y) in a.iter().zip(b) {
-            // f32 keeps 24 bits: relative rounding <= 2^-24.
-            assert!((x - y).abs() <= y.abs() * 6e-8 + 1e-30, "{what}: {x} vs {y}");
-        }
-    };
-    for (r, l) in back.iter().zip(&cap.snapshots) {
-        assert_eq!((r.t, r.nx, r.ny, r.dx), (l.t, l.nx, l.ny, l.dx));
-        close(&r.concentration, &l.concentration, "concentration");
-        close(&r.thickness, &l.thickness, "thickness");
-        close(&r.pressure, &l.pressure, "pressure");
-        close(&r.sigma_xx, &l.sigma_xx, "sigma_xx");
-        close(&r.u, &l.u, "u");
-        close(&r.v, &l.v, "v");
-    }
-    let some_ice = back.last().unwrap();
-    assert!(some_ice.sigma_xx.iter().any(|&s| s > 0.0), "compressive stress is positive somewhere");
-}
-
-#[test]
 fn plot_without_snapshots_reruns_the_stored_scene_to_the_peak() {
     let dir = tempfile::tempdir().unwrap();
     let (run, cap) = write_run(dir.path(), &scene(0));
     let live: FieldSnapshot = cap.peak.unwrap();
     let out = plot::plot_file(&run, dir.path(), None).unwrap();
     assert_eq!(out.source, FieldSource::Rerun { t: live.t }, "fields at the time of the peak force");
-    let rerun = plot::rerun_to(&scene(0), live.t).unwrap();
+    let rerun = capture::rerun_to(&scene(0), live.t).unwrap();
     assert_eq!(rerun, live, "the rerun reproduces the live fields bit for bit (same machine)");
 }

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::plan::{result_file_name, PlannedScene, Point, Shard};
-use crate::record::write_atomic;
+use crate::files::write_atomic;
 
 /// The `kind` of a result file.
 pub const RESULT_KIND: &str = "icepic.study.result";

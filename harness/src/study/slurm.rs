@@ -175,7 +175,7 @@ pub fn write_scripts(j: &SlurmJob) -> std::io::Result<()> {
         [("study.sbatch", array_script(j)), ("merge.sbatch", merge_script(j)), ("submit.sh", submit_script(j))]
     {
         let p = j.dir.join(name);
-        crate::record::write_atomic(&p, text.as_bytes()).map_err(|e| std::io::Error::other(e.to_string()))?;
+        crate::files::write_atomic(&p, text.as_bytes()).map_err(|e| std::io::Error::other(e.to_string()))?;
         std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755))?;
     }
     Ok(())

@@ -262,7 +262,7 @@ pub fn refresh(
     // Read back what we are about to store: a golden that does not decode is never written.
     record::decode(&bytes)
         .map_err(|e| GoldenError::Refused { name: name.into(), reason: format!("self-check: {e}") })?;
-    record::write_atomic(&path, &bytes)
+    crate::files::write_atomic(&path, &bytes)
         .map_err(|e| GoldenError::GoldenFile { path: path.clone(), reason: e.to_string() })?;
     let _ = writeln!(report, "  wrote {} ({} bytes)", path.display(), bytes.len());
     Ok(outcome)

@@ -14,8 +14,8 @@
 //! offset. The frame is `channel` (x along the channel, y across, metres); the timestamp is the
 //! simulation time.
 
+use super::{log_time, read_channel, ExtraChannel};
 use base64::Engine as _;
-use icepic_harness::record::ExtraChannel;
 use icepic_solver::rheology::Gradients;
 use icepic_solver::{Simulation, State};
 use serde_json::{json, Value};
@@ -128,13 +128,13 @@ impl FieldSnapshot {
     }
 }
 
-/// Both channels for a list of snapshots, ready for `recording::encode_with_channels`.
+/// Both channels for a list of snapshots, ready for [`super::encode_with_channels`].
 pub fn channels(snapshots: &[FieldSnapshot]) -> Vec<ExtraChannel> {
     let mut cells = Vec::with_capacity(snapshots.len());
     let mut nodes = Vec::with_capacity(snapshots.len());
     for s in snapshots {
         let (c, n) = s.to_grid_messages();
-        let t = icepic_harness::record::log_time(s.t);
+        let t = log_time(s.t);
         cells.push((t, c));
         nodes.push((t, n));
     }
@@ -156,8 +156,8 @@ pub fn channels(snapshots: &[FieldSnapshot]) -> Vec<ExtraChannel> {
 
 /// Every snapshot stored in MCAP bytes (empty when the run recorded none).
 pub fn read_snapshots(buf: &[u8]) -> Result<Vec<FieldSnapshot>, String> {
-    let cells = icepic_harness::record::read_channel(buf, CELLS_TOPIC)?;
-    let nodes = icepic_harness::record::read_channel(buf, NODES_TOPIC)?;
+    let cells = read_channel(buf, CELLS_TOPIC)?;
+    let nodes = read_channel(buf, NODES_TOPIC)?;
     if cells.len() != nodes.len() {
         return Err(format!("{} {CELLS_TOPIC} messages but {} {NODES_TOPIC}", cells.len(), nodes.len()));
     }
@@ -224,7 +224,7 @@ fn grid_message(
             }
         }
     }
-    let ns = icepic_harness::record::log_time(t);
+    let ns = log_time(t);
     let fields: Vec<Value> =
         names.iter().enumerate().map(|(k, n)| json!({"name": n, "offset": 4 * k, "type": FLOAT32})).collect();
     json!({

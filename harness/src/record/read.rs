@@ -1,0 +1,164 @@
+//! Reading a run file, checking everything it can on the way in: magic at both ends, chunk
+//! CRCs, the data-section CRC, the schemas and channels, one message per step on both channels,
+//! and the metadata.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use icepic_solver::Scene;
+use serde_json::Value;
+
+use super::{
+    settings_hash, Recording, RecordingError, SceneFile, DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT, GOLDEN_METADATA,
+    RUN_METADATA,
+};
+
+/// The messages (log time in ns, JSON value) of one topic, in file order; empty when the file
+/// has no such channel.
+pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, String> {
+    let mut channel = None;
+    let mut out = Vec::new();
+    let opts = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
+    let records =
+        mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(|e| format!("not a valid MCAP file: {e}"))?;
+    for r in records {
+        use mcap::records::Record;
+        match r.map_err(|e| format!("corrupt or truncated MCAP file: {e}"))? {
+            Record::Channel(c) if c.topic == topic => channel = Some(c.id),
+            Record::Message { header, data } if Some(header.channel_id) == channel => {
+                let value: Value = serde_json::from_slice(&data)
+                    .map_err(|e| format!("{topic} message {} is not JSON: {e}", header.sequence))?;
+                out.push((header.log_time, value));
+            }
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// Read and fully check a recording; every error names the file.
+pub fn read(path: &Path) -> Result<Recording, RecordingError> {
+    let bytes = std::fs::read(path).map_err(|e| RecordingError::file(path, format!("cannot read: {e}")))?;
+    decode(&bytes).map_err(|reason| RecordingError::file(path, reason))
+}
+
+/// Decode and check MCAP bytes as an icepic recording.
+pub fn decode(buf: &[u8]) -> Result<Recording, String> {
+    if buf.is_empty() {
+        return Err("empty file (not an MCAP file)".into());
+    }
+    check_crcs(buf)?;
+    let mut run = None;
+    let mut golden = None;
+    let mut attachments = Vec::new();
+    let mut channels: BTreeMap<u16, String> = BTreeMap::new();
+    let mut force = Vec::new();
+    let mut diagnostics = Vec::new();
+    let mut force_times = Vec::new();
+    let mut diag_times = Vec::new();
+    let opts = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
+    let records =
+        mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(|e| format!("not a valid MCAP file: {e}"))?;
+    for r in records {
+        let r = r.map_err(|e| format!("corrupt or truncated MCAP file: {e}"))?;
+        use mcap::records::Record;
+        match r {
+            Record::Channel(c) => {
+                channels.insert(c.id, c.topic.clone());
+            }
+            Record::Message { header, data } => {
+                let topic = channels
+                    .get(&header.channel_id)
+                    .ok_or_else(|| format!("message on unknown channel {}", header.channel_id))?;
+                let value: Value = serde_json::from_slice(&data)
+                    .map_err(|e| format!("{topic} message {} is not JSON: {e}", header.sequence))?;
+                match topic.as_str() {
+                    FORCE_TOPIC => {
+                        force_times.push(header.log_time);
+                        force.push(value);
+                    }
+                    DIAGNOSTICS_TOPIC => {
+                        diag_times.push(header.log_time);
+                        diagnostics.push(value);
+                    }
+                    _ => {}
+                }
+            }
+            Record::Metadata(m) if m.name == RUN_METADATA => run = Some(m.metadata),
+            Record::Metadata(m) if m.name == GOLDEN_METADATA => golden = Some(m.metadata),
+            Record::Attachment { header, data, .. } => {
+                let text = String::from_utf8(data.into_owned())
+                    .map_err(|_| format!("attachment {} is not UTF-8", header.name))?;
+                attachments.push(SceneFile { name: header.name, text });
+            }
+            _ => {}
+        }
+    }
+    let run = run.ok_or_else(|| format!("no '{RUN_METADATA}' metadata record (not an icepic recording)"))?;
+    match run.get("format") {
+        Some(f) if f == FORMAT => {}
+        other => return Err(format!("format {other:?}, expected {FORMAT:?}")),
+    }
+    for key in ["scene_toml", "solver_version", "settings_hash"] {
+        if !run.contains_key(key) {
+            return Err(format!("'{RUN_METADATA}' metadata lacks '{key}'"));
+        }
+    }
+    if settings_hash(&run["scene_toml"]) != run["settings_hash"] {
+        return Err("settings_hash does not match the stored scene".into());
+    }
+    let scene = Scene::from_toml(&run["scene_toml"]).map_err(|e| format!("stored scene does not parse: {e}"))?;
+    if force.is_empty() {
+        return Err(format!("no {FORCE_TOPIC} messages"));
+    }
+    if force.len() != scene.steps() {
+        return Err(format!(
+            "{} {FORCE_TOPIC} messages, but the stored scene has {} steps (truncated?)",
+            force.len(),
+            scene.steps()
+        ));
+    }
+    if diagnostics.len() != force.len() || diag_times != force_times {
+        return Err(format!(
+            "{} {DIAGNOSTICS_TOPIC} messages do not match the {} {FORCE_TOPIC} messages",
+            diagnostics.len(),
+            force.len()
+        ));
+    }
+    if force_times.windows(2).any(|w| w[1] <= w[0]) {
+        return Err("force log times are not increasing".into());
+    }
+    Ok(Recording { run, golden, force_times, force, diagnostics, attachments })
+}
+
+/// The footer's summary CRC and the data-end record's data-section CRC (CRC-32 as the MCAP
+/// spec, via crc32fast, which the mcap crate also uses).
+fn check_crcs(buf: &[u8]) -> Result<(), String> {
+    let footer = mcap::read::footer(buf).map_err(|e| format!("not a complete MCAP file (truncated?): {e}"))?;
+    let summary_start = footer.summary_start as usize;
+    // Data End record: opcode (1), length (8), data_section_crc (4), just before the summary.
+    if summary_start < 8 + 13 || summary_start > buf.len() {
+        return Err("no summary section (not written by icepic)".into());
+    }
+    let data_end = &buf[summary_start - 13..summary_start];
+    if data_end[0] != 0x0F {
+        return Err("no data-end record before the summary (corrupt)".into());
+    }
+    let stored = u32::from_le_bytes(data_end[9..13].try_into().expect("4 bytes"));
+    let computed = crc32fast::hash(&buf[..summary_start - 13]);
+    if stored != 0 && stored != computed {
+        return Err(format!(
+            "data section CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt"
+        ));
+    }
+    if footer.summary_crc != 0 {
+        let computed = crc32fast::hash(&buf[summary_start..buf.len() - 8 - 4]);
+        if computed != footer.summary_crc {
+            return Err(format!(
+                "summary CRC mismatch (stored {:08x}, computed {computed:08x}): the file is corrupt",
+                footer.summary_crc
+            ));
+        }
+    }
+    Ok(())
+}

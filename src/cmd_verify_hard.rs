@@ -52,7 +52,7 @@ pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
             "{:width$}  {:>5}  {:>7.4}MN  {:>9.1e}  {:>6.3}  {:>7.1}  {outcome}",
             case.name,
             format!("{}/{}", r.steps, r.steps_planned),
-            r.summary.peak_fx_newtons / 1e6,
+            r.peak_fx / 1e6,
             r.max_volume_error,
             r.max_concentration,
             r.wall_seconds,

@@ -9,6 +9,9 @@
 //! - [`record`]: the MCAP run file (writing, reading, channel schemas, field snapshots);
 //! - [`study`]: the paper's parametric study (section 4) and its Slurm arrays;
 //! - [`validation`]: comparisons with field data (the Kulluk);
+//! - [`force_metrics`]: the peak, plateau mean and L2 error of a force history, one definition
+//!   each;
+//! - [`paper`]: the paper's published numbers (Tables 1-2, Eq. 4.4, the Kulluk field data);
 //! - [`files`]: the atomic file write every output goes through;
 //! - [`mod@bench`]: the work-precision report of `icepic bench speed-error`.
 
@@ -16,6 +19,8 @@ pub mod bench;
 pub mod check;
 pub mod checks;
 pub mod files;
+pub mod force_metrics;
+pub mod paper;
 pub mod record;
 pub mod regression;
 pub mod study;

@@ -1,33 +1,8 @@
-//! Claims about the work-precision report: the error measures, the Pareto front, and that a
-//! small plan runs end to end into a JSON report and the two diagrams.
+//! Claims about the work-precision report: the Pareto front, and that a small plan runs end to
+//! end into a JSON report and the two diagrams (the error measures are tested in
+//! harness/src/force_metrics.rs).
 
-use icepic_harness::bench::work_precision::{self, l2_error, pareto_front, Plan, Setting};
-use icepic_solver::ForceSample;
-
-fn history(dt: f64, steps: usize, f: impl Fn(f64) -> f64) -> Vec<ForceSample> {
-    (1..=steps)
-        .map(|k| {
-            let t = k as f64 * dt;
-            ForceSample { t, fx: f(t), fy: 0.0, fx_line: 0.0, fy_line: 0.0, max_stress: 0.0 }
-        })
-        .collect()
-}
-
-#[test]
-fn l2_error_is_zero_against_itself_and_the_scale_error_for_a_scaled_history() {
-    let reference = history(0.5, 40, |t| 1e5 * t);
-    assert_eq!(l2_error(&reference, &reference), 0.0);
-    let scaled = history(0.5, 40, |t| 1.02e5 * t);
-    assert!((l2_error(&scaled, &reference) - 0.02).abs() < 1e-12);
-}
-
-#[test]
-fn l2_error_interpolates_the_reference_to_a_coarser_time_step() {
-    // A linear history sampled at dt = 2 against the same line sampled at dt = 0.5: no error.
-    let reference = history(0.5, 40, |t| 3e4 * t + 1e4);
-    let coarse = history(2.0, 10, |t| 3e4 * t + 1e4);
-    assert!(l2_error(&coarse, &reference) < 1e-14);
-}
+use icepic_harness::bench::work_precision::{self, pareto_front, Plan, Setting};
 
 #[test]
 fn pareto_front_keeps_exactly_the_points_nothing_beats_in_both_time_and_error() {

@@ -8,8 +8,9 @@
 
 use std::path::{Path, PathBuf};
 
+use icepic_harness::force_metrics;
 use icepic_harness::record::fields::{self as snapshot, FieldSnapshot};
-use icepic_harness::record::{self, capture, Recording};
+use icepic_harness::record::{self, capture};
 use icepic_solver::{ForceSample, Scene};
 
 use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
@@ -106,26 +107,6 @@ pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, Stri
     Ok(files)
 }
 
-/// The force samples of a recording.
-pub fn forces_of(rec: &Recording) -> Result<Vec<ForceSample>, String> {
-    rec.force
-        .iter()
-        .enumerate()
-        .map(|(k, v)| serde_json::from_value(v.clone()).map_err(|e| format!("/force message {k}: {e}")))
-        .collect()
-}
-
-/// The time of the peak of Fx (mask reaction), the first one if several are equal.
-pub fn peak_time(forces: &[ForceSample]) -> f64 {
-    let mut best = (f64::NEG_INFINITY, forces.first().map_or(0.0, |f| f.t));
-    for f in forces {
-        if f.fx > best.0 {
-            best = (f.fx, f.t);
-        }
-    }
-    best.1
-}
-
 /// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
 /// the peak's time).
 pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutput, String> {
@@ -140,8 +121,8 @@ pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>,
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let rec = record::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
-    let forces = forces_of(&rec)?;
-    let requested_time = time.unwrap_or_else(|| peak_time(&forces));
+    let forces = rec.forces()?;
+    let requested_time = time.unwrap_or_else(|| force_metrics::peak_fx(&forces).t);
     let snapshots = snapshot::read_snapshots(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let (fields, source) = match snapshots
         .into_iter()

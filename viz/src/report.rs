@@ -19,23 +19,11 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 use icepic_harness::check::{num, CheckResult, Verdict};
+use icepic_harness::paper::{self, eq44, structure_name, table1_peak_mn, table2_shape_coefficient};
+use icepic_solver::scene::Shape;
 use serde_json::Value;
 
 use crate::figures::{self, Picture, Series, XyChart};
-
-/// The paper's Table 1 (maximum force, MN) and Table 2 (shape coefficient S of Eq. 4.4).
-pub const PAPER_SHAPES: [(&str, &str, f64, f64); 5] = [
-    ("square", "Square, 100 m wide", 0.502, 0.30),
-    ("octagon", "Octagon, 100 m wide", 0.452, 0.27),
-    ("circle", "Circle, 100 m wide", 0.424, 0.25),
-    ("diamond", "Diamond, 100 m wide", 0.399, 0.24),
-    ("rotated_square", "Rotated square, 141 m wide", 0.490, 0.29),
-];
-
-/// Eq. 4.4 of the paper (MN): F = S exp(1.07 V) h^1.67 (sin phi / sin 40 deg)^1.8.
-pub fn paper_fit(s: f64, speed: f64, thickness: f64, phi_deg: f64) -> f64 {
-    s * (1.07 * speed).exp() * thickness.powf(1.67) * (phi_deg.to_radians().sin() / 40f64.to_radians().sin()).powf(1.8)
-}
 
 /// Everything the report shows.
 #[derive(Debug, Clone)]
@@ -543,7 +531,7 @@ fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<
         ));
     }
     h.push_str("<h2 id=\"kulluk\">Kulluk</h2>\n");
-    h.push_str("<p>Paper: Gulf Kulluk, 70 m at the waterline, managed ice h = 2 m, drift 0.25-0.50 m/s; measured mooring forces less than 0.8 to 1.0 MN (Wright 1999); the paper's Eq. 4.4 with φ = 30° gives 0.66-0.86 MN.</p>\n");
+    h.push_str(&kulluk_paragraph());
     match &input.kulluk {
         Some(k) => h.push_str(&generic(k)),
         None => h.push_str(&not_available(
@@ -565,21 +553,21 @@ fn sweeps() -> [Sweep; 3] {
             "Fig. 7: total force against ice thickness",
             "ice thickness h (m)",
             |h| h,
-            |s, h| paper_fit(s, 0.5, h, 40.0),
+            |s, h| eq44(s, h, paper::BASE_PHI, paper::BASE_V),
         ),
         (
             "friction_angle",
             "Fig. 8: total force against sin φ",
             "sin φ (-)",
             |phi| phi.to_radians().sin(),
-            |s, sphi| paper_fit(s, 0.5, 1.0, sphi.asin().to_degrees()),
+            |s, sphi| eq44(s, paper::BASE_H, sphi.asin().to_degrees(), paper::BASE_V),
         ),
         (
             "speed",
             "Fig. 9: total force against ice velocity",
             "ice velocity V (m/s)",
             |v| v,
-            |s, v| paper_fit(s, v, 1.0, 40.0),
+            |s, v| eq44(s, paper::BASE_H, paper::BASE_PHI, v),
         ),
     ]
 }
@@ -605,7 +593,7 @@ fn sweep_chart(
         return None;
     }
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let s = PAPER_SHAPES.iter().find(|p| p.0 == shape).map_or(0.25, |p| p.3);
+    let s = table2_shape_coefficient(Shape::ALL.iter().copied().find(|x| x.name() == shape).unwrap_or(Shape::Circle));
     let (lo, hi) = (pts[0].0, pts[pts.len() - 1].0);
     let curve = (0..=40).map(|k| lo + (hi - lo) * k as f64 / 40.0).map(|x| (x, fit(s, x))).collect();
     Some(XyChart {
@@ -624,10 +612,17 @@ fn sweep_chart(
 }
 
 fn paper_tables_only() -> String {
-    let rows: Vec<Vec<String>> = PAPER_SHAPES
+    let square = table1_peak_mn(Shape::Square);
+    let rows: Vec<Vec<String>> = Shape::ALL
         .iter()
-        .map(|(_, name, fmax, s)| {
-            vec![name.to_string(), format!("{fmax:.3}"), format!("{:.2}", fmax / 0.502), format!("{s:.2}")]
+        .map(|&shape| {
+            let (fmax, s) = (table1_peak_mn(shape), table2_shape_coefficient(shape));
+            vec![
+                structure_name(shape).to_string(),
+                format!("{fmax:.3}"),
+                format!("{:.2}", fmax / square),
+                format!("{s:.2}"),
+            ]
         })
         .collect();
     format!(
@@ -645,7 +640,9 @@ fn study_tables(study: &Value) -> String {
     let square = shape_row(study, "square").and_then(|r| f(r.get("peak_fx_n")));
     let mut t1 = Vec::new();
     let mut t2 = Vec::new();
-    for (key, name, fmax, s) in PAPER_SHAPES {
+    for shape in Shape::ALL {
+        let (key, name) = (shape.name(), structure_name(shape));
+        let (fmax, s) = (table1_peak_mn(shape), table2_shape_coefficient(shape));
         let ours = shape_row(study, key).and_then(|r| f(r.get("peak_fx_n"))).map(|x| x * 1e-6);
         let fmt = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
         let norm = ours.zip(square).map(|(o, q)| o / (q * 1e-6));
@@ -656,7 +653,7 @@ fn study_tables(study: &Value) -> String {
             format!("{fmax:.3}"),
             fmt(diff, 1),
             fmt(norm, 2),
-            format!("{:.2}", fmax / 0.502),
+            format!("{:.2}", fmax / table1_peak_mn(Shape::Square)),
         ]);
         let our_s = study
             .get("shape_coefficients")
@@ -679,5 +676,23 @@ fn study_tables(study: &Value) -> String {
             &t1
         ),
         table_html(&["structure".into(), "icepic S".into(), "paper S".into()], &t2)
+    )
+}
+
+/// The paper's Kulluk data (section 4, after Wright 1999), from [`paper::kulluk`].
+fn kulluk_paragraph() -> String {
+    use paper::kulluk::*;
+    let num2 = |x: f64| format!("{x:.2}");
+    format!(
+        "<p>Paper: Gulf Kulluk, {} m at the waterline, managed ice h = {} m, drift {}-{} m/s; measured mooring forces less than {:.1} to {:.1} MN (Wright 1999); the paper's Eq. 4.4 with φ = {}° gives {}-{} MN.</p>\n",
+        WIDTH_M,
+        THICKNESS_M,
+        num2(SPEED_RANGE.0),
+        num2(SPEED_RANGE.1),
+        FORCE_RANGE_MN.0,
+        FORCE_RANGE_MN.1,
+        FRICTION_ANGLE_DEG,
+        EQ44_ESTIMATE_MN.0,
+        EQ44_ESTIMATE_MN.1
     )
 }

@@ -17,6 +17,8 @@ use icepic_solver::simulation::StageTimes;
 use icepic_solver::{ForceSample, Scene, Simulation};
 use serde::{Deserialize, Serialize};
 
+use crate::force_metrics::{l2_relative_error, peak_fx};
+
 /// One point of the plan: a name and the `--set` overrides of the base case that make it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Setting {
@@ -255,6 +257,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
         stages.force += t.force;
     }
     let s = &out.summary;
+    let peak = peak_fx(&out.forces);
     let row = Row {
         name: setting.name.clone(),
         overrides: setting.overrides.clone(),
@@ -263,8 +266,8 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
         cpu_seconds,
         steps: s.steps,
         particles_initial: out.diagnostics.first().map_or(0, |d| d.particles),
-        peak_fx_newtons: s.peak_fx_newtons,
-        peak_time_seconds: s.peak_time_seconds,
+        peak_fx_newtons: peak.value,
+        peak_time_seconds: peak.t,
         peak_error: f64::NAN,
         l2_error: f64::NAN,
         mean_iterations: s.mean_pseudo_iterations,
@@ -302,39 +305,6 @@ fn failed(setting: &Setting, status: String) -> Measured {
     }
 }
 
-/// The reference's Fx at time t, linearly interpolated (0 before the first sample, as at
-/// t = 0 the ice has not yet been stopped; the last value after the last one).
-pub fn interpolate(reference: &[ForceSample], t: f64) -> f64 {
-    if reference.is_empty() {
-        return f64::NAN;
-    }
-    let k = reference.partition_point(|f| f.t < t);
-    if k == 0 {
-        let f = &reference[0];
-        return if f.t <= 0.0 { f.fx } else { f.fx * (t / f.t).max(0.0) };
-    }
-    if k == reference.len() {
-        return reference[k - 1].fx;
-    }
-    let (a, b) = (&reference[k - 1], &reference[k]);
-    let w = (t - a.t) / (b.t - a.t);
-    a.fx + w * (b.fx - a.fx)
-}
-
-/// Relative L2 error of a history against the reference over the history's samples.
-pub fn l2_error(history: &[ForceSample], reference: &[ForceSample]) -> f64 {
-    if history.is_empty() {
-        return f64::NAN;
-    }
-    let (mut num, mut den) = (0.0, 0.0);
-    for f in history {
-        let r = interpolate(reference, f.t);
-        num += (f.fx - r).powi(2);
-        den += r * r;
-    }
-    (num / den).sqrt()
-}
-
 /// For points (time, error), which are on the Pareto front: no other point has a time and an
 /// error both no larger and one of them smaller. NaN points are never on it.
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
@@ -369,7 +339,7 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
         if row.status == "ok" {
             let peak_ref = reference.row.peak_fx_newtons;
             row.peak_error = (row.peak_fx_newtons - peak_ref).abs() / peak_ref;
-            row.l2_error = l2_error(&m.forces, &reference.forces);
+            row.l2_error = l2_relative_error(&m.forces, &reference.forces);
         }
         progress(&format!("{:>8.1} s wall {:>8.1} s cpu  {}", row.wall_seconds, row.cpu_seconds, row.name));
         rows.push(row);

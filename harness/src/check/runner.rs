@@ -8,6 +8,8 @@ use icepic_solver::simulation::StepRecord;
 use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, State, StepDiagnostics, Summary};
 use serde::{Deserialize, Serialize};
 
+use crate::force_metrics;
+
 /// How big the checks' runs are. `Test` is what `cargo test` runs, `Quick` is
 /// `icepic verify --quick` (under a minute in release), `Standard` is `icepic verify` (a few
 /// minutes), `Full` is `Standard` plus the 2.5 m grid of the grid-convergence study (`--full`).
@@ -85,17 +87,13 @@ impl Run {
     pub fn completed(&self) -> bool {
         self.error.is_none()
     }
+    /// The peak of Fx ([`force_metrics::peak_fx`]), NaN for a run without steps.
     pub fn peak_fx(&self) -> f64 {
-        self.forces.iter().map(|f| f.fx).fold(f64::NAN, f64::max)
+        force_metrics::peak_fx(&self.forces).value
     }
-    /// Mean of Fx over t in [t0, t1] (the plateau), NaN if no sample falls there.
-    pub fn mean_fx(&self, t0: f64, t1: f64) -> f64 {
-        let xs: Vec<f64> = self.forces.iter().filter(|f| f.t >= t0 - 1e-9 && f.t <= t1 + 1e-9).map(|f| f.fx).collect();
-        if xs.is_empty() {
-            f64::NAN
-        } else {
-            xs.iter().sum::<f64>() / xs.len() as f64
-        }
+    /// The plateau mean of Fx ([`force_metrics::plateau_mean_fx`]).
+    pub fn plateau_mean_fx(&self) -> f64 {
+        force_metrics::plateau_mean_fx(&self.forces, &self.scene)
     }
     pub fn total_pseudo_iterations(&self) -> u64 {
         self.diagnostics.iter().map(|d| d.momentum.pseudo_iterations as u64).sum()
@@ -159,23 +157,6 @@ pub fn run_observed(scene: &Scene, mut observe: impl FnMut(&Simulation, &State, 
 
 fn short_error(e: &RunError) -> String {
     e.to_string()
-}
-
-/// sqrt(sum (a - b)^2 / sum b^2) over the common samples of two force histories (Fx).
-pub fn l2_relative(a: &[ForceSample], reference: &[ForceSample]) -> f64 {
-    let n = a.len().min(reference.len());
-    if n == 0 {
-        return f64::NAN;
-    }
-    let (mut num, mut den) = (0.0, 0.0);
-    for k in 0..n {
-        num += (a[k].fx - reference[k].fx).powi(2);
-        den += reference[k].fx.powi(2);
-    }
-    if a.len() != reference.len() {
-        return f64::NAN;
-    }
-    (num / den).sqrt()
 }
 
 /// Quantiles of a sample (sorted copy); `q` in [0, 1], nearest-rank.

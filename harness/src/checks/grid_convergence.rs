@@ -96,17 +96,11 @@ pub fn ppc_study(level: Level) -> Study {
     }
 }
 
-/// Plateau mean of a run: Fx over t in [T/2, T].
-pub fn plateau_mean(r: &Run) -> f64 {
-    let t = r.scene.time.duration;
-    r.mean_fx(0.5 * t, t)
-}
-
 pub fn check(level: Level) -> Vec<CheckResult> {
     let mut out = Vec::new();
     for study in [grid_study(level), dt_study(level), ppc_study(level)] {
         out.push(claim(&study, "peak_fx", "peak Fx (N)", |r| r.peak_fx()));
-        out.push(claim(&study, "plateau_mean_fx", "mean Fx over t in [T/2, T] (N)", plateau_mean));
+        out.push(claim(&study, "plateau_mean_fx", "mean Fx over t in [T/2, T] (N)", |r| r.plateau_mean_fx()));
     }
     out
 }

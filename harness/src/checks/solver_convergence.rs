@@ -11,12 +11,12 @@
 //! - `hard_steps`: the residual histories of the step of the peak force and of the first step
 //!   with packed ice at the structure end below the tolerance.
 
-use icepic_solver::force::ForceSample;
 use icepic_solver::{Scene, Simulation};
 use serde::{Deserialize, Serialize};
 
 use crate::check::runner::{self, Level};
 use crate::check::{CheckResult, Expected, Rounding, Table};
+use crate::force_metrics::{peak_fx, Peak};
 
 const CHECK: &str = "solver_convergence";
 /// Issue #10: the peak force "until it changes by less than 0.5 %".
@@ -172,10 +172,6 @@ pub struct BudgetRow {
     pub error: Option<String>,
 }
 
-fn peak(forces: &[ForceSample]) -> (f64, f64) {
-    forces.iter().fold((f64::NAN, f64::NAN), |(p, t), f| if !(f.fx <= p) { (f.fx, f.t) } else { (p, t) })
-}
-
 /// Run `scene` once per setting, each changed by `apply(scene, setting)`.
 pub fn budget_sweep(scene: &Scene, settings: &[f64], apply: impl Fn(&Scene, f64) -> Scene) -> Vec<BudgetRow> {
     let mut rows: Vec<BudgetRow> = Vec::new();
@@ -183,7 +179,7 @@ pub fn budget_sweep(scene: &Scene, settings: &[f64], apply: impl Fn(&Scene, f64)
         let s = apply(scene, setting);
         let row = match Simulation::run(&s, |_, _| {}) {
             Ok(out) => {
-                let (peak_fx, peak_time) = peak(&out.forces);
+                let Peak { value: peak_fx, t: peak_time } = peak_fx(&out.forces);
                 let sum = &out.summary;
                 BudgetRow {
                     setting,

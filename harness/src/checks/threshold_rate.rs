@@ -24,8 +24,9 @@
 //!   T is at least the solver's default delta_min: the default sits in the insensitive range.
 //! - `default_floor`: the solver's default delta_min changes the peak by at most 0.5 %.
 
-use crate::check::runner::{self, l2_relative, Level, Run};
+use crate::check::runner::{self, Level, Run};
 use crate::check::{num, Cell, CheckResult, Expected, Rounding, Table};
+use crate::force_metrics::l2_relative_error;
 
 const CHECK: &str = "threshold_rate";
 /// Issue #3: insensitive means within 0.5 % on the peak force.
@@ -120,7 +121,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
             r.floor().into(),
             (r.run.peak_fx() / 1e6).into(),
             rel(r).into(),
-            l2_relative(&r.run.forces, &ref_forces).into(),
+            l2_relative_error(&r.run.forces, &ref_forces).into(),
             r.run.summary.unconverged_solves.into(),
             r.run.summary.max_final_residual.into(),
             r.run.total_pseudo_iterations().into(),

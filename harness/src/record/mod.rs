@@ -40,7 +40,7 @@ mod write;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use icepic_solver::{RunOutput, Scene};
+use icepic_solver::{ForceSample, RunOutput, Scene};
 use serde_json::Value;
 
 pub use provenance::{git_commit, settings_hash, utc_now, Provenance};
@@ -125,6 +125,15 @@ impl Recording {
             diagnostics,
             attachments: vec![write::attachment_of(input)],
         })
+    }
+
+    /// The `/force` messages as force samples.
+    pub fn forces(&self) -> Result<Vec<ForceSample>, String> {
+        self.force
+            .iter()
+            .enumerate()
+            .map(|(k, v)| serde_json::from_value(v.clone()).map_err(|e| format!("/force message {k}: {e}")))
+            .collect()
     }
 
     /// One numeric series: `force.<key>` or `diagnostics.<key>` (a `/`-separated JSON pointer

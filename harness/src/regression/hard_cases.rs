@@ -42,6 +42,8 @@ pub struct HardCaseReport {
     pub unconverged_solves: usize,
     /// Largest final nonlinear residual (m/s).
     pub max_final_residual: f64,
+    /// The peak of Fx over the steps completed ([`crate::force_metrics::peak_fx`]; NaN if none).
+    pub peak_fx: f64,
     /// Headline numbers of the steps completed.
     pub summary: Summary,
     /// The run stopped with this error.
@@ -133,6 +135,7 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         max_concentration: 0.0,
         unconverged_solves: 0,
         max_final_residual: 0.0,
+        peak_fx: f64::NAN,
         summary: Summary::default(),
         error: None,
         panic: None,
@@ -166,6 +169,7 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         Err(payload) => report.panic = Some(panic_message(payload.as_ref())),
     }
     report.wall_seconds = clock.elapsed().as_secs_f64();
+    report.peak_fx = crate::force_metrics::peak_fx(&out.forces).value;
     report.summary = Summary::of(&out, initial_volume, report.wall_seconds);
     report.unconverged_solves = report.summary.unconverged_solves;
     report.max_final_residual = report.summary.max_final_residual;

@@ -1,57 +1,22 @@
 //! Least-squares fits in log space of Eq. 4.4,
 //! ln F = ln S_shape + a ln h + b ln(sin phi / sin 40 deg) + c V,
 //! with one S per shape (Table 2) and common exponents (the paper: a = 1.67, b = 1.8, c = 1.07,
-//! Eqs. 4.1-4.3), and the one-axis fits of Figs. 7-9 (one shape, one parameter varied, the
+//! Eqs. 4.1-4.3; [`crate::paper`]), and the one-axis fits of Figs. 7-9 (one shape, one parameter varied, the
 //! others at the base case). No constant is tuned: the numbers come from the runs.
 
 use icepic_solver::scene::Shape;
 use serde::{Deserialize, Serialize};
 
-use super::plan::{Axis, Point, BASE_H, BASE_PHI, BASE_V};
+use super::plan::{Axis, Point};
+use crate::paper::{self, eq44, phi_ratio, BASE_H, BASE_PHI, BASE_V};
 
-/// The paper's Table 1 (maximum force at base conditions, MN).
-pub fn paper_table1(shape: Shape) -> f64 {
-    match shape {
-        Shape::Square => 0.502,
-        Shape::Octagon => 0.452,
-        Shape::Circle => 0.424,
-        Shape::Diamond => 0.399,
-        Shape::RotatedSquare => 0.490,
-    }
-}
-
-/// The paper's Table 2 (shape coefficient S of Eq. 4.4, MN).
-pub fn paper_table2(shape: Shape) -> f64 {
-    match shape {
-        Shape::Square => 0.30,
-        Shape::Octagon => 0.27,
-        Shape::Circle => 0.25,
-        Shape::Diamond => 0.24,
-        Shape::RotatedSquare => 0.29,
-    }
-}
-
-/// Eqs. 4.1-4.3: h^1.67, (sin phi / sin 40)^1.8, exp(1.07 V).
-pub const PAPER_H_EXPONENT: f64 = 1.67;
-pub const PAPER_PHI_EXPONENT: f64 = 1.8;
-pub const PAPER_V_COEFFICIENT: f64 = 1.07;
-
+/// The paper's exponent of an axis (Eqs. 4.1-4.3).
 pub fn paper_exponent(axis: Axis) -> f64 {
     match axis {
-        Axis::H => PAPER_H_EXPONENT,
-        Axis::Phi => PAPER_PHI_EXPONENT,
-        Axis::V => PAPER_V_COEFFICIENT,
+        Axis::H => paper::H_EXPONENT,
+        Axis::Phi => paper::PHI_EXPONENT,
+        Axis::V => paper::V_COEFFICIENT,
     }
-}
-
-/// Eq. 4.4 in MN (phi in degrees, V in m/s, h in m).
-pub fn eq44(s: f64, h: f64, phi_deg: f64, v: f64) -> f64 {
-    s * (PAPER_V_COEFFICIENT * v).exp() * h.powf(PAPER_H_EXPONENT) * phi_ratio(phi_deg).powf(PAPER_PHI_EXPONENT)
-}
-
-/// sin phi / sin 40 deg.
-pub fn phi_ratio(phi_deg: f64) -> f64 {
-    phi_deg.to_radians().sin() / 40f64.to_radians().sin()
 }
 
 /// The regressor of an axis: ln h, ln(sin phi / sin 40), V.
@@ -263,6 +228,7 @@ pub fn least_squares(rows: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::paper::table2_shape_coefficient;
     use crate::study::plan::{points, Design, StudySpec};
 
     /// Tolerance 1e-9: data made exactly by Eq. 4.4 must be fitted back to round-off.
@@ -271,10 +237,10 @@ mod tests {
         for design in [Design::OneAtATime, Design::Full] {
             let spec = StudySpec { design, ..StudySpec::default() };
             let data: Vec<(Point, f64)> =
-                points(&spec).iter().map(|p| (*p, eq44(paper_table2(p.shape), p.h, p.phi, p.v))).collect();
+                points(&spec).iter().map(|p| (*p, eq44(table2_shape_coefficient(p.shape), p.h, p.phi, p.v))).collect();
             let fit = joint_fit(&data).unwrap();
             for s in Shape::ALL {
-                assert!((fit.shape(s).unwrap() - paper_table2(s)).abs() < 1e-9, "{s:?}");
+                assert!((fit.shape(s).unwrap() - table2_shape_coefficient(s)).abs() < 1e-9, "{s:?}");
             }
             for a in Axis::ALL {
                 assert!((fit.exponent(a).unwrap() - paper_exponent(a)).abs() < 1e-9, "{a:?}");
@@ -286,14 +252,6 @@ mod tests {
                 assert!((f.exponent - paper_exponent(f.axis)).abs() < 1e-9);
             }
         }
-    }
-
-    /// The paper's own numbers: Eq. 4.4 with S = 0.25 gives 0.66 and 0.86 MN for the Kulluk
-    /// (h = 2 m, phi = 30 deg, V = 0.25 and 0.5 m/s), to the two digits printed.
-    #[test]
-    fn eq44_reproduces_the_papers_kulluk_estimate() {
-        assert!((eq44(0.25, 2.0, 30.0, 0.25) - 0.66).abs() < 0.005);
-        assert!((eq44(0.25, 2.0, 30.0, 0.50) - 0.86).abs() < 0.005);
     }
 
     #[test]

@@ -14,10 +14,8 @@ use icepic_solver::scene::Shape;
 use serde::{Deserialize, Serialize};
 
 use crate::check::{num, Table};
-use fit::{
-    axis_fits, joint_fit, paper_exponent, paper_table1, paper_table2, shape_coefficients_at_paper_exponents, AxisFit,
-    JointFit,
-};
+use crate::paper::{table1_peak_mn, table2_shape_coefficient};
+use fit::{axis_fits, joint_fit, paper_exponent, shape_coefficients_at_paper_exponents, AxisFit, JointFit};
 use plan::{Axis, Point};
 use run::{PlanEntry, SceneResult};
 
@@ -141,10 +139,10 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
             shape: s,
             simulated_mn: r.peak_mn,
             simulated_line_mn: r.peak_line_mn,
-            paper_mn: paper_table1(s),
-            relative_difference: rel(r.peak_mn, paper_table1(s)),
+            paper_mn: table1_peak_mn(s),
+            relative_difference: rel(r.peak_mn, table1_peak_mn(s)),
             normalized: square.map_or(f64::NAN, |q| r.peak_mn / q),
-            paper_normalized: paper_table1(s) / paper_table1(Shape::Square),
+            paper_normalized: table1_peak_mn(s) / table1_peak_mn(Shape::Square),
         })
         .collect();
     for r in &table1 {
@@ -164,7 +162,7 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
         f(b).total_cmp(&f(a))
     });
     let mut paper_ranking = ranking.clone();
-    paper_ranking.sort_by(|a, b| paper_table1(*b).total_cmp(&paper_table1(*a)));
+    paper_ranking.sort_by(|a, b| table1_peak_mn(*b).total_cmp(&table1_peak_mn(*a)));
     if ranking != paper_ranking {
         disagreements.push(format!(
             "shape ranking by base-case peak: simulated {}, paper {}",
@@ -185,8 +183,8 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
                     shape: s,
                     fitted: x,
                     at_paper_exponents: constrained.iter().find(|c| c.0 == s).map_or(f64::NAN, |c| c.1),
-                    paper: paper_table2(s),
-                    relative_difference: rel(x, paper_table2(s)),
+                    paper: table2_shape_coefficient(s),
+                    relative_difference: rel(x, table2_shape_coefficient(s)),
                 })
                 .collect()
         })

@@ -14,14 +14,12 @@ use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::Scene;
 use serde::{Deserialize, Serialize};
 
+use crate::paper::{BASE_H, BASE_PHI, BASE_V};
+
 /// The paper's values (section 4).
 pub const THICKNESSES: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
 pub const FRICTION_ANGLES: [f64; 3] = [35.0, 40.0, 45.0];
 pub const SPEEDS: [f64; 4] = [0.1, 0.2, 0.5, 1.0];
-/// The base case (section 3).
-pub const BASE_H: f64 = 1.0;
-pub const BASE_PHI: f64 = 40.0;
-pub const BASE_V: f64 = 0.5;
 
 /// One point of the parameter space.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

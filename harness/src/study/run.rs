@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{result_file_name, PlannedScene, Point, Shard};
 use crate::files::write_atomic;
+use crate::force_metrics::{peak_fx, peak_of, plateau_mean_fx};
 
 /// The `kind` of a result file.
 pub const RESULT_KIND: &str = "icepic.study.result";
@@ -97,25 +98,18 @@ pub fn run_scene(p: &PlannedScene) -> SceneResult {
     match out {
         Ok(o) => {
             let s = &o.summary;
-            r.peak_fx_newtons = s.peak_fx_newtons;
-            r.peak_time_seconds = s.peak_time_seconds;
-            r.peak_fx_line_newtons = s.peak_fx_line_newtons;
+            let peak = peak_fx(&o.forces);
+            r.peak_fx_newtons = peak.value;
+            r.peak_time_seconds = peak.t;
+            r.peak_fx_line_newtons = peak_of(&o.forces, |f| f.fx_line).value;
             r.steps = s.steps;
             r.unconverged_solves = s.unconverged_solves;
-            r.plateau_fx_newtons = plateau_mean(&o.forces.iter().map(|f| (f.t, f.fx)).collect::<Vec<_>>());
+            r.plateau_fx_newtons = plateau_mean_fx(&o.forces, &p.scene);
             r.fx = o.forces.iter().map(|f| f.fx).collect();
         }
         Err(e) => r.error = Some(e.to_string()),
     }
     r
-}
-
-/// Mean of the force over the plateau t in [T/2, T] of a history (t, F); NaN when empty. The
-/// same definition as the grid-convergence check.
-pub fn plateau_mean(history: &[(f64, f64)]) -> f64 {
-    let Some(&(t_end, _)) = history.last() else { return f64::NAN };
-    let xs: Vec<f64> = history.iter().filter(|(t, _)| *t >= t_end / 2.0 - 1e-9).map(|(_, f)| *f).collect();
-    xs.iter().sum::<f64>() / xs.len() as f64
 }
 
 /// What happened to one scene in a call of [`run_plan`].

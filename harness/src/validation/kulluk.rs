@@ -22,22 +22,23 @@ use serde::{Deserialize, Serialize};
 
 use crate::check::runner::Level;
 use crate::check::{num, CheckResult, Expected, Table, Verdict};
-use crate::study::fit::{eq44, exp_coefficient, paper_table2, power_exponent, PAPER_H_EXPONENT, PAPER_V_COEFFICIENT};
+use crate::force_metrics::{peak_fx, plateau_mean_fx};
+use crate::paper::{self, eq44, table2_shape_coefficient};
+use crate::study::fit::{exp_coefficient, power_exponent};
 use crate::study::plan::Resolution;
-use crate::study::run::plateau_mean;
 
-/// The Kulluk's waterline diameter (m).
-pub const WIDTH: f64 = 70.0;
-pub const THICKNESS: f64 = 2.0;
-pub const FRICTION_ANGLE: f64 = 30.0;
+/// The Kulluk's waterline diameter (m), its ice and the paper's friction angle
+/// ([`crate::paper::kulluk`]); the base case's concentration.
+pub const WIDTH: f64 = paper::kulluk::WIDTH_M;
+pub const THICKNESS: f64 = paper::kulluk::THICKNESS_M;
+pub const FRICTION_ANGLE: f64 = paper::kulluk::FRICTION_ANGLE_DEG;
 pub const CONCENTRATION: f64 = 0.8;
 /// The field's drift speeds (m/s): the range 0.25-0.50 and its middle.
-pub const SPEEDS: [f64; 3] = [0.25, 0.375, 0.5];
+pub const SPEEDS: [f64; 3] = [paper::kulluk::SPEED_RANGE.0, 0.375, paper::kulluk::SPEED_RANGE.1];
 /// The field's range of mooring forces: "less than 0.8 to 1.0 MN" (MN).
-pub const FIELD_LOW_MN: f64 = 0.8;
-pub const FIELD_HIGH_MN: f64 = 1.0;
-pub const FIELD_SOURCE: &str =
-    "Kulluk mooring forces in managed ice, 'less than 0.8 to 1.0 MN' (Wright 1999, as quoted in Sayed et al. 2000, section 4)";
+pub const FIELD_LOW_MN: f64 = paper::kulluk::FORCE_RANGE_MN.0;
+pub const FIELD_HIGH_MN: f64 = paper::kulluk::FORCE_RANGE_MN.1;
+pub const FIELD_SOURCE: &str = paper::kulluk::FIELD_SOURCE;
 /// The trends: around V = 0.375 m/s, h = 2 m, A = 0.8.
 pub const TREND_SPEED: f64 = 0.375;
 pub const TREND_THICKNESSES: [f64; 3] = [1.0, 2.0, 3.0];
@@ -149,16 +150,17 @@ pub fn run(res: &Resolution) -> KullukStudy {
         .with_max_len(1)
         .map(|&(h, v, a)| {
             let clock = std::time::Instant::now();
-            let out = icepic_solver::Simulation::run(&scene(h, v, a, res), |_, _| {});
+            let scene = scene(h, v, a, res);
+            let out = icepic_solver::Simulation::run(&scene, |_, _| {});
             let wall_seconds = clock.elapsed().as_secs_f64();
             match out {
                 Ok(o) => KullukRun {
                     h,
                     v,
                     a,
-                    peak_mn: o.summary.peak_fx_newtons / 1e6,
-                    peak_time_seconds: o.summary.peak_time_seconds,
-                    plateau_mn: plateau_mean(&o.forces.iter().map(|f| (f.t, f.fx)).collect::<Vec<_>>()) / 1e6,
+                    peak_mn: peak_fx(&o.forces).value / 1e6,
+                    peak_time_seconds: peak_fx(&o.forces).t,
+                    plateau_mn: plateau_mean_fx(&o.forces, &scene) / 1e6,
                     unconverged_solves: o.summary.unconverged_solves,
                     error: None,
                     wall_seconds,
@@ -215,7 +217,7 @@ impl KullukStudy {
                 coefficient: if hx.len() >= 2 { power_exponent(&hx, &hf).unwrap_or(f64::NAN) } else { f64::NAN },
                 change: change(&hf),
                 field: "linear (k = 1)",
-                paper: format!("Eq. 4.1: k = {PAPER_H_EXPONENT}"),
+                paper: format!("Eq. 4.1: k = {}", paper::H_EXPONENT),
                 failed: self.failed(&th),
             },
             Trend {
@@ -226,7 +228,7 @@ impl KullukStudy {
                 coefficient: if vx.len() >= 2 { exp_coefficient(&vx, &vf).unwrap_or(f64::NAN) } else { f64::NAN },
                 change: change(&vf),
                 field: "no clear effect up to 0.5 m/s (k = 0)",
-                paper: format!("Eq. 4.3: k = {PAPER_V_COEFFICIENT}"),
+                paper: format!("Eq. 4.3: k = {}", paper::V_COEFFICIENT),
                 failed: self.failed(&sp),
             },
             Trend {
@@ -271,7 +273,7 @@ impl KullukStudy {
             "verdict",
         ]);
         for &v in &SPEEDS {
-            let e = eq44(paper_table2(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
+            let e = eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
             let Some(r) = self.find(THICKNESS, v, CONCENTRATION) else { continue };
             let verdict = match &r.error {
                 Some(e) => format!("run failed: {}", e.chars().take(40).collect::<String>()),
@@ -348,21 +350,23 @@ pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
             r.error.clone().unwrap_or_else(|| "ok".into()).into(),
         ]);
     }
-    for (v, paper) in [(0.25, 0.66), (0.5, 0.86)] {
-        let e = eq44(paper_table2(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
+    let (v0, v1) = paper::kulluk::SPEED_RANGE;
+    let (e0, e1) = paper::kulluk::EQ44_ESTIMATE_MN;
+    for (v, estimate) in [(v0, e0), (v1, e1)] {
+        let e = eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
         out.push(CheckResult::new(
             "kulluk",
             &format!("kulluk.eq44.v{v}"),
-            &format!("Eq. 4.4 with S = 0.25 (no width term), h = 2 m, phi = 30 deg, V = {v} m/s gives the paper's {paper} MN"),
+            &format!("Eq. 4.4 with S = 0.25 (no width term), h = 2 m, phi = 30 deg, V = {v} m/s gives the paper's {estimate} MN"),
             "Eq. 4.4 (MN)",
             e,
-            Expected::Near { value: paper, tolerance: 0.005 },
+            Expected::Near { value: estimate, tolerance: 0.005 },
             "paper section 4: 'the predicted force ranges from 0.66 MN to 0.86 MN', printed to two digits (half a unit of the last digit)",
         ));
     }
     for &v in &SPEEDS {
         let Some(r) = study.find(THICKNESS, v, CONCENTRATION) else { continue };
-        let e = eq44(paper_table2(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
+        let e = eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
         let (_, words) = standing(r.peak_mn);
         let mut c = CheckResult::new(
             "kulluk",

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use icepic_solver::{RunOutput, Scene, Simulation};
 
+use crate::force_metrics;
 use crate::record::{self, Provenance, Recording, RecordingInput, SceneFile};
 pub use compare::{Comparison, Tolerance};
 
@@ -313,19 +314,17 @@ pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, String> {
         "golden", "peak Fx MN", "at t s", "peak line MN", "max|Fy| MN", "max stress kN/m"
     );
     for (name, r) in goldens {
-        let fx = r.series("force.fx")?;
-        let t = r.series("force.t")?;
-        let line = r.series("force.fx_line")?;
+        let forces = r.forces()?;
         let fy = r.series("force.fy")?;
         let stress = r.series("force.max_stress")?;
-        let (k, peak) = fx.iter().enumerate().fold((0, f64::MIN), |a, (k, &x)| if x > a.1 { (k, x) } else { a });
+        let peak = force_metrics::peak_fx(&forces);
         let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
         out.push_str(&format!(
             "{:<16} {:>10} {:>8} {:>12} {:>10} {:>12}\n",
             name,
-            sig3(peak / 1e6),
-            t[k],
-            sig3(max(&line) / 1e6),
+            sig3(peak.value / 1e6),
+            peak.t,
+            sig3(force_metrics::peak_of(&forces, |f| f.fx_line).value / 1e6),
             format!("{:.3}", fy.iter().map(|x| x.abs()).fold(0.0, f64::max) / 1e6),
             sig3(max(&stress) / 1e3)
         ));

@@ -1,4 +1,5 @@
-//! `icepic bench speed-error`: the work-precision report (harness/src/work_precision.rs).
+//! `icepic bench speed-error`: the work-precision report (harness/src/bench/work_precision.rs;
+//! the diagram viz/src/work_precision.rs).
 
 use std::path::PathBuf;
 
@@ -64,17 +65,10 @@ fn speed_error(args: SpeedErrorArgs) -> i32 {
     if let Some(r) = work_precision::fastest_within(&report, 0.01) {
         println!("{}", work_precision::stage_line(r));
     }
-    let text = match serde_json::to_string_pretty(&report) {
-        Ok(t) => t,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return 1;
-        }
-    };
     let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
-    if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| e.to_string()).and_then(|_| {
-        icepic_harness::files::write_atomic(&json, text.as_bytes()).map_err(|e| e.to_string())?;
-        work_precision::draw(&report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
+    if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display())).and_then(|_| {
+        work_precision::write_json(&report, &json)?;
+        icepic_viz::work_precision::write_diagram(&report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
     }) {
         eprintln!("error: {e}");
         return 1;

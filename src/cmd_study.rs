@@ -268,8 +268,9 @@ fn run_main(a: &RunStudyArgs) -> i32 {
 fn finish(rep: &StudyReport, out: Option<&Path>, json: bool, timing: Option<&str>) -> i32 {
     if let Some(dir) = out {
         // report.json is the study's own record; study.json is what `icepic report --study` reads.
-        let written = run::write_json(&dir.join("report.json"), rep)
-            .and_then(|()| run::write_json(&dir.join("study.json"), &icepic_harness::study::report_input(rep)));
+        let written = run::write_json(&dir.join("report.json"), rep).and_then(|()| {
+            run::write_json(&dir.join("study.json"), &icepic_harness::study::study_file::StudyFile::of(rep))
+        });
         if let Err(e) = written {
             eprintln!("error: {e}");
             return 1;

@@ -12,6 +12,7 @@
 //! - [`force_metrics`]: the peak, plateau mean and L2 error of a force history, one definition
 //!   each;
 //! - [`paper`]: the paper's published numbers (Tables 1-2, Eq. 4.4, the Kulluk field data);
+//! - [`json`]: NaN as `null` in the JSON files, read back as NaN;
 //! - [`files`]: the atomic file write every output goes through;
 //! - [`mod@bench`]: the work-precision report of `icepic bench speed-error`.
 
@@ -20,6 +21,7 @@ pub mod check;
 pub mod checks;
 pub mod files;
 pub mod force_metrics;
+pub mod json;
 pub mod paper;
 pub mod record;
 pub mod regression;

@@ -7,6 +7,7 @@ use std::path::Path;
 use icepic_harness::study::merge;
 use icepic_harness::study::plan::{plan, Axis, PlannedScene, Resolution, Shard, StudySpec};
 use icepic_harness::study::run::{plan_file, run_plan, write_json, Outcome, SceneResult};
+use icepic_harness::study::study_file::StudyFile;
 use icepic_solver::scene::Shape;
 
 fn sweep() -> Vec<PlannedScene> {
@@ -64,22 +65,23 @@ fn results_are_identical_for_one_and_two_threads_and_resume_skips_finished_scene
 /// with the peak forces of the results, in order of h, and the base run as the circle's Table 1
 /// entry.
 #[test]
-fn report_input_carries_the_sweeps_and_the_base_peak() {
+fn study_file_carries_the_sweeps_and_the_base_peak() {
     let dir = tempfile::tempdir().unwrap();
     let results = strip(&run(dir.path(), Shard::ALL, 2));
     let entries = plan_file(&sweep(), "one-at-a-time", "tiny", &[]).scenes;
     let rep = icepic_harness::study::report(&results, &entries, "one-at-a-time", "tiny");
-    let json = icepic_harness::study::report_input(&rep);
-    let points = json["sweeps"]["thickness"]["points"].as_array().unwrap();
+    let file = StudyFile::of(&rep);
+    // What is written is what the report reads back.
+    let back: StudyFile = serde_json::from_str(&serde_json::to_string(&file).unwrap()).unwrap();
+    assert_eq!(back, file);
+    let points = &file.sweep("thickness").unwrap().points;
     assert_eq!(points.len(), results.len(), "one point per thickness");
-    let hs: Vec<f64> = points.iter().map(|p| p["value"].as_f64().unwrap()).collect();
+    let hs: Vec<f64> = points.iter().map(|p| p.value.unwrap()).collect();
     assert!(hs.windows(2).all(|w| w[0] < w[1]), "sorted by h: {hs:?}");
     for p in points {
-        let h = p["value"].as_f64().unwrap();
-        let r = results.iter().find(|r| r.point.h == h).unwrap();
-        assert_eq!(p["peak_fx_n"].as_f64().unwrap(), r.peak_fx_newtons / 1e6 * 1e6);
+        let r = results.iter().find(|r| Some(r.point.h) == p.value).unwrap();
+        assert_eq!(p.peak_fx_n.unwrap(), r.peak_fx_newtons / 1e6 * 1e6);
     }
-    let shapes = json["shapes"].as_array().unwrap();
-    assert_eq!(shapes.len(), 1);
-    assert_eq!(shapes[0]["shape"], "circle");
+    assert_eq!(file.shapes.len(), 1);
+    assert_eq!(file.shapes[0].shape, "circle");
 }

@@ -1,6 +1,6 @@
 //! Claims about the work-precision report: the Pareto front, and that a small plan runs end to
-//! end into a JSON report and the two diagrams (the error measures are tested in
-//! harness/src/force_metrics.rs).
+//! end into a JSON report that reads back. The error measures are tested in
+//! harness/src/force_metrics.rs, the diagram in viz/tests/work_precision.rs.
 
 use icepic_harness::bench::work_precision::{self, pareto_front, Plan, Setting};
 
@@ -12,7 +12,7 @@ fn pareto_front_keeps_exactly_the_points_nothing_beats_in_both_time_and_error() 
 }
 
 #[test]
-fn a_small_plan_writes_a_json_report_and_both_diagrams() {
+fn a_small_plan_writes_a_json_report_that_reads_back() {
     let plan = Plan {
         name: "test".into(),
         base_overrides: vec!["domain.cell_size=50".into(), "ice.particles_per_cell=4".into(), "time.duration=6".into()],
@@ -30,13 +30,15 @@ fn a_small_plan_writes_a_json_report_and_both_diagrams() {
     assert!(report.rows.iter().any(|r| r.pareto_peak) && report.rows.iter().any(|r| r.pareto_l2));
     assert_eq!(report.rows[1].steps, 3);
     let dir = tempfile::tempdir().unwrap();
-    work_precision::write(&report, dir.path()).unwrap();
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("speed_error.json")).unwrap()).unwrap();
+    let path = dir.path().join("speed_error.json");
+    work_precision::write_json(&report, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["rows"].as_array().unwrap().len(), 2);
     assert!(json["rows"][0]["stage_seconds"]["momentum"].is_number());
-    let svg = std::fs::read_to_string(dir.path().join("speed_error.svg")).unwrap();
-    assert!(svg.contains("<svg") && svg.contains("dt 2"));
-    let png = std::fs::read(dir.path().join("speed_error.png")).unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // What `icepic report --bench` reads: the same type, NaN (written as null) back as NaN.
+    let back: work_precision::Report = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.rows.len(), 2);
+    assert_eq!(back.rows[1].name, "dt 2");
+    assert_eq!(back.rows[1].peak_error.to_bits(), report.rows[1].peak_error.to_bits());
 }

@@ -539,14 +539,31 @@ pub struct Series {
     pub band: Option<(f64, f64)>,
     /// Index into the palette; default: the series' position.
     pub color: Option<usize>,
+    /// A text beside each point (none when empty), e.g. the setting of a work-precision point.
+    pub point_labels: Vec<String>,
 }
 
 impl Series {
+    /// Markers joined by a line.
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
-        Series { label: label.into(), points, markers: true, line: true, dashed: false, band: None, color: None }
+        Series {
+            label: label.into(),
+            points,
+            markers: true,
+            line: true,
+            dashed: false,
+            band: None,
+            color: None,
+            point_labels: Vec::new(),
+        }
     }
+    /// Markers only.
+    pub fn scatter(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series { line: false, ..Series::points(label, points) }
+    }
+    /// A dashed line without markers (a model curve, an extrapolated value).
     pub fn curve(label: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
-        Series { label: label.into(), points, markers: false, line: true, dashed: true, band: None, color: None }
+        Series { markers: false, dashed: true, ..Series::points(label, points) }
     }
 }
 
@@ -561,6 +578,8 @@ pub struct XyChart {
     /// Include y = 0 in the range.
     pub y_from_zero: bool,
     pub series: Vec<Series>,
+    /// Pixel size; `None` is 760 x 480.
+    pub size: Option<(u32, u32)>,
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -636,14 +655,10 @@ impl XyChart {
                     .draw_series(std::iter::once(Rectangle::new([(x_lo, lo), (x_hi, hi)], color.mix(0.15).filled())))
                     .map_err(err)?;
             }
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .cloned()
-                .filter(|p| {
-                    p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0) && (!self.log_y || p.1 > 0.0)
-                })
-                .collect();
+            let shown = |p: &(f64, f64)| {
+                p.0.is_finite() && p.1.is_finite() && (!self.log_x || p.0 > 0.0) && (!self.log_y || p.1 > 0.0)
+            };
+            let pts: Vec<(f64, f64)> = s.points.iter().cloned().filter(shown).collect();
             let style = color.stroke_width(2);
             let anno = if s.line && s.dashed {
                 chart.draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style)).map_err(err)?
@@ -664,6 +679,8 @@ impl XyChart {
             if s.markers && s.line {
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
             }
+            let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| shown(p));
+            chart.draw_series(labelled.map(|(&p, l)| Text::new(format!("  {l}"), p, font(11)))).map_err(err)?;
         }
         chart
             .configure_series_labels()
@@ -679,7 +696,7 @@ impl XyChart {
 
 impl Figure for XyChart {
     fn size(&self) -> (u32, u32) {
-        (760, 480)
+        self.size.unwrap_or((760, 480))
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));

@@ -7,3 +7,4 @@ pub mod figures;
 pub mod fonts;
 pub mod plot;
 pub mod report;
+pub mod work_precision;

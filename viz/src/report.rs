@@ -23,7 +23,11 @@ use icepic_harness::paper::{self, eq44, structure_name, table1_peak_mn, table2_s
 use icepic_solver::scene::Shape;
 use serde_json::Value;
 
+use icepic_harness::bench::work_precision::Report;
+use icepic_harness::study::study_file::StudyFile;
+
 use crate::figures::{self, Picture, Series, XyChart};
+use crate::work_precision;
 
 /// Everything the report shows.
 #[derive(Debug, Clone)]
@@ -47,7 +51,12 @@ pub struct ReportInputs {
 #[derive(Debug, Clone, Default)]
 pub struct StudyInput {
     pub dir: PathBuf,
-    pub study: Option<Value>,
+    /// `study.json`, read as [`StudyFile`].
+    pub study: Option<StudyFile>,
+    /// `study.json` when it is JSON but not in the study file's layout (why, and the file):
+    /// shown as plain tables.
+    pub study_unmatched: Option<(String, Value)>,
+    /// `kulluk.json`, any JSON (shown as tables).
     pub kulluk: Option<Value>,
     /// Pictures the study drew itself (`DIR/*.png`), by file name.
     pub images: Vec<(String, Vec<u8>)>,
@@ -69,12 +78,13 @@ impl StudyInput {
             let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
             serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: not JSON: {e}", p.display()))
         };
-        let mut input = StudyInput {
-            dir: dir.to_path_buf(),
-            study: json("study.json")?,
-            kulluk: json("kulluk.json")?,
-            ..Default::default()
-        };
+        let mut input = StudyInput { dir: dir.to_path_buf(), kulluk: json("kulluk.json")?, ..Default::default() };
+        if let Some(v) = json("study.json")? {
+            match serde_json::from_value::<StudyFile>(v.clone()) {
+                Ok(study) => input.study = Some(study),
+                Err(e) => input.study_unmatched = Some((e.to_string(), v)),
+            }
+        }
         let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
             .map_err(|e| format!("{}: {e}", dir.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -85,21 +95,17 @@ impl StudyInput {
             let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
             input.images.push((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), bytes));
         }
-        if let Some(shapes) = input.study.as_ref().and_then(|s| s.get("shapes")).and_then(Value::as_array) {
-            for s in shapes {
-                let name = s.get("shape").and_then(Value::as_str).unwrap_or("?").to_string();
-                if let Some(h) = s.get("history").and_then(Value::as_array) {
-                    let pts =
-                        h.iter().filter_map(|p| Some((p.get(0)?.as_f64()?, p.get(1)?.as_f64()?))).collect::<Vec<_>>();
-                    input.histories.push((name, pts));
-                } else if let Some(run) = s.get("run").and_then(Value::as_str) {
-                    let rec = icepic_harness::record::read(&dir.join(run)).map_err(|e| e.to_string())?;
-                    let (t, fx) = (rec.series("force.t")?, rec.series("force.fx")?);
-                    input.histories.push((name, t.into_iter().zip(fx).collect()));
-                }
+        for s in input.study.iter().flat_map(|s| &s.shapes) {
+            if let Some(h) = &s.history {
+                input.histories.push((s.shape.clone(), h.clone()));
+            } else if let Some(run) = &s.run {
+                let rec = icepic_harness::record::read(&dir.join(run)).map_err(|e| e.to_string())?;
+                let (t, fx) = (rec.series("force.t")?, rec.series("force.fx")?);
+                input.histories.push((s.shape.clone(), t.into_iter().zip(fx).collect()));
             }
         }
-        if input.study.is_none() && input.kulluk.is_none() && input.images.is_empty() {
+        if input.study.is_none() && input.study_unmatched.is_none() && input.kulluk.is_none() && input.images.is_empty()
+        {
             return Err(format!("{}: holds neither study.json, kulluk.json nor pictures", dir.display()));
         }
         Ok(input)
@@ -342,6 +348,7 @@ pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart 
         log_y: false,
         y_from_zero: false,
         series: out,
+        size: None,
     }
 }
 
@@ -363,27 +370,6 @@ fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), St
     Ok(())
 }
 
-/// Points of a work-precision diagram: (label, wall s, error), from the speed report's JSON.
-/// Accepted: an array `work_precision` (or `points`, or the `rows` of `icepic bench
-/// speed-error`) of objects with a `label` (or `method`, `solver`, `name`), a time
-/// (`wall_seconds`, `wall_s`, `seconds`, `time_s`) and an `error` (or `relative_error`,
-/// `peak_error`).
-pub fn work_precision_points(bench: &Value) -> Vec<(String, f64, f64)> {
-    let arr = ["work_precision", "points", "rows"].iter().find_map(|k| bench.get(*k).and_then(Value::as_array));
-    let Some(arr) = arr else { return Vec::new() };
-    arr.iter()
-        .filter_map(|p| {
-            let label = ["label", "method", "solver", "name"]
-                .iter()
-                .find_map(|k| p.get(*k).and_then(Value::as_str))
-                .unwrap_or("run");
-            let time = ["wall_seconds", "wall_s", "seconds", "time_s"].iter().find_map(|k| p.get(*k)?.as_f64())?;
-            let error = ["error", "relative_error", "peak_error"].iter().find_map(|k| p.get(*k)?.as_f64())?;
-            Some((label.to_string(), time, error))
-        })
-        .collect()
-}
-
 fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), String> {
     h.push_str("<h2 id=\"speed\">Work and precision</h2>\n");
     let bench = match bench {
@@ -393,34 +379,16 @@ fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), St
             return Ok(());
         }
     };
-    let pts = work_precision_points(bench);
-    if pts.is_empty() {
-        h.push_str(&not_available(
+    // A file in neither the speed report's nor the README's layout draws nothing.
+    let chart = serde_json::from_value::<Report>(bench.clone()).ok().as_ref().and_then(work_precision::by_label);
+    match chart {
+        Some(chart) => {
+            h.push_str(&figure(&figures::render(&chart)?, "Error against wall time, one line per method or setting"))
+        }
+        None => h.push_str(&not_available(
             "The work-precision diagram",
             "the --bench file has no work_precision points (label, wall_seconds, error); its content follows",
-        ));
-    } else {
-        let mut labels: Vec<&str> = pts.iter().map(|p| p.0.as_str()).collect();
-        labels.sort();
-        labels.dedup();
-        let series = labels
-            .iter()
-            .map(|l| {
-                let mut xy: Vec<(f64, f64)> = pts.iter().filter(|p| p.0 == *l).map(|p| (p.1, p.2)).collect();
-                xy.sort_by(|a, b| a.0.total_cmp(&b.0));
-                Series::points(*l, xy)
-            })
-            .collect();
-        let chart = XyChart {
-            title: "Work-precision diagram".into(),
-            x_label: "wall time (s)".into(),
-            y_label: "error against the reference".into(),
-            log_x: true,
-            log_y: true,
-            y_from_zero: false,
-            series,
-        };
-        h.push_str(&figure(&figures::render(&chart)?, "Error against wall time, one line per method or setting"));
+        )),
     }
     h.push_str(&generic(bench));
     Ok(())
@@ -464,14 +432,6 @@ fn scalar(v: &Value) -> String {
     }
 }
 
-fn shape_row(study: &Value, shape: &str) -> Option<Value> {
-    study.get("shapes")?.as_array()?.iter().find(|s| s.get("shape").and_then(Value::as_str) == Some(shape)).cloned()
-}
-
-fn f(v: Option<&Value>) -> Option<f64> {
-    v.and_then(Value::as_f64)
-}
-
 fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<(), String> {
     h.push_str("<h2 id=\"study\">Parametric study (Figs 6-9, Tables 1-2)</h2>\n");
     let input = match study {
@@ -503,6 +463,7 @@ fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<
             log_y: false,
             y_from_zero: true,
             series,
+            size: None,
         };
         h.push_str(&figure(
             &figures::render(&chart)?,
@@ -519,7 +480,16 @@ fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<
             h.push_str(&study_tables(s));
         }
         None => {
-            h.push_str(&not_available("study.json", "the folder has no study.json"));
+            match &input.study_unmatched {
+                Some((why, v)) => {
+                    h.push_str(&not_available(
+                        "Figs 7-9 and Tables 1-2",
+                        &format!("study.json is not in the layout of icepic study ({why}); its content follows"),
+                    ));
+                    h.push_str(&generic(v));
+                }
+                None => h.push_str(&not_available("study.json", "the folder has no study.json")),
+            }
             h.push_str(&paper_tables_only());
         }
     }
@@ -572,23 +542,19 @@ fn sweeps() -> [Sweep; 3] {
     ]
 }
 
-/// A sweep `study.sweeps.<key>`: `{shape?, points: [{value, peak_fx_n}]}`.
+/// The chart of a sweep of study.json (Figs 7-9) beside the paper's Eq. 4.4 for its shape.
 fn sweep_chart(
-    study: &Value,
+    study: &StudyFile,
     key: &str,
     title: &str,
     x_label: &str,
     to_x: fn(f64) -> f64,
     fit: fn(f64, f64) -> f64,
 ) -> Option<XyChart> {
-    let sweep = study.get("sweeps")?.get(key)?;
-    let shape = sweep.get("shape").and_then(Value::as_str).unwrap_or("circle");
-    let mut pts: Vec<(f64, f64)> = sweep
-        .get("points")?
-        .as_array()?
-        .iter()
-        .filter_map(|p| Some((to_x(f(p.get("value"))?), f(p.get("peak_fx_n"))? * 1e-6)))
-        .collect();
+    let sweep = study.sweep(key)?;
+    let shape = sweep.shape.as_str();
+    let mut pts: Vec<(f64, f64)> =
+        sweep.points.iter().filter_map(|p| Some((to_x(p.value?), p.peak_fx_n? * 1e-6))).collect();
     if pts.is_empty() {
         return None;
     }
@@ -608,6 +574,7 @@ fn sweep_chart(
             c.color = Some(5);
             c
         }],
+        size: None,
     })
 }
 
@@ -636,14 +603,14 @@ fn paper_tables_only() -> String {
 
 /// Tables 1 and 2 beside the paper's: `study.shapes[] = {shape, peak_fx_n}` and
 /// `study.shape_coefficients[] = {shape, s}`.
-fn study_tables(study: &Value) -> String {
-    let square = shape_row(study, "square").and_then(|r| f(r.get("peak_fx_n")));
+fn study_tables(study: &StudyFile) -> String {
+    let square = study.shape("square").and_then(|r| r.peak_fx_n);
     let mut t1 = Vec::new();
     let mut t2 = Vec::new();
     for shape in Shape::ALL {
         let (key, name) = (shape.name(), structure_name(shape));
         let (fmax, s) = (table1_peak_mn(shape), table2_shape_coefficient(shape));
-        let ours = shape_row(study, key).and_then(|r| f(r.get("peak_fx_n"))).map(|x| x * 1e-6);
+        let ours = study.shape(key).and_then(|r| r.peak_fx_n).map(|x| x * 1e-6);
         let fmt = |x: Option<f64>, d: usize| x.map_or("-".to_string(), |x| format!("{x:.d$}"));
         let norm = ours.zip(square).map(|(o, q)| o / (q * 1e-6));
         let diff = ours.map(|o| 100.0 * (o - fmax) / fmax);
@@ -655,11 +622,7 @@ fn study_tables(study: &Value) -> String {
             fmt(norm, 2),
             format!("{:.2}", fmax / table1_peak_mn(Shape::Square)),
         ]);
-        let our_s = study
-            .get("shape_coefficients")
-            .and_then(Value::as_array)
-            .and_then(|a| a.iter().find(|x| x.get("shape").and_then(Value::as_str) == Some(key)))
-            .and_then(|x| f(x.get("s")));
+        let our_s = study.shape_coefficient(key);
         t2.push(vec![name.to_string(), fmt(our_s, 2), format!("{s:.2}")]);
     }
     format!(

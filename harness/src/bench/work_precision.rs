@@ -18,6 +18,7 @@ use icepic_solver::{ForceSample, Scene, Simulation};
 use serde::{Deserialize, Serialize};
 
 use crate::force_metrics::{l2_relative_error, peak_fx};
+use crate::json::nan_if_null;
 
 /// One point of the plan: a name and the `--set` overrides of the base case that make it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,24 +141,39 @@ impl Plan {
 }
 
 /// One setting's measurements.
+///
+/// `speed_error.json` is read back by `icepic report --bench` with this type, leniently: a key
+/// missing is its default (NaN for a number), unknown keys are ignored, `null` reads as NaN, and
+/// the generic layout of the README ("The report's inputs") is accepted through aliases: `label`,
+/// `method` or `solver` for `name`; `wall_s`, `seconds` or `time_s` for `wall_seconds`; `error` or
+/// `relative_error` for `peak_error`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Row {
+    #[serde(alias = "label", alias = "method", alias = "solver")]
     pub name: String,
     pub overrides: Vec<String>,
     /// Minimum wall time over the timed runs (s), and every timed run's.
+    #[serde(alias = "wall_s", alias = "seconds", alias = "time_s", deserialize_with = "nan_if_null")]
     pub wall_seconds: f64,
     pub wall_seconds_all: Vec<f64>,
     /// CPU time of the running thread over the fastest run (s; Linux /proc/thread-self/schedstat,
     /// NaN elsewhere): on a shared machine the wall time includes waiting for a core, this does not.
+    #[serde(deserialize_with = "nan_if_null")]
     pub cpu_seconds: f64,
     pub steps: usize,
     pub particles_initial: usize,
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_fx_newtons: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_time_seconds: f64,
-    /// |peak - reference peak| / reference peak.
+    /// |peak - reference peak| / reference peak ([`crate::force_metrics::peak_fx`]).
+    #[serde(alias = "error", alias = "relative_error", deserialize_with = "nan_if_null")]
     pub peak_error: f64,
-    /// sqrt(sum (Fx - Fx_ref(t))^2 / sum Fx_ref(t)^2) over this run's samples.
+    /// The relative L2 error of the Fx history ([`crate::force_metrics::l2_relative_error`]).
+    #[serde(deserialize_with = "nan_if_null")]
     pub l2_error: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_iterations: f64,
     pub unconverged_steps: usize,
     pub pareto_peak: bool,
@@ -166,6 +182,13 @@ pub struct Row {
     pub stage_seconds: StageTimes,
     /// "ok" or why the run stopped.
     pub status: String,
+}
+
+impl Default for Row {
+    /// A row with nothing measured: every number NaN, named "run".
+    fn default() -> Row {
+        Row::unmeasured("run", &[], String::new())
+    }
 }
 
 impl Row {
@@ -177,14 +200,41 @@ impl Row {
             self.wall_seconds
         }
     }
+
+    /// A row with nothing measured yet (every number NaN) and this status.
+    fn unmeasured(name: &str, overrides: &[String], status: String) -> Row {
+        Row {
+            name: name.into(),
+            overrides: overrides.to_vec(),
+            wall_seconds: f64::NAN,
+            wall_seconds_all: Vec::new(),
+            cpu_seconds: f64::NAN,
+            steps: 0,
+            particles_initial: 0,
+            peak_fx_newtons: f64::NAN,
+            peak_time_seconds: f64::NAN,
+            peak_error: f64::NAN,
+            l2_error: f64::NAN,
+            mean_iterations: f64::NAN,
+            unconverged_steps: 0,
+            pareto_peak: false,
+            pareto_l2: false,
+            stage_seconds: StageTimes::default(),
+            status,
+        }
+    }
 }
 
-/// The report: the plan, the reference run and the settings' rows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The report: the plan, the reference run and the settings' rows; `speed_error.json`.
+/// Read leniently as [`Row`] is; the README's generic layout names the rows `work_precision` or
+/// `points`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Report {
     pub plan: String,
     pub base_overrides: Vec<String>,
     pub reference: Row,
+    #[serde(alias = "work_precision", alias = "points")]
     pub rows: Vec<Row>,
     /// How the times were taken (shared machine, minimum over runs).
     pub timing_note: String,
@@ -281,28 +331,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
 }
 
 fn failed(setting: &Setting, status: String) -> Measured {
-    Measured {
-        forces: Vec::new(),
-        row: Row {
-            name: setting.name.clone(),
-            overrides: setting.overrides.clone(),
-            wall_seconds: f64::NAN,
-            wall_seconds_all: Vec::new(),
-            cpu_seconds: f64::NAN,
-            steps: 0,
-            particles_initial: 0,
-            peak_fx_newtons: f64::NAN,
-            peak_time_seconds: f64::NAN,
-            peak_error: f64::NAN,
-            l2_error: f64::NAN,
-            mean_iterations: f64::NAN,
-            unconverged_steps: 0,
-            pareto_peak: false,
-            pareto_l2: false,
-            stage_seconds: StageTimes::default(),
-            status,
-        },
-    }
+    Measured { forces: Vec::new(), row: Row::unmeasured(&setting.name, &setting.overrides, status) }
 }
 
 /// For points (time, error), which are on the Pareto front: no other point has a time and an
@@ -451,90 +480,9 @@ pub fn stage_line(r: &Row) -> String {
     )
 }
 
-/// DejaVu Sans (assets/fonts/DejaVuSans.ttf, its license beside it): the diagram's only font, so that
-/// drawing needs no system fonts.
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
-/// Write the diagram as SVG and PNG: error against wall time, log-log, the peak-force error and
-/// the L2 error as two series, each Pareto front joined by a line.
-pub fn draw(report: &Report, svg: &Path, png: &Path) -> Result<(), String> {
-    use plotters::prelude::*;
-    // Registering twice is harmless (the second replaces the first with the same font).
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "bundled font is invalid")?;
-    let size = (1000, 700);
-    draw_on(report, SVGBackend::new(svg, size).into_drawing_area())?;
-    draw_on(report, BitMapBackend::new(png, size).into_drawing_area())?;
-    Ok(())
-}
-
-fn draw_on<DB: plotters::prelude::DrawingBackend>(
-    report: &Report,
-    root: plotters::drawing::DrawingArea<DB, plotters::coord::Shift>,
-) -> Result<(), String> {
-    use plotters::prelude::*;
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    root.fill(&WHITE).map_err(e)?;
-    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status == "ok" && r.time() > 0.0).collect();
-    let floor = 1e-5;
-    let errs = ok.iter().flat_map(|r| [r.peak_error.max(floor), r.l2_error.max(floor)]);
-    let (emin, emax) = errs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
-    let (tmin, tmax) = ok.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| (a.min(r.time()), b.max(r.time())));
-    if ok.is_empty() {
-        return Err("no completed setting to draw".into());
-    }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("icepic work-precision ({} plan; reference: {})", report.plan, report.reference.name),
-            ("sans-serif", 20),
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d((tmin / 1.5..tmax * 1.5).log_scale(), (emin / 2.0..emax * 2.0).log_scale())
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("CPU time of the run (s), least over repeats")
-        .y_desc("relative error against the reference")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(e)?;
-    let series: [(&str, RGBColor, fn(&Row) -> f64, fn(&Row) -> bool); 2] = [
-        ("peak Fx error", RED, |r| r.peak_error, |r| r.pareto_peak),
-        ("L2 error of the Fx history", BLUE, |r| r.l2_error, |r| r.pareto_l2),
-    ];
-    for (label, colour, err, front) in series {
-        chart
-            .draw_series(ok.iter().map(|r| Circle::new((r.time(), err(r).max(floor)), 5, colour.filled())))
-            .map_err(e)?
-            .label(label)
-            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
-        let mut line: Vec<(f64, f64)> = ok.iter().filter(|r| front(r)).map(|r| (r.time(), err(r).max(floor))).collect();
-        line.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart.draw_series(LineSeries::new(line, colour.stroke_width(2))).map_err(e)?;
-    }
-    chart
-        .draw_series(
-            ok.iter()
-                .map(|r| Text::new(format!("  {}", r.name), (r.time(), r.peak_error.max(floor)), ("sans-serif", 11))),
-        )
-        .map_err(e)?;
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(e)?;
-    root.present().map_err(e)?;
-    Ok(())
-}
-
-/// Write `speed_error.json` (the report), `speed_error.svg` and `speed_error.png` into `dir`.
-pub fn write(report: &Report, dir: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// Write the report as `speed_error.json` (pretty-printed, atomically). The diagram is drawn
+/// by `icepic_viz::work_precision`.
+pub fn write_json(report: &Report, path: &Path) -> Result<(), String> {
     let json = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
-    std::fs::write(dir.join("speed_error.json"), json).map_err(|e| format!("{}: {e}", dir.display()))?;
-    draw(report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
+    crate::files::write_atomic(path, json.as_bytes()).map_err(|e| e.to_string())
 }

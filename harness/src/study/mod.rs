@@ -7,6 +7,7 @@ pub mod merge;
 pub mod plan;
 pub mod run;
 pub mod slurm;
+pub mod study_file;
 
 use std::fmt::Write as _;
 
@@ -436,32 +437,4 @@ impl StudyReport {
         }
         out
     }
-}
-
-/// The study in the layout `icepic report --study DIR` reads from `DIR/study.json`: the base
-/// peak per shape (Table 1, Fig. 6), the three one-at-a-time sweeps of the circle (Figs 7-9)
-/// and the fitted shape coefficients (Table 2).
-pub fn report_input(rep: &StudyReport) -> serde_json::Value {
-    use serde_json::json;
-    let base = |p: &Point| (p.h - 1.0).abs() < 1e-9 && (p.phi - 40.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9;
-    let sweep = |vary: fn(&Point) -> f64, fixed: fn(&Point) -> bool| {
-        let mut points: Vec<(f64, f64)> = rep
-            .results
-            .iter()
-            .filter(|r| r.point.shape == Shape::Circle && r.error.is_none() && fixed(&r.point))
-            .map(|r| (vary(&r.point), r.peak_mn * 1e6))
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        json!({ "shape": "circle", "points": points.iter().map(|(x, f)| json!({"value": x, "peak_fx_n": f})).collect::<Vec<_>>() })
-    };
-    json!({
-        "shapes": rep.results.iter().filter(|r| base(&r.point) && r.error.is_none())
-            .map(|r| json!({"shape": r.point.shape.name(), "peak_fx_n": r.peak_mn * 1e6})).collect::<Vec<_>>(),
-        "sweeps": {
-            "thickness": sweep(|p| p.h, |p| (p.phi - 40.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9),
-            "friction_angle": sweep(|p| p.phi, |p| (p.h - 1.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9),
-            "speed": sweep(|p| p.v, |p| (p.h - 1.0).abs() < 1e-9 && (p.phi - 40.0).abs() < 1e-9),
-        },
-        "shape_coefficients": rep.table2.iter().map(|r| json!({"shape": r.shape.name(), "s": r.fitted})).collect::<Vec<_>>(),
-    })
 }

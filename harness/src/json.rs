@@ -9,6 +9,14 @@ pub fn nan_if_null<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Option::<f64>::deserialize(d).map(|x| x.unwrap_or(f64::NAN))
 }
 
+/// Deserialize a map of `f64` values that may be `null`: `null` reads as NaN.
+pub fn nan_if_null_values<'de, D: Deserializer<'de>, K: Deserialize<'de> + Ord>(
+    d: D,
+) -> Result<std::collections::BTreeMap<K, f64>, D::Error> {
+    let m = std::collections::BTreeMap::<K, Option<f64>>::deserialize(d)?;
+    Ok(m.into_iter().map(|(k, v)| (k, v.unwrap_or(f64::NAN))).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

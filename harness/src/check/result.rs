@@ -11,6 +11,8 @@ use std::fmt::Write as _;
 
 use serde::{Deserialize, Serialize};
 
+use crate::json::{nan_if_null, nan_if_null_values};
+
 /// The outcome of one claim.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -43,11 +45,22 @@ impl Verdict {
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum Expected {
     /// measured <= bound.
-    AtMost { bound: f64 },
+    AtMost {
+        #[serde(deserialize_with = "nan_if_null")]
+        bound: f64,
+    },
     /// measured >= bound.
-    AtLeast { bound: f64 },
+    AtLeast {
+        #[serde(deserialize_with = "nan_if_null")]
+        bound: f64,
+    },
     /// |measured - value| <= tolerance (absolute).
-    Near { value: f64, tolerance: f64 },
+    Near {
+        #[serde(deserialize_with = "nan_if_null")]
+        value: f64,
+        #[serde(deserialize_with = "nan_if_null")]
+        tolerance: f64,
+    },
     /// No bound: the value is reported only.
     Report,
 }
@@ -83,14 +96,36 @@ pub enum Rounding {
     WithinBound,
 }
 
-/// One cell of an evidence table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One cell of an evidence table. A NaN (a run that failed) is written as `null` and reads back
+/// as `Num(NaN)`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Cell {
     Int(i64),
     Num(f64),
     Text(String),
     Bool(bool),
+}
+
+impl<'de> Deserialize<'de> for Cell {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Cell, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Int(i64),
+            Num(f64),
+            Text(String),
+            Bool(bool),
+            Null(()),
+        }
+        Ok(match Written::deserialize(d)? {
+            Written::Int(i) => Cell::Int(i),
+            Written::Num(x) => Cell::Num(x),
+            Written::Text(s) => Cell::Text(s),
+            Written::Bool(b) => Cell::Bool(b),
+            Written::Null(()) => Cell::Num(f64::NAN),
+        })
+    }
 }
 
 impl From<f64> for Cell {
@@ -188,6 +223,8 @@ pub struct CheckResult {
     pub claim: String,
     /// What is measured, with its unit.
     pub quantity: String,
+    /// NaN when the run behind it failed (written as `null`).
+    #[serde(deserialize_with = "nan_if_null")]
     pub measured: f64,
     pub expected: Expected,
     /// Why this tolerance: where the number comes from.
@@ -197,6 +234,7 @@ pub struct CheckResult {
     pub notes: Vec<String>,
     pub rounding: Rounding,
     /// Derived numbers beside the headline (observed order, GCI, ...).
+    #[serde(deserialize_with = "nan_if_null_values")]
     pub metrics: BTreeMap<String, f64>,
     pub evidence: Table,
 }
@@ -374,5 +412,20 @@ mod tests {
         assert_eq!(r.verdict, Verdict::Fail);
         let r = CheckResult::new("c", "c.x", "", "", f64::NAN, Expected::AtMost { bound: 1.0 }, "");
         assert_eq!(r.verdict, Verdict::Fail, "NaN never passes");
+    }
+
+    /// `icepic report --verify FILE` reads what `icepic verify --json` writes, also for a failed
+    /// run, whose NaNs are written as null.
+    #[test]
+    fn a_result_with_nan_reads_back_from_json() {
+        let mut t = Table::new(&["peak", "status"]);
+        t.push(vec![f64::NAN.into(), "diverged".into()]);
+        let r = CheckResult::new("c", "c.x", "", "", f64::NAN, Expected::Near { value: 1.0, tolerance: f64::NAN }, "")
+            .metric("order", f64::NAN)
+            .with_evidence(t);
+        let back: CheckResult = serde_json::from_str(&serde_json::to_string(&r).unwrap()).unwrap();
+        assert!(back.measured.is_nan() && back.metrics["order"].is_nan());
+        assert!(matches!(back.evidence.rows[0][0], Cell::Num(x) if x.is_nan()));
+        assert_eq!(back.evidence.rows[0][1], Cell::Text("diverged".into()));
     }
 }

@@ -85,3 +85,29 @@ fn study_file_carries_the_sweeps_and_the_base_peak() {
     assert_eq!(file.shapes.len(), 1);
     assert_eq!(file.shapes[0].shape, "circle");
 }
+
+/// A scene whose run fails is a result too (README: kept, left out of the fits): its file, with
+/// the NaN peaks written as null, reads back, so a rerun skips it and a merge that finds it
+/// twice sees the same result.
+#[test]
+fn a_failed_scene_is_kept_and_skipped_on_resume() {
+    let spec = StudySpec {
+        shapes: vec![Shape::Circle],
+        axes: vec![Axis::V],
+        resolution: Resolution::TINY,
+        // 20 s steps with two nonlinear iterations diverge at the first step.
+        overrides: vec!["time.dt=20".into(), "time.duration=20".into(), "solver.max_pseudo_iterations=2".into()],
+        ..StudySpec::default()
+    };
+    let p = plan(&spec).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let first = run_plan(&p[..1], Shard::ALL, dir.path(), 1, |_| {}).unwrap();
+    let (r, o) = &first[0];
+    assert_eq!(*o, Outcome::Ran);
+    assert!(r.error.is_some() && r.peak_fx_newtons.is_nan(), "the run failed: {:?}", r.error);
+    let again = run_plan(&p[..1], Shard::ALL, dir.path(), 1, |_| {}).unwrap();
+    assert_eq!(again[0].1, Outcome::Skipped);
+    assert!(again[0].0.same_result(r));
+    let twice = merge::collect(&[dir.path().to_path_buf(), dir.path().to_path_buf()]).unwrap();
+    assert_eq!(twice.results.len(), 1);
+}

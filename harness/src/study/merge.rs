@@ -71,7 +71,7 @@ fn walk(dir: &Path, depth: usize, c: &mut Collected) -> Result<(), String> {
             let r = read_result(&p).ok_or_else(|| format!("{}: not a study result", p.display()))?;
             c.files += 1;
             if let Some(old) = c.results.get(&r.key) {
-                if old.without_timing() != r.without_timing() {
+                if !old.same_result(&r) {
                     return Err(format!("{}: a different result for scene {} was already found", p.display(), r.key));
                 }
             } else {

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::plan::{result_file_name, PlannedScene, Point, Shard};
 use crate::files::write_atomic;
 use crate::force_metrics::{peak_fx, peak_of, plateau_mean_fx};
+use crate::json::nan_if_null;
 
 /// The `kind` of a result file.
 pub const RESULT_KIND: &str = "icepic.study.result";
@@ -30,12 +31,17 @@ pub struct SceneResult {
     pub solver_version: String,
     /// The resolved scene, as TOML.
     pub scene: String,
-    /// Peak of Fx, mask reaction (method a) (N), and its time (s).
+    /// Peak of Fx, mask reaction (method a) (N), and its time (s); NaN (written as null) for a
+    /// run that failed, as the other numbers.
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_fx_newtons: f64,
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_time_seconds: f64,
     /// Peak of Fx by the face line (method b) (N).
+    #[serde(deserialize_with = "nan_if_null")]
     pub peak_fx_line_newtons: f64,
     /// Mean Fx (method a) over the plateau t in [T/2, T] (N).
+    #[serde(deserialize_with = "nan_if_null")]
     pub plateau_fx_newtons: f64,
     pub steps: usize,
     pub unconverged_solves: usize,
@@ -54,6 +60,12 @@ impl SceneResult {
     /// The result without its wall time, for comparing two runs of the same scene.
     pub fn without_timing(&self) -> SceneResult {
         SceneResult { wall_seconds: 0.0, ..self.clone() }
+    }
+    /// Whether two results of a scene agree, wall time aside; NaNs (a failed run) agree with
+    /// NaNs, as their files do.
+    pub fn same_result(&self, other: &SceneResult) -> bool {
+        let json = |r: &SceneResult| serde_json::to_value(r.without_timing()).expect("results serialize");
+        json(self) == json(other)
     }
 }
 

@@ -22,7 +22,8 @@
 //!   sigma_xx / sigma_yy = Kp (not only the principal ratio). The wall is a square structure as
 //!   wide as the channel (allowed: its outline touches both walls), 10 m cells.
 
-use icepic_solver::rheology::{Gradients, MohrCoulomb};
+use icepic_solver::rheology::MohrCoulomb;
+use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation, State};
 
 use crate::report::{CheckResult, Expected, Rounding, Table};

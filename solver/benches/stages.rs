@@ -8,12 +8,13 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use icepic_solver::linear::{sor, NodeSystem};
+use icepic_solver::grid::CENTRE;
+use icepic_solver::linear::{sor, SymmetricSystem};
 use icepic_solver::momentum::{Momentum, Work};
 use icepic_solver::particle_to_grid::particles_to_grid;
 use icepic_solver::rheology::viscosities;
 use icepic_solver::settings::{Factorisation, NonlinearMethod};
-use icepic_solver::stress_divergence::{viscous_stencil, CENTRE};
+use icepic_solver::stress_divergence::viscous_stencil;
 use icepic_solver::{advection, pressure, ridging, Scene, Simulation, State};
 
 const WARM_STEPS: usize = 30;
@@ -41,20 +42,23 @@ fn fixture() -> Fixture {
 }
 
 /// The u system of App. B at the fixture's velocities (eta, drag and inertia from them).
-fn u_system(f: &Fixture) -> NodeSystem {
+fn u_system(f: &Fixture) -> SymmetricSystem {
     let sim = &f.sim;
     let g = sim.grid;
     let mut eta = vec![0.0; g.cells()];
     viscosities(&g, &sim.rheology, &sim.pressure, &f.state.u, &f.state.v, &mut eta);
-    let mut sys = NodeSystem::empty(g);
-    viscous_stencil(&g, &eta, &mut sys.stencil);
+    let mut stencil = vec![[0.0; 9]; g.nodes()];
+    viscous_stencil(&g, &eta, &mut stencil);
+    let mut sys = SymmetricSystem::new(g, 1);
     let dt = sim.scene.time.dt;
     let drag = sim.forcing.water_drag;
     for n in 0..g.nodes() {
         let (a, m) = (sim.nodes.area[n], sim.nodes.mass[n]);
         let d = drag * (f.state.u[n] - sim.forcing.water[0]).hypot(f.state.v[n]);
         sys.scale[n] = a * (m / dt + d);
-        sys.stencil[n][CENTRE] += sys.scale[n];
+        let row = sys.stencil_mut(n);
+        row.copy_from_slice(&stencil[n]);
+        row[CENTRE] += sys.scale[n];
         sys.rhs[n] = a * (m * f.u_old[n] / dt + d * sim.forcing.water[0]);
         sys.fixed[n] = sim.nodes.fixed_u[n];
     }

@@ -140,6 +140,12 @@ pub enum RunError {
          {iterations} iterations; reduce time.dt (now {dt} s, try {suggested_dt} s)"
     )]
     Diverged { step: usize, time: f64, residual: f64, location: String, iterations: u32, dt: f64, suggested_dt: f64 },
+    /// A linear system of the momentum solve was not positive definite in floating point.
+    #[error(
+        "momentum solve failed at step {step} (t = {time} s): linear system not positive definite at {location}; \
+         reduce time.dt (now {dt} s) or raise solver.delta_min"
+    )]
+    NotPositiveDefinite { step: usize, time: f64, location: String, dt: f64 },
     #[error("invalid scene: {0}")]
     Scene(#[from] SceneError),
 }

@@ -1,15 +1,16 @@
 //! The force the ice exerts on the structure(s), two ways (both recorded):
 //! (a) the reaction at the masked nodes: the stress-divergence forces that the no-slip mask
 //!     cancels, summed over all structure nodes. Drag at masked nodes is left out: it is water
-//!     on the structure, not ice (NOTES.md).
+//!     on the structure, not ice: with the ice far away, the structure feels nothing.
 //! (b) the paper's method (section 3): the mean of -sigma_xx along a line at the upstream face,
 //!     times the presented width. We take the column of cells just upstream of the face (the
 //!     paper's "node #51" line sits on the face, where the cells behind it are structure).
 //! Fx is along the drift (toward -x), so ice pushing the structure downstream gives Fx > 0.
 
 use crate::grid::Grid;
-use crate::rheology::{Gradients, MohrCoulomb};
+use crate::rheology::MohrCoulomb;
 use crate::scene::Structure;
+use crate::strain::Gradients;
 use crate::structure;
 
 /// One sample of the force history.

@@ -72,3 +72,13 @@ impl Grid {
             .filter(move |&(ci, cj)| ci < self.nx && cj < self.ny)
     }
 }
+
+/// Slot of the neighbour at (di, dj) in {-1, 0, 1}^2 in a node's 9-point neighbourhood (the
+/// coupling of the Q1 stress divergence: a node and the corners of its four cells).
+#[inline]
+pub const fn slot(di: i32, dj: i32) -> usize {
+    ((di + 1) * 3 + (dj + 1)) as usize
+}
+
+/// The node's own slot in its 9-point neighbourhood.
+pub const CENTRE: usize = slot(0, 0);

@@ -1,9 +1,13 @@
 //! icepic-solver: broken-ice forces on offshore structures by the model of Sayed, Frederking &
 //! Barker (ISOPE 2000): Particle-In-Cell advection of ice area and volume, a viscous-plastic
-//! Mohr-Coulomb rheology, and the Zhang-Hibler implicit momentum solve.
+//! Mohr-Coulomb rheology, and an implicit momentum solve (Newton's method on the step's convex
+//! potential by default, or the paper's Zhang-Hibler pseudo-time scheme).
 //!
-//! The step is in [`simulation`]; each stage has its own module, named for the paper's terms.
-//! No I/O: callers read scenes and write results.
+//! The step is in [`simulation`]; each stage has its own module, named for the paper's terms:
+//! [`advection`], [`particle_to_grid`], [`ridging`], [`pressure`], [`momentum`] (with its
+//! linear solvers in [`linear`]) and [`force`]. The discrete strain rates are in [`strain`],
+//! the rheology in [`rheology`], the stress divergence in [`stress_divergence`]. No I/O:
+//! callers read scenes and write results.
 
 pub mod advection;
 pub mod error;
@@ -11,7 +15,6 @@ pub mod force;
 pub mod grid;
 pub mod linear;
 pub mod momentum;
-pub mod newton;
 pub mod particle_to_grid;
 pub mod particles;
 pub mod pressure;
@@ -20,6 +23,7 @@ pub mod ridging;
 pub mod scene;
 pub mod settings;
 pub mod simulation;
+pub mod strain;
 pub mod stress_divergence;
 pub mod structure;
 pub mod weights;
@@ -28,7 +32,7 @@ pub use error::{RunError, SceneError};
 pub use force::ForceSample;
 pub use scene::Scene;
 pub use settings::{LinearMethod, NonlinearMethod, SolverSettings};
-pub use simulation::{RunOutput, Simulation, State, StepDiagnostics, Summary};
+pub use simulation::{RunOutput, RunStopped, Simulation, State, StepDiagnostics, StepRecord, Summary};
 
 /// The solver's version, recorded with every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

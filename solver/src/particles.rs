@@ -33,7 +33,7 @@ impl Particles {
     /// Initial placement (section 3): a regular lattice over the ice rectangle with about
     /// `particles_per_cell * concentration` particles per cell, so that every particle has the
     /// area of 1/particles_per_cell of a cell. The lattice is symmetric about the rectangle's
-    /// centre lines. Particles inside a structure are left out (NOTES.md: the paper's ice from
+    /// centre lines. Particles inside a structure are left out (the paper's ice from
     /// node 30 overlaps the structure).
     pub fn initial(scene: &Scene) -> Particles {
         let ice = &scene.ice;

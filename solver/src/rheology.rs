@@ -7,60 +7,7 @@
 
 use crate::grid::Grid;
 use crate::scene::Rheology;
-
-/// Velocity gradients of a cell from its four corner velocities: the centre values (central
-/// differences on the B-grid) and the cross derivatives u_xy, v_xy of the bilinear field,
-/// scaled by dx / sqrt(6) so that they add to Delta^2 as the cell mean does (see
-/// [`Gradients::delta`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Gradients {
-    pub ux: f64,
-    pub uy: f64,
-    pub vx: f64,
-    pub vy: f64,
-    /// (dx / sqrt 6) u_xy and (dx / sqrt 6) v_xy (1/s).
-    pub hu: f64,
-    pub hv: f64,
-}
-
-/// 1 / sqrt(6): with bilinear velocities, the cell mean of Delta^2 is the centre value plus
-/// (dx^2 / 6) (u_xy^2 + v_xy^2) (square cells).
-pub const HOURGLASS: f64 = 0.408_248_290_463_863;
-
-impl Gradients {
-    #[inline]
-    pub fn of_cell(grid: &Grid, i: usize, j: usize, u: &[f64], v: &[f64]) -> Gradients {
-        let [n00, n10, n01, n11] = grid.corners(i, j);
-        let h = 0.5 / grid.dx;
-        let q = HOURGLASS / grid.dx;
-        Gradients {
-            ux: (u[n10] + u[n11] - u[n00] - u[n01]) * h,
-            uy: (u[n01] + u[n11] - u[n00] - u[n10]) * h,
-            vx: (v[n10] + v[n11] - v[n00] - v[n01]) * h,
-            vy: (v[n01] + v[n11] - v[n00] - v[n10]) * h,
-            hu: (u[n00] - u[n10] - u[n01] + u[n11]) * q,
-            hv: (v[n00] - v[n10] - v[n01] + v[n11]) * q,
-        }
-    }
-    /// |e1 - e2| at the cell centre, the difference of the principal strain rates.
-    #[inline]
-    pub fn delta_centre(&self) -> f64 {
-        (self.ux - self.vy).hypot(self.uy + self.vx)
-    }
-    /// Delta of Eq. 2.7 for the cell: the root mean square of |e1 - e2| over the cell with
-    /// bilinear velocities, sqrt(Delta_c^2 + hu^2 + hv^2). Using the cell mean (not the centre
-    /// value) makes the stress power of a cell exactly eta A Delta^2 = A p sin(phi) Delta in
-    /// plastic flow, so the discrete problem is the minimum of a convex potential (see
-    /// [`crate::newton`]) and the checkerboard mode is resisted like any other deformation.
-    #[inline]
-    pub fn delta(&self) -> f64 {
-        let c = self.delta_centre();
-        (c * c + self.hu * self.hu + self.hv * self.hv).sqrt()
-    }
-    pub fn divergence(&self) -> f64 {
-        self.ux + self.vy
-    }
-}
+use crate::strain::Gradients;
 
 /// The rheology's constants for a run, with the solver's numerical floor on Delta folded in.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +38,7 @@ impl MohrCoulomb {
     /// tension cut-off of section 2.2: if the larger principal stress -p + eta Delta would be
     /// tensile, eta is lowered to p / Delta so that it is zero. With eta evaluated from the same
     /// velocities this never binds (eta Delta <= p sin phi < p); it acts when eta is lagged, as
-    /// in the iterations of App. B (NOTES.md).
+    /// in the iterations of App. B.
     #[inline]
     pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
         let delta = g.delta_centre();

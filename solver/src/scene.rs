@@ -7,13 +7,16 @@
 //! kN/m coincide. The drift is along -x (the paper's Fig. 1): speeds are measured along the
 //! drift, so a negative `wind_speed` is wind opposing the current.
 //!
-//! Defaults are the paper's base case (section 3) and, where the paper is silent, the values in
-//! `shared/reference/NOTES.md` with their sources given on each field.
+//! Defaults are the paper's base case (section 3) and, where the paper is silent, values from
+//! the literature and peer sea-ice codes, with their sources given on each field. The structure
+//! types ([`Shape`], [`Structure`], [`Structures`]) live with their geometry in
+//! [`crate::structure`].
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::SceneError;
 use crate::settings::SolverSettings;
+pub use crate::structure::{Shape, Structure, Structures};
 
 mod overrides;
 
@@ -67,92 +70,6 @@ impl Default for Domain {
     }
 }
 
-/// Structure plan shapes (section 3). Each is sized by its width across the drift, except the
-/// rotated square, whose `width` is the side of the square before rotation (the paper's 100 m
-/// square rotated 45 degrees presents 141 m to the ice).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Shape {
-    /// Diameter = width.
-    Circle,
-    /// Side = width, one face normal to the drift.
-    Square,
-    /// Regular octagon, flat to flat = width, one flat normal to the drift.
-    Octagon,
-    /// A square rotated 45 degrees whose diagonal is the width.
-    Diamond,
-    /// A square of side `width` rotated 45 degrees (presents sqrt(2) * width).
-    RotatedSquare,
-}
-
-impl Shape {
-    pub const ALL: [Shape; 5] = [Shape::Square, Shape::Octagon, Shape::Circle, Shape::Diamond, Shape::RotatedSquare];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Shape::Circle => "circle",
-            Shape::Square => "square",
-            Shape::Octagon => "octagon",
-            Shape::Diamond => "diamond",
-            Shape::RotatedSquare => "rotated_square",
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Structure {
-    pub shape: Shape,
-    /// Width across the drift (m); see [`Shape`] for the rotated square.
-    pub width: f64,
-    /// Centre (x, y) in m. Paper: the upstream face of the 100 m circle at node 51 (x = 510 m).
-    pub center: [f64; 2],
-}
-
-impl Default for Structure {
-    fn default() -> Self {
-        Structure { shape: Shape::Circle, width: 100.0, center: [460.0, 250.0] }
-    }
-}
-
-/// `[structure]` (one table) or `[[structure]]` (an array of tables).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum Structures {
-    One(Structure),
-    Many(Vec<Structure>),
-}
-
-/// Hand-written so that an error inside `[structure]` (an unknown key, a wrong type) is
-/// reported as such, not as "did not match any variant".
-impl<'de> Deserialize<'de> for Structures {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> serde::de::Visitor<'de> for V {
-            type Value = Structures;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a [structure] table or an array of [[structure]] tables")
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Structures, A::Error> {
-                Structure::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(Structures::One)
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Structures, A::Error> {
-                Vec::<Structure>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq)).map(Structures::Many)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-impl Structures {
-    pub fn as_slice(&self) -> &[Structure] {
-        match self {
-            Structures::One(s) => std::slice::from_ref(s),
-            Structures::Many(v) => v,
-        }
-    }
-}
-
 /// The broken-ice cover at t = 0: a rectangle of uniform thickness and concentration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -170,7 +87,7 @@ pub struct Ice {
     pub y_max: Option<f64>,
     /// Particles per cell at concentration 1 (section 3: "approximately 30").
     pub particles_per_cell: f64,
-    /// Ice density (kg/m^3). Not in the paper; MITgcm's 910 (NOTES.md, range 900-917).
+    /// Ice density (kg/m^3). Not in the paper; MITgcm's 910 (peer codes use 900-917: neXtSIM 900, CICE 917).
     pub density: f64,
 }
 
@@ -198,13 +115,13 @@ pub struct Drift {
     pub speed: f64,
     /// Wind speed toward -x (m/s); negative opposes the current; 0 = no wind term at all.
     pub wind_speed: f64,
-    /// Water drag coefficient c_w. Not in the paper; 0.0055 (MITgcm, neXtSIM; NOTES.md).
+    /// Water drag coefficient c_w. Not in the paper; 0.0055 (MITgcm, ClimaSeaIce, neXtSIM; CICE 0.00536).
     pub water_drag: f64,
-    /// Water density rho_w (kg/m^3); 1026 (NOTES.md).
+    /// Water density rho_w (kg/m^3); 1026 (MITgcm, CICE).
     pub water_density: f64,
-    /// Air drag coefficient c_a; 0.0012 (neXtSIM, CICE; NOTES.md).
+    /// Air drag coefficient c_a; 0.0012 (neXtSIM, CICE's box test; MITgcm 0.001).
     pub air_drag: f64,
-    /// Air density rho_a (kg/m^3); 1.3 (NOTES.md).
+    /// Air density rho_a (kg/m^3); 1.3 (peer sea-ice codes).
     pub air_density: f64,
 }
 
@@ -229,7 +146,7 @@ pub struct Rheology {
     pub friction_angle_deg: f64,
     /// Reference strength P* (N/m^2) in Eq. 2.5. Paper: 15 kPa.
     pub p_star: f64,
-    /// Concentration exponent K in Eq. 2.5. Not in the paper; Hibler's C = 20 (NOTES.md).
+    /// Concentration exponent K in Eq. 2.5. Not in the paper; Hibler's (1979) C = 20, as MITgcm and CICE.
     pub k: f64,
     /// Threshold strain rate e0 in Eq. 2.7 (1/s). Paper: 1e-20.
     pub e0: f64,
@@ -252,7 +169,7 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper; 1 s (NOTES.md: ran where 5 s diverged).
+    /// Time step (s). Not in the paper; 1 s (at 5 s the base case's momentum solve diverges; README, "Physics choices").
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.
     pub duration: f64,

@@ -1,10 +1,25 @@
 //! How we compute a scene: the `[solver]` table. None of these is physics; each is a numerical
-//! choice the paper leaves open (NOTES.md, "Unspecified in the paper"), documented here once.
+//! choice the paper leaves open (K, drag, the time step, the solver's floors and iteration
+//! limits are not in it), documented here once.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::SceneError;
-pub use crate::linear::banded::Factorisation;
+
+/// How [`crate::linear::banded::BandMatrix::factor_with`] computes the Cholesky factor. Both give the same factor up
+/// to round-off (they sum the same products in a different, fixed order), and each gives the
+/// same bits on every run, thread count and x86-64 machine (plain SSE2 arithmetic, no FMA).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Factorisation {
+    /// One dot product per entry of L, row after row (four partial sums per dot).
+    RowDot,
+    /// Rows in blocks of [`crate::linear::banded::ROW_BLOCK`], columns in pairs: each pass over k updates a 4 x 2 tile
+    /// of dot products held in registers, so every loaded entry of L is used 2 or 4 times
+    /// instead of once (about 0.4 loads per multiply-add instead of 1). Default.
+    #[default]
+    Tiled,
+}
 
 /// Linear solver for each decoupled system of App. B (one velocity component, one level).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -34,7 +49,7 @@ pub enum NonlinearMethod {
 pub struct SolverSettings {
     /// Nonlinear iteration: `zhang_hibler` (the paper's) or `newton`.
     pub nonlinear: NonlinearMethod,
-    /// Linear solver for each level of App. B (Newton always solves directly).
+    /// Linear solver: for each level of App. B, or for Newton's tangent (`direct` only).
     pub linear: LinearMethod,
     /// Nonlinear iterations (App. B's pseudo-time iterations, or Newton iterations) at most per
     /// step. Newton needs 5-30 on the base case; the Zhang-Hibler loop needs more than 200 at
@@ -52,7 +67,7 @@ pub struct SolverSettings {
     /// Point SOR stops when the linear residual scaled the same way is below this (m/s).
     pub linear_tolerance: f64,
     /// Mean ice thickness floor (m) for the mass of open-water nodes (section 2.3: "a minimum
-    /// value of ice thickness at such nodes"); 0.05 m as MITgcm's HICE_reg (NOTES.md).
+    /// value of ice thickness at such nodes"); 0.05 m as MITgcm's HICE_reg.
     pub min_thickness: f64,
     /// Numerical floor on Delta (1/s) beside the rheology's e0: Delta = max(|e1 - e2|, e0,
     /// delta_min). It bounds eta = p sin(phi)/Delta at p sin(phi)/delta_min so that the
@@ -104,6 +119,16 @@ impl SolverSettings {
         positive("solver.linear_tolerance", self.linear_tolerance)?;
         positive("solver.min_thickness", self.min_thickness)?;
         non_negative("solver.delta_min", self.delta_min)?;
+        // Newton's tangent couples u and v and is solved to round-off; an iterative linear solve
+        // with its own tolerance would make the Newton step inexact without a rule for how
+        // inexact (the paper's point SOR belongs to the decoupled levels of App. B).
+        if self.nonlinear == NonlinearMethod::Newton && self.linear == LinearMethod::Sor {
+            return Err(SceneError::range(
+                "solver.linear",
+                "\"sor\"",
+                "\"direct\" with solver.nonlinear = \"newton\" (\"sor\" needs solver.nonlinear = \"zhang_hibler\")",
+            ));
+        }
         Ok(())
     }
 }

@@ -10,13 +10,14 @@
 //! [`State`] is plain data (time, particles, velocities, tallies); [`Simulation`] holds the
 //! scene, what is derived from it, and scratch buffers.
 
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use crate::advection;
 use crate::error::RunError;
 use crate::force::{self, ForceSample};
 use crate::grid::Grid;
-use crate::momentum::{Forcing, Momentum, MomentumReport, NodeData, Work};
+use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Work};
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
 use crate::pressure::pressure;
@@ -109,26 +110,8 @@ impl Simulation {
         let (nx, ny) = scene.cells();
         let grid = Grid::new(nx, ny, scene.domain.cell_size);
         let mask = structure::node_mask(&grid, scene.structures());
-        let mut fixed_v = mask.clone();
-        for i in 0..=nx {
-            fixed_v[grid.node(i, 0)] = true;
-            fixed_v[grid.node(i, ny)] = true;
-        }
+        let nodes = NodeData::new(&grid, &mask);
         let n = grid.nodes();
-        let area = (0..n)
-            .map(|k| {
-                let (i, j) = grid.node_ij(k);
-                grid.node_area(i, j)
-            })
-            .collect();
-        let nodes = NodeData {
-            area,
-            mass: vec![0.0; n],
-            fixed_u: mask.clone(),
-            fixed_v,
-            adv_u: vec![0.0; n],
-            adv_v: vec![0.0; n],
-        };
         let d = &scene.drift;
         let air_stress = (d.wind_speed != 0.0 && d.air_drag > 0.0).then(|| {
             let ua = -d.wind_speed;
@@ -199,22 +182,35 @@ impl Simulation {
         times.pressure = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
-        self.update_nodes(state);
+        let (u_old, v_old) = (state.u.clone(), state.v.clone());
+        let solver = &self.scene.solver;
+        self.nodes.update(
+            &g,
+            &self.fields,
+            self.scene.ice.density,
+            solver.min_thickness,
+            solver.momentum_advection,
+            &u_old,
+            &v_old,
+        );
         let momentum = Momentum {
             grid: &g,
             rheology: &self.rheology,
-            settings: &self.scene.solver,
+            settings: solver,
             dt,
             pressure: &self.pressure,
             nodes: &self.nodes,
             forcing: self.forcing,
-            u_old: &state.u.clone(),
-            v_old: &state.v.clone(),
+            u_old: &u_old,
+            v_old: &v_old,
         };
-        let report = momentum.solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work).map_err(|e| {
-            let (i, j) = g.node_ij(e.node);
-            nonfinite("momentum", "linear system (not positive definite)", format!("node ({i}, {j})"))
-        })?;
+        let report =
+            momentum.solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work).map_err(|e| match e {
+                MomentumError::NotPositiveDefinite { node } => {
+                    let (i, j) = g.node_ij(node);
+                    RunError::NotPositiveDefinite { step, time: t, location: format!("node ({i}, {j})"), dt }
+                }
+            })?;
         if let Some(k) = (0..g.nodes()).find(|&k| !(state.u[k].is_finite() && state.v[k].is_finite())) {
             let (i, j) = g.node_ij(k);
             return Err(nonfinite("momentum", "velocity", format!("node ({i}, {j})")));
@@ -278,89 +274,64 @@ impl Simulation {
         Ok(StepRecord { force: sample, diagnostics })
     }
 
-    /// Node mass from the mean thickness of the adjacent cells, and the advection terms at u^n.
-    fn update_nodes(&mut self, state: &State) {
-        let g = self.grid;
-        let rho = self.scene.ice.density;
-        let hmin = self.scene.solver.min_thickness;
-        let nd = &mut self.nodes;
-        for i in 0..=g.nx {
-            for j in 0..=g.ny {
-                let n = g.node(i, j);
-                let (mut sum, mut count) = (0.0, 0.0);
-                for (ci, cj) in g.cells_around(i, j) {
-                    sum += self.fields.mean_thickness(g.cell(ci, cj));
-                    count += 1.0;
-                }
-                nd.mass[n] = rho * (sum / count).max(hmin);
-            }
-        }
-        if self.scene.solver.momentum_advection {
-            momentum_advection(
-                &g,
-                &nd.mass,
-                &nd.fixed_u,
-                &nd.fixed_v,
-                &state.u,
-                &state.v,
-                &mut nd.adv_u,
-                &mut nd.adv_v,
-            );
-        }
-    }
-
-    /// Run to the scene's duration, calling `progress(step, steps)` after each step.
-    pub fn run(scene: &Scene, mut progress: impl FnMut(usize, usize)) -> Result<RunOutput, RunError> {
+    /// The one step loop: from the scene's initial state to its duration, calling
+    /// `observe(sim, state, record)` after every step; the observer may end the run early by
+    /// returning `ControlFlow::Break`. A run that stops on an error returns it with what was
+    /// computed before it ([`RunStopped`]).
+    pub fn run_with(
+        scene: &Scene,
+        mut observe: impl FnMut(&Simulation, &State, &StepRecord) -> ControlFlow<()>,
+    ) -> Result<RunOutput, Box<RunStopped>> {
         let clock = Instant::now();
-        let (mut sim, mut state) = Simulation::new(scene)?;
+        let (mut sim, mut state) =
+            Simulation::new(scene).map_err(|error| Box::new(RunStopped { error, output: RunOutput::default() }))?;
         let steps = scene.steps();
         let mut out = RunOutput {
             forces: Vec::with_capacity(steps),
             diagnostics: Vec::with_capacity(steps),
             ..Default::default()
         };
-        for _ in 0..steps {
-            let rec = sim.step(&mut state)?;
-            out.forces.push(rec.force);
-            out.diagnostics.push(rec.diagnostics);
-            progress(state.step, steps);
+        let mut stop = None;
+        while state.step < steps {
+            match sim.step(&mut state) {
+                Ok(rec) => {
+                    let flow = observe(&sim, &state, &rec);
+                    out.forces.push(rec.force);
+                    out.diagnostics.push(rec.diagnostics);
+                    if flow.is_break() {
+                        break;
+                    }
+                }
+                Err(e) => {
+                    stop = Some(e);
+                    break;
+                }
+            }
         }
         out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
-        Ok(out)
+        match stop {
+            None => Ok(out),
+            Some(error) => Err(Box::new(RunStopped { error, output: out })),
+        }
+    }
+
+    /// Run to the scene's duration, calling `progress(step, steps)` after each step.
+    pub fn run(scene: &Scene, mut progress: impl FnMut(usize, usize)) -> Result<RunOutput, RunError> {
+        let steps = scene.steps();
+        Simulation::run_with(scene, |_, state, _| {
+            progress(state.step, steps);
+            ControlFlow::Continue(())
+        })
+        .map_err(|stopped| stopped.error)
     }
 }
 
-/// Momentum advection force per unit area M (u u_x + v u_y) at u^n (App. B), central
-/// differences on the node grid (one-sided at the edges); zero at fixed nodes.
-#[allow(clippy::too_many_arguments)]
-fn momentum_advection(
-    g: &Grid,
-    mass: &[f64],
-    fixed_u: &[bool],
-    fixed_v: &[bool],
-    u: &[f64],
-    v: &[f64],
-    adv_u: &mut [f64],
-    adv_v: &mut [f64],
-) {
-    let d = |f: &[f64], i: usize, j: usize, along_x: bool| -> f64 {
-        let (lo, hi) = if along_x {
-            (g.node(i.saturating_sub(1), j), g.node((i + 1).min(g.nx), j))
-        } else {
-            (g.node(i, j.saturating_sub(1)), g.node(i, (j + 1).min(g.ny)))
-        };
-        let span =
-            if along_x { (i + 1).min(g.nx) - i.saturating_sub(1) } else { (j + 1).min(g.ny) - j.saturating_sub(1) };
-        (f[hi] - f[lo]) / (span as f64 * g.dx)
-    };
-    for i in 0..=g.nx {
-        for j in 0..=g.ny {
-            let n = g.node(i, j);
-            let (un, vn) = (u[n], v[n]);
-            adv_u[n] = if fixed_u[n] { 0.0 } else { mass[n] * (un * d(u, i, j, true) + vn * d(u, i, j, false)) };
-            adv_v[n] = if fixed_v[n] { 0.0 } else { mass[n] * (un * d(v, i, j, true) + vn * d(v, i, j, false)) };
-        }
-    }
+/// A run that stopped on an error: the error, and the forces, diagnostics and summary of the
+/// steps before it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunStopped {
+    pub error: RunError,
+    pub output: RunOutput,
 }
 
 /// The force history, the per-step diagnostics and the summary of a run.
@@ -394,7 +365,9 @@ pub struct Summary {
     pub max_pseudo_iterations: u32,
     pub mean_pseudo_iterations: f64,
     pub max_sor_sweeps: u32,
-    /// Steps whose pseudo-time loop hit its iteration limit.
+    /// Steps whose nonlinear loop ended without converging, for any reason (iteration limit,
+    /// stall; see [`crate::momentum::NonlinearStop`]) but below [`DIVERGED_RESIDUAL`], so that
+    /// the run went on.
     pub unconverged_solves: usize,
     /// Linear solves that hit their sweep limit.
     pub unconverged_linear_solves: u64,

@@ -10,14 +10,11 @@
 //! symmetric positive semi-definite and exactly the adjoint of the strain rates, so the work of
 //! these forces equals minus the stress power, to round-off.
 //!
-//! Corner k of a cell has signs (a_x, a_y) = (-,-), (+,-), (-,+), (+,+) and s = a_x a_y.
+//! Corner signs and the strain rates are those of [`crate::strain`].
 
+use crate::grid::slot;
 use crate::grid::Grid;
-use crate::rheology::{Gradients, HOURGLASS};
-
-const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
-const AY: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
-const S: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
+use crate::strain::{Gradients, AX, AY, HOURGLASS, S};
 
 /// Full nodal forces (N) of the stress of every cell: pressure and viscous parts. `fu`, `fv`
 /// are overwritten.
@@ -77,13 +74,6 @@ pub enum Component {
     U,
     V,
 }
-
-/// Stencil slot of the neighbour at (di, dj) in {-1, 0, 1}^2.
-#[inline]
-pub const fn slot(di: i32, dj: i32) -> usize {
-    ((di + 1) * 3 + (dj + 1)) as usize
-}
-pub const CENTRE: usize = slot(0, 0);
 
 /// The implicit viscous operator K (N s/m per m/s) as a 9-point stencil per node, the same for
 /// u and v: per cell eta [ (a_x a_x' + a_y a_y')/4 + s s'/6 ] between corners, i.e. the Q1

@@ -1,25 +1,35 @@
 //! Claims about the linear solvers of App. B: point SOR and the banded Cholesky.
 
 use icepic_solver::grid::Grid;
-use icepic_solver::linear::{banded, sor, NodeSystem, StopReason};
-use icepic_solver::stress_divergence::{viscous_stencil, CENTRE};
+use icepic_solver::grid::CENTRE;
+use icepic_solver::linear::banded::BandedCholesky;
+use icepic_solver::linear::{sor, LinearSolver, StopReason, SymmetricSystem};
+use icepic_solver::settings::Factorisation;
+use icepic_solver::stress_divergence::viscous_stencil;
 
 /// A small App. B system: Q1 viscous operator with eta varying over `contrast` decades, plus
 /// inertia and drag on the diagonal; the structure's nodes fixed.
-fn system(contrast: f64) -> NodeSystem {
+fn system(contrast: f64) -> SymmetricSystem {
     system_from(1e6, contrast)
 }
 
-fn system_from(eta_min: f64, contrast: f64) -> NodeSystem {
+fn system_from(eta_min: f64, contrast: f64) -> SymmetricSystem {
     let grid = Grid::new(8, 6, 10.0);
     let eta: Vec<f64> =
         (0..grid.cells()).map(|c| eta_min * 10f64.powf(contrast * ((c * 7919) % 13) as f64 / 12.0)).collect();
-    let mut sys = NodeSystem::empty(grid);
-    viscous_stencil(&grid, &eta, &mut sys.stencil);
+    let mut stencil = vec![[0.0; 9]; grid.nodes()];
+    viscous_stencil(&grid, &eta, &mut stencil);
+    let mut sys = SymmetricSystem::new(grid, 1);
+    for i in 0..grid.nx {
+        for j in 0..grid.ny {
+            sys.couple_cell(grid.corners(i, j));
+        }
+    }
     for n in 0..grid.nodes() {
         let (i, j) = grid.node_ij(n);
         sys.scale[n] = grid.node_area(i, j) * (910.0 / 1.0 + 2.8);
-        sys.stencil[n][CENTRE] += sys.scale[n];
+        sys.stencil_mut(n).copy_from_slice(&stencil[n]);
+        sys.stencil_mut(n)[CENTRE] += sys.scale[n];
         sys.rhs[n] = 1e4 * ((n % 5) as f64 - 2.0);
         sys.fixed[n] = (3..=4).contains(&i) && (2..=3).contains(&j);
     }
@@ -27,7 +37,7 @@ fn system_from(eta_min: f64, contrast: f64) -> NodeSystem {
 }
 
 /// Dense Gaussian elimination with partial pivoting: the reference.
-fn dense_solve(sys: &NodeSystem) -> Vec<f64> {
+fn dense_solve(sys: &SymmetricSystem) -> Vec<f64> {
     let n = sys.rhs.len();
     let mut a = vec![vec![0.0; n + 1]; n];
     for r in 0..n {
@@ -35,10 +45,10 @@ fn dense_solve(sys: &NodeSystem) -> Vec<f64> {
             a[r][r] = 1.0;
             continue;
         }
-        a[r][r] = sys.stencil[r][CENTRE];
-        for (m, k) in sys.neighbours(r) {
+        a[r][r] = sys.diagonal(r);
+        for (m, v) in sys.off_diagonal(r) {
             if !sys.fixed[m] {
-                a[r][m] = sys.stencil[r][k];
+                a[r][m] = v;
             }
         }
         a[r][n] = sys.rhs[r];
@@ -82,7 +92,7 @@ fn banded_cholesky_matches_the_dense_solve_to_round_off() {
         let sys = system(contrast);
         let exact = dense_solve(&sys);
         let mut x = vec![0.0; exact.len()];
-        banded::solve(&sys, &mut x, Some((0, sys.grid.nx))).unwrap();
+        BandedCholesky::new(Factorisation::RowDot).solve(&sys, &mut x).unwrap();
         let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let err = x.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         // Cholesky's error grows with the condition number (~10^contrast here).
@@ -90,7 +100,7 @@ fn banded_cholesky_matches_the_dense_solve_to_round_off() {
     }
 }
 
-/// NOTES.md pitfall: with stiff viscosities a node's update is omega r / diag with a huge
+/// With stiff viscosities a node's update is omega r / diag with a huge
 /// diagonal, so max|du| is tiny after a couple of sweeps while the residual (scaled to a
 /// velocity) is still large. A max|du| stopping test would have stopped there.
 #[test]
@@ -103,5 +113,5 @@ fn max_update_test_would_stop_early_where_the_residual_test_does_not() {
     let early = trace.max_update.iter().position(|&du| du < 1e-6).expect("updates become tiny");
     assert!(early < 10, "max|du| < 1e-6 after {early} sweeps");
     assert!(trace.residual[early] > 1e-3, "residual still {:e} m/s there", trace.residual[early]);
-    assert!(out.sweeps as usize > early + 1, "the residual test keeps sweeping");
+    assert!(out.iterations as usize > early + 1, "the residual test keeps sweeping");
 }

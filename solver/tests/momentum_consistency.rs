@@ -1,9 +1,9 @@
 //! Claims that tie the discrete momentum equations together: the residual is the gradient of
 //! the step's potential, and the stress forces are the adjoint of the strain rates.
 
+use icepic_solver::momentum::potential::potential_change;
 use icepic_solver::momentum::{Momentum, Work};
-use icepic_solver::newton::{potential_change, strain_operator};
-use icepic_solver::rheology::Gradients;
+use icepic_solver::strain::{strain_operator, Gradients};
 use icepic_solver::stress_divergence::nodal_forces;
 use icepic_solver::{Scene, Simulation, State};
 

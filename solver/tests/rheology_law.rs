@@ -1,7 +1,8 @@
 //! Claims about the viscous-plastic Mohr-Coulomb law (Eq. 2.4-2.7).
 
-use icepic_solver::rheology::{Gradients, MohrCoulomb};
+use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::scene::Rheology;
+use icepic_solver::strain::Gradients;
 use proptest::prelude::*;
 
 proptest! {

@@ -1,8 +1,8 @@
 //! Claims about whole runs at reduced size.
 
 use icepic_solver::particle_to_grid::{particles_to_grid, IceFields};
-use icepic_solver::rheology::Gradients;
 use icepic_solver::scene::Structures;
+use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation};
 
 fn scene(overrides: &[&str]) -> Scene {

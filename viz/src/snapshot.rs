@@ -16,7 +16,7 @@
 
 use base64::Engine as _;
 use icepic_harness::recording::ExtraChannel;
-use icepic_solver::rheology::Gradients;
+use icepic_solver::strain::Gradients;
 use icepic_solver::{Simulation, State};
 use serde_json::{json, Value};
 

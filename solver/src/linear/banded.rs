@@ -1,27 +1,12 @@
 //! Banded Cholesky factorisation. With nodes numbered j fastest, every coupling lies within
 //! `ny + 2` nodes of the diagonal, so an n-unknown system with half bandwidth b costs about
-//! n b^2 / 2 multiply-adds and is solved to round-off. Only the node columns that touch ice
-//! are factorised; elsewhere there is no viscous coupling and each node is solved alone.
-//! (Hand-written: some 60 lines; no crate we know offers a banded SPD factor without a large
-//! dependency.)
+//! n b^2 / 2 multiply-adds and is solved to round-off. Only the node columns that hold a
+//! coupled node are factorised; elsewhere there is no viscous coupling and each node's d x d
+//! block is solved alone. (Hand-written: some 60 lines; no crate we know offers a banded SPD
+//! factor without a large dependency.)
 
-use super::{LinearOutcome, NodeSystem, StopReason};
-use crate::stress_divergence::CENTRE;
-
-/// How [`BandMatrix::factor_with`] computes the Cholesky factor. Both give the same factor up
-/// to round-off (they sum the same products in a different, fixed order), and each gives the
-/// same bits on every run, thread count and x86-64 machine (plain SSE2 arithmetic, no FMA).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Factorisation {
-    /// One dot product per entry of L, row after row (four partial sums per dot).
-    RowDot,
-    /// Rows in blocks of [`ROW_BLOCK`], columns in pairs: each pass over k updates a 4 x 2 tile
-    /// of dot products held in registers, so every loaded entry of L is used 2 or 4 times
-    /// instead of once (about 0.4 loads per multiply-add instead of 1). Default.
-    #[default]
-    Tiled,
-}
+use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
+pub use crate::settings::Factorisation;
 
 /// Rows per block of the tiled factorisation; every row stores `ROW_BLOCK - 1` zeros before its
 /// band so that a block's rows can share one range of k (see `PAD`).
@@ -304,47 +289,93 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
-/// Factor (row-dot) and solve one node system; Err(node) if it is not positive definite.
-pub fn solve(sys: &NodeSystem, x: &mut [f64], active_columns: Option<(usize, usize)>) -> Result<LinearOutcome, usize> {
-    solve_with(sys, x, active_columns, Factorisation::RowDot)
+/// The banded direct solver of the seam in [`super`]: the band spans the node columns from the
+/// first to the last coupled node; nodes outside it are solved as independent d x d blocks.
+/// The band's storage is kept between calls of the same size.
+#[derive(Debug, Clone)]
+pub struct BandedCholesky {
+    method: Factorisation,
+    band: Option<BandMatrix>,
 }
 
-/// [`solve`] with the factorisation named.
-pub fn solve_with(
-    sys: &NodeSystem,
-    x: &mut [f64],
-    active_columns: Option<(usize, usize)>,
-    method: Factorisation,
-) -> Result<LinearOutcome, usize> {
-    let stride = sys.grid.ny + 1;
-    for n in 0..x.len() {
-        x[n] = if sys.fixed[n] { 0.0 } else { sys.rhs[n] / sys.stencil[n][CENTRE] };
+impl BandedCholesky {
+    pub fn new(method: Factorisation) -> BandedCholesky {
+        BandedCholesky { method, band: None }
     }
-    if let Some((i0, i1)) = active_columns {
-        let (start, end) = (i0 * stride, (i1 + 1) * stride);
-        let mut a = BandMatrix::zeros(end - start, stride + 1);
-        for node in start..end {
-            let r = node - start;
-            if sys.fixed[node] {
-                a.set_identity_row(r);
-                continue;
-            }
-            a.add(r, r, sys.stencil[node][CENTRE]);
-            for (m, k) in sys.neighbours(node) {
-                if m < node && m >= start && !sys.fixed[m] {
-                    a.add(r, m - start, sys.stencil[node][k]);
+}
+
+impl LinearSolver for BandedCholesky {
+    fn solve(&mut self, sys: &SymmetricSystem, x: &mut [f64]) -> Result<LinearOutcome, LinearError> {
+        let d = sys.dofs_per_node;
+        let g = sys.grid;
+        let stride = g.ny + 1;
+        for n in 0..g.nodes() {
+            solve_node_block(sys, n, &mut x[d * n..d * (n + 1)]);
+        }
+        if let Some((i0, i1)) = coupled_columns(sys) {
+            let (start, end) = (d * i0 * stride, d * (i1 + 1) * stride);
+            let bw = d * (stride + 2) - 1;
+            let a = match &mut self.band {
+                Some(a) if a.n == end - start && a.bw == bw => {
+                    a.clear();
+                    a
+                }
+                slot => slot.insert(BandMatrix::zeros(end - start, bw)),
+            };
+            for dof in start..end {
+                let r = dof - start;
+                if sys.fixed[dof] {
+                    a.set_identity_row(r);
+                    continue;
+                }
+                a.add(r, r, sys.diagonal(dof));
+                for (c, v) in sys.off_diagonal(dof) {
+                    if c < dof && c >= start && !sys.fixed[c] {
+                        a.add(r, c - start, v);
+                    }
                 }
             }
+            a.factor_with(self.method).map_err(|r| LinearError::NotPositiveDefinite { dof: start + r })?;
+            let y = &mut x[start..end];
+            for (r, yr) in y.iter_mut().enumerate() {
+                *yr = if sys.fixed[start + r] { 0.0 } else { sys.rhs[start + r] };
+            }
+            a.solve_in_place(y);
         }
-        a.factor_with(method).map_err(|r| start + r)?;
-        let y = &mut x[start..end];
-        for (r, yr) in y.iter_mut().enumerate() {
-            *yr = if sys.fixed[start + r] { 0.0 } else { sys.rhs[start + r] };
-        }
-        a.solve_in_place(y);
+        let residual = sys.scaled_residual(x).0;
+        Ok(LinearOutcome { iterations: 0, residual, reason: StopReason::Direct })
     }
-    let residual = sys.scaled_residual(x).0;
-    Ok(LinearOutcome { sweeps: 0, residual, reason: StopReason::Direct })
+}
+
+/// The first and last node column holding a coupled node, or `None` if none is.
+fn coupled_columns(sys: &SymmetricSystem) -> Option<(usize, usize)> {
+    let g = sys.grid;
+    let stride = g.ny + 1;
+    let coupled = |i: usize| (0..stride).any(|j| sys.is_coupled(i * stride + j));
+    let lo = (0..=g.nx).find(|&i| coupled(i))?;
+    let hi = (0..=g.nx).rev().find(|&i| coupled(i))?;
+    Some((lo, hi))
+}
+
+/// Node n's d x d diagonal block solved alone into `x` (fixed components are 0).
+fn solve_node_block(sys: &SymmetricSystem, n: usize, x: &mut [f64]) {
+    let fixed = |r: usize| sys.fixed[r];
+    if sys.dofs_per_node == 1 {
+        x[0] = if fixed(n) { 0.0 } else { sys.rhs[n] / sys.diagonal(n) };
+        return;
+    }
+    let (ru, rv) = (2 * n, 2 * n + 1);
+    let (huu, hvv, huv) = (sys.diagonal(ru), sys.diagonal(rv), sys.get(rv, ru));
+    let (bu, bv) = (sys.rhs[ru], sys.rhs[rv]);
+    (x[0], x[1]) = match (fixed(ru), fixed(rv)) {
+        (true, true) => (0.0, 0.0),
+        (true, false) => (0.0, bv / hvv),
+        (false, true) => (bu / huu, 0.0),
+        (false, false) => {
+            let det = huu * hvv - huv * huv;
+            ((hvv * bu - huv * bv) / det, (huu * bv - huv * bu) / det)
+        }
+    };
 }
 
 #[cfg(test)]

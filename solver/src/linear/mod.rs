@@ -1,29 +1,46 @@
-//! Linear solvers for one decoupled system of App. B: (diag(area (M/dt + D)) + K) x = b on the
-//! velocity nodes, with fixed (Dirichlet, x = 0) nodes at the structure mask and, for v, at the
-//! walls. The operator is symmetric positive definite (K is the Q1 viscous operator).
+//! The linear-solver seam. Both nonlinear methods of [`crate::momentum`] assemble a symmetric
+//! positive definite system on the velocity nodes into a [`SymmetricSystem`], by global unknown
+//! (dof) indices, and hand it to a [`LinearSolver`]:
+//! - the Zhang-Hibler levels (App. B): one velocity component, one dof per node,
+//!   (diag(area (M/dt + D)) + K) x = b with K the Q1 viscous operator;
+//! - Newton: both components, two dofs per node (dof 2n = u, 2n + 1 = v of node n), the
+//!   tangent of the step's potential.
+//!
+//! Fixed (Dirichlet, x = 0) dofs are the structure mask and, for v, the side walls. Every
+//! coupling lies in a node's 9-point neighbourhood (the Q1 stencil), which the storage uses.
+//!
+//! Adding a solver is one file here and one arm of [`crate::settings::LinearMethod`] (and of
+//! [`solver_for`]).
 
 pub mod banded;
 pub mod sor;
 
-use crate::grid::Grid;
-use crate::stress_divergence::{slot, CENTRE};
+use crate::grid::{slot, Grid, CENTRE};
+use crate::settings::{LinearMethod, SolverSettings};
 
-/// One assembled system on the node grid.
+/// A symmetric system on the node grid, stored by rows: for each dof, its couplings to the
+/// dofs of the 9 nodes of its neighbourhood.
 #[derive(Debug, Clone)]
-pub struct NodeSystem {
+pub struct SymmetricSystem {
     pub grid: Grid,
-    /// 9-point stencil per node, including the diagonal inertia and drag.
-    pub stencil: Vec<[f64; 9]>,
+    /// 1 (one velocity component) or 2 (u and v interleaved).
+    pub dofs_per_node: usize,
+    /// Row r, neighbour slot k, component c at (r * 9 + k) * dofs_per_node + c.
+    entries: Vec<f64>,
     pub rhs: Vec<f64>,
-    /// Nodes held at zero.
+    /// Dofs held at zero.
     pub fixed: Vec<bool>,
-    /// Residual scale per node, area (M/dt + D) (N per m/s): r / scale is a velocity (m/s),
-    /// the velocity change the unbalanced force would make over one step against inertia and
-    /// drag alone (NOTES.md, "stop on a scaled residual").
+    /// Residual scale per dof, area (M/dt + D) (N per m/s): r / scale is a velocity (m/s), the
+    /// velocity change the unbalanced force would make over one step against inertia and drag
+    /// alone. Stopping on this scaled residual, not on the size of the last update, is what
+    /// tells a converged solve from one that has stalled (see [`sor`]).
     pub scale: Vec<f64>,
+    /// Nodes that are corners of a cell with stress (whose rows may couple to other nodes). The
+    /// other nodes' rows are d x d blocks solved alone, and a direct solver leaves them out.
+    coupled: Vec<bool>,
 }
 
-/// Why an iterative solve stopped.
+/// Why a linear solve stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
@@ -36,54 +53,168 @@ pub enum StopReason {
 /// What one linear solve did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearOutcome {
-    pub sweeps: u32,
+    /// Iterations (sweeps) of an iterative solver; 0 for a direct one.
+    pub iterations: u32,
     /// Largest scaled residual at the end (m/s).
     pub residual: f64,
     pub reason: StopReason,
 }
 
-impl NodeSystem {
-    /// The neighbours of node n as (flat index, stencil slot), in-grid only.
+/// A linear solve that could not proceed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearError {
+    /// The factorisation met a non-positive (or non-finite) pivot at this dof: the system is not
+    /// positive definite in floating point.
+    #[error("matrix not positive definite at unknown {dof}")]
+    NotPositiveDefinite { dof: usize },
+}
+
+/// A linear solver. It may keep state between calls (a factorisation's storage, an analysed
+/// sparsity pattern); its answer depends only on the system it is given.
+pub trait LinearSolver: Send {
+    /// Solve `sys` into `x` (which enters holding the initial guess of an iterative solver);
+    /// fixed dofs come out as 0.
+    fn solve(&mut self, sys: &SymmetricSystem, x: &mut [f64]) -> Result<LinearOutcome, LinearError>;
+}
+
+/// The solver the settings name.
+pub fn solver_for(s: &SolverSettings) -> Box<dyn LinearSolver> {
+    match s.linear {
+        LinearMethod::Direct => Box::new(banded::BandedCholesky::new(s.factorisation)),
+        LinearMethod::Sor => {
+            Box::new(sor::PointSor { omega: s.sor_omega, tolerance: s.linear_tolerance, max_sweeps: s.max_sor_sweeps })
+        }
+    }
+}
+
+impl SymmetricSystem {
+    pub fn new(grid: Grid, dofs_per_node: usize) -> SymmetricSystem {
+        assert!(dofs_per_node == 1 || dofs_per_node == 2, "one or two dofs per node");
+        let n = grid.nodes() * dofs_per_node;
+        SymmetricSystem {
+            grid,
+            dofs_per_node,
+            entries: vec![0.0; n * 9 * dofs_per_node],
+            rhs: vec![0.0; n],
+            fixed: vec![false; n],
+            scale: vec![1.0; n],
+            coupled: vec![false; grid.nodes()],
+        }
+    }
+
+    /// Number of unknowns.
+    pub fn dofs(&self) -> usize {
+        self.rhs.len()
+    }
+
+    /// Zero the matrix and forget the couplings (rhs, fixed and scale are left as they are).
+    pub fn clear(&mut self) {
+        self.entries.iter_mut().for_each(|x| *x = 0.0);
+        self.coupled.iter_mut().for_each(|c| *c = false);
+    }
+
+    /// Mark the corner nodes of a cell with stress as coupled (see the field's docs).
+    pub fn couple_cell(&mut self, corners: [usize; 4]) {
+        for n in corners {
+            self.coupled[n] = true;
+        }
+    }
+
+    pub fn is_coupled(&self, node: usize) -> bool {
+        self.coupled[node]
+    }
+
+    /// The entry index of (r, c); c must be a dof of r's 9-point neighbourhood.
     #[inline]
-    pub fn neighbours(&self, n: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let g = &self.grid;
-        let (i, j) = g.node_ij(n);
+    fn at(&self, r: usize, c: usize) -> usize {
+        let d = self.dofs_per_node;
+        let (nr, nc) = (r / d, c / d);
+        let s = self.grid.ny + 1;
+        let (ir, jr) = (nr / s, nr % s);
+        let (ic, jc) = (nc / s, nc % s);
+        let (di, dj) = (ic as i32 - ir as i32, jc as i32 - jr as i32);
+        debug_assert!(di.abs() <= 1 && dj.abs() <= 1, "dof {c} is not a neighbour of dof {r}");
+        (r * 9 + slot(di, dj)) * d + c % d
+    }
+
+    /// Add `value` at (r, c) only (for assembly row by row).
+    #[inline]
+    pub fn add(&mut self, r: usize, c: usize, value: f64) {
+        let k = self.at(r, c);
+        self.entries[k] += value;
+    }
+
+    /// Add `value` at (r, c) and, if c != r, at (c, r).
+    #[inline]
+    pub fn add_symmetric(&mut self, r: usize, c: usize, value: f64) {
+        self.add(r, c, value);
+        if r != c {
+            self.add(c, r, value);
+        }
+    }
+
+    #[inline]
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        self.entries[self.at(r, c)]
+    }
+
+    /// Row r of a one-dof system as its 9-point stencil (slot order of [`crate::grid::slot`]).
+    pub fn stencil_mut(&mut self, r: usize) -> &mut [f64] {
+        assert_eq!(self.dofs_per_node, 1, "a stencil row is a one-dof system's");
+        &mut self.entries[r * 9..r * 9 + 9]
+    }
+
+    /// The diagonal entry of row r.
+    #[inline]
+    pub fn diagonal(&self, r: usize) -> f64 {
+        let d = self.dofs_per_node;
+        self.entries[(r * 9 + CENTRE) * d + r % d]
+    }
+
+    /// The off-diagonal entries of row r as (column dof, value), in-grid neighbours only, in
+    /// slot order then component order.
+    #[inline]
+    pub fn off_diagonal(&self, r: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let d = self.dofs_per_node;
+        let g = self.grid;
+        let (i, j) = g.node_ij(r / d);
         (-1i32..=1).flat_map(move |di| {
-            (-1i32..=1).filter_map(move |dj| {
+            (-1i32..=1).flat_map(move |dj| {
                 let (ni, nj) = (i as i32 + di, j as i32 + dj);
-                if (di, dj) == (0, 0) || ni < 0 || nj < 0 || ni > g.nx as i32 || nj > g.ny as i32 {
-                    None
-                } else {
-                    Some((g.node(ni as usize, nj as usize), slot(di, dj)))
-                }
+                let inside = ni >= 0 && nj >= 0 && ni <= g.nx as i32 && nj <= g.ny as i32;
+                let node = if inside { g.node(ni as usize, nj as usize) } else { 0 };
+                (0..d).filter_map(move |c| {
+                    let col = node * d + c;
+                    (inside && col != r).then(|| (col, self.entries[(r * 9 + slot(di, dj)) * d + c]))
+                })
             })
         })
     }
 
-    /// Largest scaled residual |b - A x| / scale over free nodes (m/s), and where.
-    pub fn scaled_residual(&self, x: &[f64]) -> (f64, usize) {
-        let mut worst = (0.0, 0);
-        for n in 0..x.len() {
-            if self.fixed[n] {
-                continue;
-            }
-            let r = (self.rhs[n] - self.apply_row(n, x)).abs() / self.scale[n];
-            if r > worst.0 || r.is_nan() {
-                worst = (r, n);
-            }
-        }
-        worst
-    }
-
+    /// (A x)_r over the free columns.
     #[inline]
-    pub fn apply_row(&self, n: usize, x: &[f64]) -> f64 {
-        let s = &self.stencil[n];
-        let mut acc = s[CENTRE] * x[n];
-        for (m, k) in self.neighbours(n) {
-            if !self.fixed[m] {
-                acc += s[k] * x[m];
+    pub fn apply_row(&self, r: usize, x: &[f64]) -> f64 {
+        let mut acc = self.diagonal(r) * x[r];
+        for (c, a) in self.off_diagonal(r) {
+            if !self.fixed[c] {
+                acc += a * x[c];
             }
         }
         acc
+    }
+
+    /// Largest scaled residual |b - A x| / scale over free dofs (m/s), and where.
+    pub fn scaled_residual(&self, x: &[f64]) -> (f64, usize) {
+        let mut worst = (0.0, 0);
+        for r in 0..x.len() {
+            if self.fixed[r] {
+                continue;
+            }
+            let res = (self.rhs[r] - self.apply_row(r, x)).abs() / self.scale[r];
+            if res > worst.0 || res.is_nan() {
+                worst = (res, r);
+            }
+        }
+        worst
     }
 }

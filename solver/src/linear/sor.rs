@@ -1,11 +1,25 @@
 //! Point successive over-relaxation, the paper's linear solver (App. B), stopped on the scaled
-//! residual rather than on the size of the last update (NOTES.md: with eta ~ 1e22 an update
+//! residual rather than on the size of the last update (with eta ~ 1e22 an update
 //! test passes after two sweeps while rigid zones have not moved).
 
-use super::{LinearOutcome, NodeSystem, StopReason};
-use crate::stress_divergence::CENTRE;
+use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
 
-/// How often (in sweeps) the residual is evaluated; MITgcm checks every 2 (NOTES.md).
+/// Point SOR as a [`LinearSolver`] (the settings' `sor_omega`, `linear_tolerance`,
+/// `max_sor_sweeps`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointSor {
+    pub omega: f64,
+    pub tolerance: f64,
+    pub max_sweeps: u32,
+}
+
+impl LinearSolver for PointSor {
+    fn solve(&mut self, sys: &SymmetricSystem, x: &mut [f64]) -> Result<LinearOutcome, LinearError> {
+        Ok(solve(sys, x, self.omega, self.tolerance, self.max_sweeps, None))
+    }
+}
+
+/// How often (in sweeps) the residual is evaluated; MITgcm's line SOR checks every 2.
 pub const CHECK_EVERY: u32 = 2;
 
 /// Per-sweep record, for tests and reports: the largest update and the scaled residual.
@@ -18,7 +32,7 @@ pub struct SorTrace {
 /// Solve in place from the initial guess in `x`. Stops when the scaled residual is below
 /// `tolerance` (m/s) or after `max_sweeps`.
 pub fn solve(
-    sys: &NodeSystem,
+    sys: &SymmetricSystem,
     x: &mut [f64],
     omega: f64,
     tolerance: f64,
@@ -27,7 +41,7 @@ pub fn solve(
 ) -> LinearOutcome {
     let mut residual = sys.scaled_residual(x).0;
     if residual < tolerance {
-        return LinearOutcome { sweeps: 0, residual, reason: StopReason::Converged };
+        return LinearOutcome { iterations: 0, residual, reason: StopReason::Converged };
     }
     for sweep in 1..=max_sweeps {
         let max_update = self::sweep(sys, x, omega);
@@ -40,30 +54,29 @@ pub fn solve(
             t.residual.push(residual);
         }
         if check && residual < tolerance {
-            return LinearOutcome { sweeps: sweep, residual, reason: StopReason::Converged };
+            return LinearOutcome { iterations: sweep, residual, reason: StopReason::Converged };
         }
         if !residual.is_finite() {
             break;
         }
     }
-    LinearOutcome { sweeps: max_sweeps, residual, reason: StopReason::IterationLimit }
+    LinearOutcome { iterations: max_sweeps, residual, reason: StopReason::IterationLimit }
 }
 
 /// One point-SOR sweep over the free nodes in index order; returns the largest update (m/s).
-pub fn sweep(sys: &NodeSystem, x: &mut [f64], omega: f64) -> f64 {
+pub fn sweep(sys: &SymmetricSystem, x: &mut [f64], omega: f64) -> f64 {
     let mut max_update: f64 = 0.0;
     for n in 0..x.len() {
         if sys.fixed[n] {
             continue;
         }
-        let s = &sys.stencil[n];
         let mut off = 0.0;
-        for (m, k) in sys.neighbours(n) {
+        for (m, a) in sys.off_diagonal(n) {
             if !sys.fixed[m] {
-                off += s[k] * x[m];
+                off += a * x[m];
             }
         }
-        let new = (1.0 - omega) * x[n] + omega * (sys.rhs[n] - off) / s[CENTRE];
+        let new = (1.0 - omega) * x[n] + omega * (sys.rhs[n] - off) / sys.diagonal(n);
         max_update = max_update.max((new - x[n]).abs());
         x[n] = new;
     }

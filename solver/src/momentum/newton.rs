@@ -1,0 +1,229 @@
+//! Newton's method for one step's momentum equations, the default beside the Zhang-Hibler
+//! pseudo-time loop: it converges where lagged viscosities stall (Lemieux et al. 2010 on
+//! Newton-type viscous-plastic solvers).
+//!
+//! Backward Euler of Eq. 2.1 with p fixed over the step is the minimum of the convex potential
+//! of [`super::potential`]. Each iteration solves the tangent system H d = -grad Phi (u and v
+//! together, by the linear solver the settings name: H is symmetric positive definite because
+//! M/dt > 0), then backtracks d until Phi decreases enough (Armijo, factor 1e-4), which makes
+//! the iteration globally convergent for this convex problem. The plastic tangent
+//! eta (I - n n^T) has no stiffness along the flow direction n; that is what lets a rigid zone
+//! start to move in one iteration where a lagged eta ~ p sin(phi)/f holds it still.
+
+use super::iteration::NonlinearIteration;
+use super::potential::potential_change;
+use super::report::MomentumReport;
+use super::{Momentum, Work};
+use crate::linear::LinearError;
+use crate::strain::{norm4, strain_operator, Gradients};
+
+/// Armijo sufficient-decrease factor and the most halvings of a step.
+const ARMIJO: f64 = 1e-4;
+const MAX_HALVINGS: u32 = 30;
+
+/// Newton's state over one step: the dual variable of every cell and the search direction.
+pub struct Newton {
+    /// Strain-rate operator B of a cell ([`strain_operator`]).
+    b: [[f64; 8]; 4],
+    /// The dual variable w per cell, the normalised deviatoric stress (see [`tangent`]).
+    dual: Vec<[f64; 4]>,
+    /// The Newton direction, interleaved (u, v) per node.
+    d: Vec<f64>,
+}
+
+impl Newton {
+    /// Start from (u, v): the dual variable of each cell is its strain-rate direction.
+    pub fn new(m: &Momentum, u: &[f64], v: &[f64]) -> Newton {
+        let g = m.grid;
+        let floor = m.rheology.delta_floor;
+        let dual = (0..g.cells())
+            .map(|c| {
+                let (i, j) = g.cell_ij(c);
+                let e = Gradients::of_cell(g, i, j, u, v).vector();
+                let norm = norm4(&e).max(floor);
+                e.map(|x| x / norm)
+            })
+            .collect();
+        Newton { b: strain_operator(g.dx), dual, d: vec![0.0; 2 * g.nodes()] }
+    }
+}
+
+impl NonlinearIteration for Newton {
+    fn next_iter(
+        &mut self,
+        m: &Momentum,
+        u: &mut [f64],
+        v: &mut [f64],
+        work: &mut Work,
+        report: &mut MomentumReport,
+    ) -> Result<(), LinearError> {
+        let g = m.grid;
+        let nd = m.nodes;
+        let nn = g.nodes();
+        let b = &self.b;
+        let area = g.cell_area();
+        let floor = m.rheology.delta_floor;
+        let sin_phi = m.rheology.sin_phi;
+        let [wx, wy] = m.forcing.water;
+        let cr = m.forcing.water_drag;
+        let fixed = |dof: usize| if dof % 2 == 0 { nd.fixed_u[dof / 2] } else { nd.fixed_v[dof / 2] };
+
+        let mut h = work.take_system(2);
+        h.clear();
+        // Tangent: node terms (inertia and the Hessian of the cubic drag potential).
+        for n in 0..nn {
+            let (a, mass) = (nd.area[n], nd.mass[n]);
+            let (ex, ey) = (u[n] - wx, v[n] - wy);
+            let speed = ex.hypot(ey);
+            let (mut huu, mut hvv, mut huv) = (a * mass / m.dt, a * mass / m.dt, 0.0);
+            if speed > 0.0 {
+                huu += a * cr * (speed + ex * ex / speed);
+                hvv += a * cr * (speed + ey * ey / speed);
+                huv += a * cr * ex * ey / speed;
+            }
+            h.add(2 * n, 2 * n, huu);
+            h.add(2 * n + 1, 2 * n + 1, hvv);
+            if !nd.fixed_u[n] && !nd.fixed_v[n] {
+                h.add_symmetric(2 * n + 1, 2 * n, huv);
+            }
+        }
+        // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T.
+        for i in 0..g.nx {
+            for j in 0..g.ny {
+                let c = g.cell(i, j);
+                let p = m.pressure[c];
+                if p == 0.0 {
+                    continue;
+                }
+                let corners = g.corners(i, j);
+                h.couple_cell(corners);
+                let dofs: [usize; 8] = std::array::from_fn(|k| 2 * corners[k % 4] + k / 4);
+                let e = Gradients::of_cell(g, i, j, u, v).vector();
+                let t = tangent(&e, &self.dual[c], floor);
+                let mut tb = [[0.0; 8]; 4];
+                for r in 0..4 {
+                    for k in 0..8 {
+                        tb[r][k] = (0..4).map(|q| t[r][q] * b[q][k]).sum();
+                    }
+                }
+                let scale = area * p * sin_phi;
+                for a in 0..8 {
+                    if fixed(dofs[a]) {
+                        continue;
+                    }
+                    for bb in 0..8 {
+                        if fixed(dofs[bb]) || dofs[bb] > dofs[a] {
+                            continue;
+                        }
+                        let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>();
+                        if val != 0.0 {
+                            h.add_symmetric(dofs[a], dofs[bb], val);
+                        }
+                    }
+                }
+            }
+        }
+        for n in 0..nn {
+            h.rhs[2 * n] = -work.ru[n];
+            h.rhs[2 * n + 1] = -work.rv[n];
+            h.fixed[2 * n] = nd.fixed_u[n];
+            h.fixed[2 * n + 1] = nd.fixed_v[n];
+        }
+        let mut linear = work.take_linear(m.settings);
+        let solved = linear.solve(&h, &mut self.d);
+        work.put_linear(m.settings, linear);
+        work.system = Some(h);
+        solved?;
+        report.linear_solves += 1;
+        let d = &self.d;
+
+        // Line search on Phi along d.
+        let slope: f64 = (0..nn).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
+        let mut step = 1.0;
+        let mut accepted = false;
+        if slope < 0.0 {
+            for _ in 0..=MAX_HALVINGS {
+                if potential_change(m, u, v, d, step, b, floor, sin_phi) <= ARMIJO * step * slope {
+                    accepted = true;
+                    break;
+                }
+                step *= 0.5;
+            }
+        }
+        if !accepted {
+            report.line_search_failures += 1;
+            step = 1.0;
+        }
+        update_dual(m, u, v, d, step, b, floor, &mut self.dual);
+        for n in 0..nn {
+            u[n] += step * d[2 * n];
+            v[n] += step * d[2 * n + 1];
+        }
+        Ok(())
+    }
+}
+
+/// The primal-dual tangent T (4 x 4) of Chan, Golub & Mulet (1999): for a viscous cell
+/// (|e| < f) I / f; for a plastic one (I - (w n^T + n w^T) / 2) / |e| with n = e / |e| and w the
+/// dual variable, the normalised deviatoric stress (|w| <= 1, = 1 on the yield surface).
+/// With w = n this is the primal tangent (I - n n^T) / |e|; with the dual it keeps the
+/// stiffness of a cell whose stress direction is known but whose strain rate is near zero.
+fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
+    let norm = norm4(e);
+    let mut t = [[0.0; 4]; 4];
+    if norm < floor {
+        for (r, row) in t.iter_mut().enumerate() {
+            row[r] = 1.0 / floor;
+        }
+        return t;
+    }
+    for r in 0..4 {
+        for q in 0..4 {
+            let nr = e[r] / norm;
+            let nq = e[q] / norm;
+            t[r][q] = (f64::from(u8::from(r == q)) - 0.5 * (w[r] * nq + nr * w[q])) / norm;
+        }
+    }
+    t
+}
+
+/// The dual update after a step t d: w = e/max(|e|, f) + T B (t d) at the old e, projected
+/// onto |w| <= 1 (the yield condition).
+#[allow(clippy::too_many_arguments)]
+fn update_dual(
+    m: &Momentum,
+    u: &[f64],
+    v: &[f64],
+    d: &[f64],
+    t: f64,
+    b: &[[f64; 8]; 4],
+    floor: f64,
+    dual: &mut [[f64; 4]],
+) {
+    let g = m.grid;
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let c = g.cell(i, j);
+            if m.pressure[c] == 0.0 {
+                continue;
+            }
+            let corners = g.corners(i, j);
+            let e = Gradients::of_cell(g, i, j, u, v).vector();
+            let tan = tangent(&e, &dual[c], floor);
+            let mut bd = [0.0; 4];
+            for k in 0..8 {
+                let dk = t * d[2 * corners[k % 4] + k / 4];
+                for r in 0..4 {
+                    bd[r] += b[r][k] * dk;
+                }
+            }
+            let norm = norm4(&e).max(floor);
+            let mut w: [f64; 4] = std::array::from_fn(|r| e[r] / norm + (0..4).map(|q| tan[r][q] * bd[q]).sum::<f64>());
+            let wn = norm4(&w);
+            if wn > 1.0 {
+                w.iter_mut().for_each(|x| *x /= wn);
+            }
+            dual[c] = w;
+        }
+    }
+}

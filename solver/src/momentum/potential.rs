@@ -1,0 +1,81 @@
+//! The step's convex potential, whose gradient is the residual of [`super::Momentum::residual`]
+//! and whose minimum is the backward-Euler solution of Eq. 2.1 with p fixed over the step:
+//!   Phi(u) = sum_nodes A_n [ M |u - u^n|^2 / (2 dt) + (M adv^n) . u + (c_w rho_w / 3) |u - U_w|^3
+//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u ],
+//! with psi(D) = p sin(phi) D^2 / (2 f) for D < f and p sin(phi) (D - f/2) above, f the floor
+//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7.
+
+use super::Momentum;
+use crate::strain::{norm4, Gradients, AX, AY};
+
+/// psi of the module docs, per unit p sin(phi).
+#[inline]
+pub fn psi(delta: f64, floor: f64) -> f64 {
+    if delta < floor {
+        0.5 * delta * delta / floor
+    } else {
+        delta - 0.5 * floor
+    }
+}
+
+/// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small
+/// change is not lost to the round-off of the large totals. `b` is
+/// [`crate::strain::strain_operator`] of the grid.
+#[allow(clippy::too_many_arguments)]
+pub fn potential_change(
+    m: &Momentum,
+    u: &[f64],
+    v: &[f64],
+    d: &[f64],
+    t: f64,
+    b: &[[f64; 8]; 4],
+    floor: f64,
+    sin_phi: f64,
+) -> f64 {
+    let g = m.grid;
+    let nd = m.nodes;
+    let [wx, wy] = m.forcing.water;
+    let [ax, ay] = m.forcing.air_stress.unwrap_or([0.0; 2]);
+    let cr = m.forcing.water_drag;
+    let mut total = 0.0;
+    for n in 0..g.nodes() {
+        let (du, dv) = (t * d[2 * n], t * d[2 * n + 1]);
+        if du == 0.0 && dv == 0.0 {
+            continue;
+        }
+        let (a, mass) = (nd.area[n], nd.mass[n]);
+        let inertia =
+            mass / (2.0 * m.dt) * (du * (2.0 * (u[n] - m.u_old[n]) + du) + dv * (2.0 * (v[n] - m.v_old[n]) + dv));
+        let (ex, ey) = (u[n] - wx, v[n] - wy);
+        let (s0, s1) = (ex.hypot(ey), (ex + du).hypot(ey + dv));
+        let drag = cr / 3.0 * (s1 - s0) * (s1 * s1 + s1 * s0 + s0 * s0);
+        total += a * (inertia + nd.adv_u[n] * du + nd.adv_v[n] * dv + drag - ax * du - ay * dv);
+    }
+    let area = g.cell_area();
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let c = g.cell(i, j);
+            let p = m.pressure[c];
+            if p == 0.0 {
+                continue;
+            }
+            let corners = g.corners(i, j);
+            let e = Gradients::of_cell(g, i, j, u, v).vector();
+            let mut ed = [0.0; 4];
+            let mut div = 0.0;
+            for k in 0..8 {
+                let dk = t * d[2 * corners[k % 4] + k / 4];
+                if dk == 0.0 {
+                    continue;
+                }
+                for r in 0..4 {
+                    ed[r] += b[r][k] * dk;
+                }
+                div += dk * if k < 4 { AX[k] } else { AY[k - 4] } * 0.5 / g.dx;
+            }
+            let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
+            total += area * (p * sin_phi * (psi(norm4(&e1), floor) - psi(norm4(&e), floor)) - p * div);
+        }
+    }
+    total
+}

@@ -40,7 +40,7 @@ pub enum NonlinearMethod {
     /// pseudo-time iteration, viscosities lagged (a Picard iteration).
     ZhangHibler,
     /// Newton's method with a line search on the step's convex potential (see
-    /// [`crate::newton`]); u and v solved together with the consistent tangent.
+    /// [`crate::momentum::newton`]); u and v solved together with the consistent tangent.
     Newton,
 }
 

@@ -17,6 +17,7 @@ pub mod linear;
 pub mod momentum;
 pub mod particle_to_grid;
 pub mod particles;
+pub mod planted;
 pub mod pressure;
 pub mod rheology;
 pub mod ridging;

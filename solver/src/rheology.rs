@@ -6,6 +6,7 @@
 //! ratio (1 + sin phi)/(1 - sin phi) wherever Delta exceeds the threshold (Eq. 2.7).
 
 use crate::grid::Grid;
+use crate::planted::{self, Bug};
 use crate::scene::Rheology;
 use crate::strain::Gradients;
 
@@ -20,7 +21,8 @@ pub struct MohrCoulomb {
 
 impl MohrCoulomb {
     pub fn new(r: &Rheology, delta_min: f64) -> MohrCoulomb {
-        MohrCoulomb { sin_phi: r.sin_phi(), delta_floor: r.e0.max(delta_min), tension_cutoff: r.tension_cutoff }
+        let sin_phi = if planted::is(Bug::SinPhiOnePercent) { 1.01 * r.sin_phi() } else { r.sin_phi() };
+        MohrCoulomb { sin_phi, delta_floor: r.e0.max(delta_min), tension_cutoff: r.tension_cutoff }
     }
 
     /// Shear viscosity, Eq. 2.6-2.7 (N s/m).
@@ -42,7 +44,8 @@ impl MohrCoulomb {
     #[inline]
     pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
         let delta = g.delta_centre();
-        let eta = if self.tension_cutoff && eta * delta > p {
+        let tensile = (eta * delta > p) != planted::is(Bug::TensionCutoffInverted);
+        let eta = if self.tension_cutoff && tensile {
             if delta > 0.0 {
                 p / delta
             } else {

@@ -20,6 +20,7 @@ use crate::grid::Grid;
 use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Work};
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
+use crate::planted::{self, Bug};
 use crate::pressure::pressure;
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
@@ -117,7 +118,8 @@ impl Simulation {
             let ua = -d.wind_speed;
             [d.air_drag * d.air_density * ua.abs() * ua, 0.0]
         });
-        let forcing = Forcing { water: [-d.speed, 0.0], water_drag: d.water_drag * d.water_density, air_stress };
+        let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
+        let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let particles = Particles::initial(scene);
         let u = (0..n).map(|k| if mask[k] { 0.0 } else { -d.speed }).collect();
         let state = State {

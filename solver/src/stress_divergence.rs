@@ -14,7 +14,7 @@
 
 use crate::grid::slot;
 use crate::grid::Grid;
-use crate::strain::{Gradients, AX, AY, HOURGLASS, S};
+use crate::strain::{hourglass_factor, Gradients, AX, AY, HOURGLASS, S};
 
 /// Full nodal forces (N) of the stress of every cell: pressure and viscous parts. `fu`, `fv`
 /// are overwritten.
@@ -22,6 +22,7 @@ pub fn nodal_forces(grid: &Grid, p: &[f64], eta: &[f64], u: &[f64], v: &[f64], f
     fu.iter_mut().for_each(|f| *f = 0.0);
     fv.iter_mut().for_each(|f| *f = 0.0);
     let half = 0.5 * grid.dx;
+    let hq = hourglass_factor() * HOURGLASS;
     for i in 0..grid.nx {
         for j in 0..grid.ny {
             let c = grid.cell(i, j);
@@ -32,7 +33,7 @@ pub fn nodal_forces(grid: &Grid, p: &[f64], eta: &[f64], u: &[f64], v: &[f64], f
             let nodes = grid.corners(i, j);
             let g = Gradients::of_cell(grid, i, j, u, v);
             // Hourglass force -e s (u00 - u10 - u01 + u11) / 6, from the scaled g.hu.
-            let (hu, hv) = (g.hu * grid.dx * HOURGLASS, g.hv * grid.dx * HOURGLASS);
+            let (hu, hv) = (g.hu * grid.dx * hq, g.hv * grid.dx * hq);
             let shear = e * (g.uy + g.vx);
             let dxx = e * (g.ux - g.vy);
             for k in 0..4 {
@@ -82,6 +83,9 @@ pub fn viscous_stencil(grid: &Grid, eta: &[f64], stencil: &mut [[f64; 9]]) {
     stencil.iter_mut().for_each(|s| *s = [0.0; 9]);
     let di = [0i32, 1, 0, 1];
     let dj = [0i32, 0, 1, 1];
+    // 1/6 = HOURGLASS^2, written as a division so that the operator's bits do not depend on
+    // how HOURGLASS^2 rounds.
+    let sixth = 6.0 / (hourglass_factor() * hourglass_factor());
     for i in 0..grid.nx {
         for j in 0..grid.ny {
             let e = eta[grid.cell(i, j)];
@@ -91,7 +95,7 @@ pub fn viscous_stencil(grid: &Grid, eta: &[f64], stencil: &mut [[f64; 9]]) {
             let nodes = grid.corners(i, j);
             for a in 0..4 {
                 for b in 0..4 {
-                    let k = (AX[a] * AX[b] + AY[a] * AY[b]) * 0.25 + S[a] * S[b] / 6.0;
+                    let k = (AX[a] * AX[b] + AY[a] * AY[b]) * 0.25 + S[a] * S[b] / sixth;
                     stencil[nodes[a]][slot(di[b] - di[a], dj[b] - dj[a])] += e * k;
                 }
             }

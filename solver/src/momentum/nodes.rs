@@ -4,6 +4,7 @@
 use super::advection::momentum_advection;
 use crate::grid::Grid;
 use crate::particle_to_grid::IceFields;
+use crate::planted::{self, Bug};
 
 /// Per-node quantities that are fixed during one step's momentum solve.
 #[derive(Debug, Clone)]
@@ -63,7 +64,7 @@ impl NodeData {
                 self.mass[n] = density * (sum / count).max(min_thickness);
             }
         }
-        if advection {
+        if advection && !planted::is(Bug::NoMomentumAdvection) {
             momentum_advection(g, self, u, v);
         }
     }

@@ -1,12 +1,14 @@
-//! Properties of random valid small scenes (issue #7), checked after every step:
+//! Properties of random valid small scenes, checked after every step:
+//! - the momentum solve converged (the nonlinear residual below `solver.pseudo_tolerance`);
 //! - every field is finite (node velocities, pressure, viscosity, particles, force);
 //! - ice volume is conserved: |particle volume + outflow - initial| <= 1e-12 initial;
 //! - the grid concentration after ridging is <= 1;
 //! and mirror symmetry: the scene mirrored about the channel's centre line y = width/2 gives the
 //! same Fx and the opposite Fy at every step.
 //!
-//! Scenes: 10 x 6 to 20 x 10 cells of 10 m, any shape, 2-5 steps, 2-8 particles per cell.
-//! PROPTEST_CASES (default 32) sets the number of scenes per property.
+//! Scenes: 10 x 6 to 20 x 10 cells of 10 m, any shape, 3-15 steps, 2-8 particles per cell.
+//! PROPTEST_CASES (default 256) sets the number of scenes per property; failing cases are
+//! persisted in `properties.proptest-regressions` beside this file and replayed first.
 
 use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::{Scene, Simulation};
@@ -19,7 +21,7 @@ const VOLUME_TOLERANCE: f64 = 1e-12;
 const CELL: f64 = 10.0;
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(32);
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(256);
     ProptestConfig { cases, ..ProptestConfig::default() }
 }
 
@@ -48,7 +50,7 @@ fn draw() -> impl Strategy<Value = Draw> {
     let structure = (prop::sample::select(Shape::ALL.to_vec()), 0.0..1.0f64, (0.0..1.0f64, 0.0..1.0f64));
     let ice = ((0.0..1.0f64, 0.0..1.0f64), prop::option::of((0.0..1.0f64, 0.0..1.0f64)));
     let physics = (0.1..4.0f64, 0.3..=1.0f64, 20.0..50.0f64, 0.0..2.0f64);
-    let time = (prop::sample::select(vec![0.25, 0.5, 1.0, 2.0, 5.0]), 2usize..=5, 2.0..8.0f64);
+    let time = (prop::sample::select(vec![0.25, 0.5, 1.0, 2.0, 5.0]), 3usize..=15, 2.0..8.0f64);
     (grid, structure, ice, physics, time).prop_map(
         |((nx, ny), (shape, size, at), (ice_x, ice_y), (thickness, concentration, phi, speed), (dt, steps, ppc))| {
             Draw {
@@ -128,6 +130,13 @@ fn run_checked(scene: &Scene) -> Result<Vec<(f64, f64)>, TestCaseError> {
         let rec = sim.step(&mut state).map_err(|e| TestCaseError::fail(format!("run error: {e}")))?;
         let d = &rec.diagnostics;
         let f = &rec.force;
+        prop_assert!(
+            d.momentum.converged,
+            "momentum solve not converged at step {}: {:?} with residual {:e} m/s",
+            d.step,
+            d.momentum.stop,
+            d.momentum.residual
+        );
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let p = &state.particles;
         prop_assert!(finite(&state.u) && finite(&state.v), "velocity at step {}", d.step);

@@ -254,8 +254,9 @@ fn uniform_flow_moves_particles() -> Result<(), String> {
 /// a uniform ice patch relaxes to the speed where the drags balance,
 /// c_w rho_w (u - V)^2 = c_a rho_a W^2, u = V + W sqrt(c_a rho_a / (c_w rho_w)) along the drift.
 /// Thin ice (0.1 m, A = 0.8: relaxation time M / (2 c_w rho_w |u - V|) ~ 39 s) over 400 s
-/// (ten relaxation times): tolerance 1e-3 relative covers the e^-10 transient and the solver's
-/// 1e-5 m/s tolerance.
+/// (ten relaxation times), with P* = 1 N/m^2 so that the patch's spreading at its edges (a
+/// pressure of ~2e-3 N/m against a drag of ~3 N per node) does not reach its middle:
+/// tolerance 1e-3 relative covers the e^-10 transient and the solver's 1e-5 m/s tolerance.
 fn free_drift_balance() -> Result<(), String> {
     let scene = Scene::default()
         .with_overrides(&[
@@ -268,6 +269,7 @@ fn free_drift_balance() -> Result<(), String> {
             "ice.x_min=400",
             "ice.x_max=760",
             "ice.thickness=0.1",
+            "rheology.p_star=1",
             "ice.particles_per_cell=9",
             "drift.wind_speed=10",
             "time.dt=10",

@@ -8,6 +8,7 @@ pub mod gci;
 pub mod golden;
 pub mod grid_convergence;
 pub mod hard_cases;
+pub mod jam;
 pub mod kulluk;
 pub mod mass_conservation;
 pub mod mirror_symmetry;

@@ -157,6 +157,7 @@ fn stages(c: &mut Criterion) {
             settings: &settings,
             dt,
             pressure: &f.sim.pressure,
+            shock_viscosity: &f.sim.shock_viscosity,
             nodes: &f.sim.nodes,
             forcing: f.sim.forcing,
             u_old: &f.u_old,

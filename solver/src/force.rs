@@ -10,6 +10,7 @@
 use crate::grid::Grid;
 use crate::rheology::{Gradients, MohrCoulomb};
 use crate::scene::Structure;
+use crate::shock_viscosity;
 use crate::structure;
 
 /// One sample of the force history.
@@ -49,7 +50,8 @@ pub fn face_line(grid: &Grid, s: &Structure) -> (usize, std::ops::Range<usize>) 
     (col, lo..hi.max(lo + 1))
 }
 
-/// Method (b) and the largest stress next to the structure.
+/// Method (b) and the largest stress next to the structure, from the stress of the rheology
+/// and the shock viscosity `zeta` (see [`crate::shock_viscosity`]).
 #[allow(clippy::too_many_arguments)]
 pub fn line_force_and_max_stress(
     grid: &Grid,
@@ -58,12 +60,19 @@ pub fn line_force_and_max_stress(
     mask: &[bool],
     p: &[f64],
     eta: &[f64],
+    zeta: &[f64],
     u: &[f64],
     v: &[f64],
 ) -> (f64, f64, f64) {
+    // The rheology's stress plus the isotropic shock-viscosity stress q (compressive).
     let stress = |i: usize, j: usize| {
         let c = grid.cell(i, j);
-        mc.stress(p[c], eta[c], &Gradients::of_cell(grid, i, j, u, v))
+        let g = Gradients::of_cell(grid, i, j, u, v);
+        let mut s = mc.stress(p[c], eta[c], &g);
+        let q = shock_viscosity::stress(zeta[c], &g);
+        s.xx -= q;
+        s.yy -= q;
+        s
     };
     let (mut fx, mut fy) = (0.0, 0.0);
     for s in structures {

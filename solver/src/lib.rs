@@ -19,6 +19,7 @@ pub mod rheology;
 pub mod ridging;
 pub mod scene;
 pub mod settings;
+pub mod shock_viscosity;
 pub mod simulation;
 pub mod stress_divergence;
 pub mod structure;

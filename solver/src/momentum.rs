@@ -21,6 +21,7 @@ use crate::grid::Grid;
 use crate::linear::{banded, sor, LinearOutcome, NodeSystem, StopReason};
 use crate::rheology::{viscosities, MohrCoulomb};
 use crate::settings::{LinearMethod, NonlinearMethod, SolverSettings};
+use crate::shock_viscosity;
 use crate::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component, CENTRE};
 
 /// Per-node quantities that are fixed during one step's momentum solve.
@@ -107,6 +108,8 @@ pub struct Momentum<'a> {
     pub settings: &'a SolverSettings,
     pub dt: f64,
     pub pressure: &'a [f64],
+    /// Shock-viscosity coefficient zeta per cell (N s/m), see [`crate::shock_viscosity`].
+    pub shock_viscosity: &'a [f64],
     pub nodes: &'a NodeData,
     pub forcing: Forcing,
     pub u_old: &'a [f64],
@@ -155,6 +158,7 @@ impl<'a> Momentum<'a> {
         let g = self.grid;
         viscosities(g, self.rheology, self.pressure, u, v, eta);
         nodal_forces(g, self.pressure, eta, u, v, &mut work.fu, &mut work.fv);
+        shock_viscosity::add_forces(g, self.shock_viscosity, u, v, &mut work.fu, &mut work.fv);
         let nd = self.nodes;
         let [wx, wy] = self.forcing.water;
         let [ax, ay] = self.forcing.air_stress.unwrap_or([0.0; 2]);
@@ -205,6 +209,8 @@ impl<'a> Momentum<'a> {
         let g = self.grid;
         let nd = self.nodes;
         explicit_forces(g, self.pressure, eta, u, v, comp, &mut work.expl);
+        // The shock viscosity lagged on the latest iterate (a Picard step, like eta here).
+        shock_viscosity::add_component_forces(g, self.shock_viscosity, u, v, comp == Component::U, &mut work.expl);
         let (old, adv, fixed, w, air) = match comp {
             Component::U => (
                 self.u_old,

@@ -17,6 +17,7 @@
 use crate::linear::banded::BandMatrix;
 use crate::momentum::{active_columns, stalled, Momentum, MomentumReport, NotPositiveDefinite, Work};
 use crate::rheology::{Gradients, HOURGLASS};
+use crate::shock_viscosity;
 
 /// Corner signs as in [`crate::stress_divergence`].
 const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
@@ -155,6 +156,7 @@ pub fn solve(
     let stride = g.ny + 1;
     let bw = 2 * (stride + 1) + 1;
     let b = strain_operator(g.dx);
+    let bdiv = shock_viscosity::divergence_operator(g.dx);
     let area = g.cell_area();
     let floor = m.rheology.delta_floor;
     let sin_phi = m.rheology.sin_phi;
@@ -214,7 +216,11 @@ pub fn solve(
                 }
                 let corners = g.corners(i, j);
                 let dofs: [usize; 8] = std::array::from_fn(|k| 2 * corners[k % 4] + k / 4);
-                let e = strain_vector(&Gradients::of_cell(g, i, j, u, v));
+                let grad = Gradients::of_cell(g, i, j, u, v);
+                let e = strain_vector(&grad);
+                // Shock viscosity: zeta B_div^T B_div where the cell is compressed.
+                let zq = m.shock_viscosity[c];
+                let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
                 let t = tangent(&e, &dual[c], floor);
                 let mut tb = [[0.0; 8]; 4];
                 for r in 0..4 {
@@ -231,7 +237,8 @@ pub fn solve(
                         if fixed(dofs[bb]) || dofs[bb] > dofs[a] {
                             continue;
                         }
-                        let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>();
+                        let val: f64 =
+                            scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
                         if val != 0.0 {
                             h.add(dofs[a] - base, dofs[bb] - base, val);
                         }
@@ -330,7 +337,8 @@ pub fn potential_change(
                 continue;
             }
             let corners = g.corners(i, j);
-            let e = strain_vector(&Gradients::of_cell(g, i, j, u, v));
+            let grad = Gradients::of_cell(g, i, j, u, v);
+            let e = strain_vector(&grad);
             let mut ed = [0.0; 4];
             let mut div = 0.0;
             for k in 0..8 {
@@ -345,6 +353,11 @@ pub fn potential_change(
             }
             let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
             total += area * (p * sin_phi * (psi(norm4(&e1), floor) - psi(norm4(&e), floor)) - p * div);
+            let zq = m.shock_viscosity[c];
+            if zq > 0.0 {
+                let d0 = shock_viscosity::divergence(&grad);
+                total += area * 0.5 * zq * ((d0 + div).min(0.0).powi(2) - d0.min(0.0).powi(2));
+            }
         }
     }
     total

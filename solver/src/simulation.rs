@@ -23,6 +23,7 @@ use crate::pressure::pressure;
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
+use crate::shock_viscosity;
 use crate::structure;
 
 /// A step whose nonlinear loop ends with a scaled residual above this (m/s) is not merely
@@ -97,6 +98,8 @@ pub struct Simulation {
     pub forcing: Forcing,
     pub fields: IceFields,
     pub pressure: Vec<f64>,
+    /// Shock-viscosity coefficient per cell (N s/m), see [`crate::shock_viscosity`].
+    pub shock_viscosity: Vec<f64>,
     /// Viscosity from the latest velocities (N s/m).
     pub eta: Vec<f64>,
     work: Work,
@@ -154,6 +157,7 @@ impl Simulation {
             forcing,
             fields: IceFields::zeros(&grid),
             pressure: vec![0.0; grid.cells()],
+            shock_viscosity: vec![0.0; grid.cells()],
             eta: vec![0.0; grid.cells()],
             work: Work::new(&grid),
             grid,
@@ -196,6 +200,15 @@ impl Simulation {
             let (i, j) = g.cell_ij(c);
             return Err(nonfinite("pressure", "pressure", format!("cell ({i}, {j})")));
         }
+        shock_viscosity::coefficients(
+            &g,
+            &self.scene.rheology,
+            self.scene.ice.density,
+            self.scene.solver.shock_viscosity,
+            &self.fields,
+            &self.pressure,
+            &mut self.shock_viscosity,
+        );
         times.pressure = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -206,6 +219,7 @@ impl Simulation {
             settings: &self.scene.solver,
             dt,
             pressure: &self.pressure,
+            shock_viscosity: &self.shock_viscosity,
             nodes: &self.nodes,
             forcing: self.forcing,
             u_old: &state.u.clone(),
@@ -248,6 +262,7 @@ impl Simulation {
             &self.mask,
             &self.pressure,
             &self.eta,
+            &self.shock_viscosity,
             &state.u,
             &state.v,
         );

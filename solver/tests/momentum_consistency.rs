@@ -30,6 +30,7 @@ fn residual_is_the_gradient_of_the_step_potential() {
         settings: &sim.scene.solver,
         dt: sim.scene.time.dt,
         pressure: &sim.pressure,
+        shock_viscosity: &sim.shock_viscosity,
         nodes: &sim.nodes,
         forcing: sim.forcing,
         u_old: &u_old,
@@ -61,6 +62,14 @@ fn residual_is_the_gradient_of_the_step_potential() {
             }
         })
         .collect();
+    // The shock viscosity is part of the potential being checked: some cells carry it.
+    let compressed = (0..g.nx)
+        .flat_map(|i| (0..g.ny).map(move |j| (i, j)))
+        .filter(|&(i, j)| {
+            sim.shock_viscosity[g.cell(i, j)] > 0.0 && Gradients::of_cell(&g, i, j, &u, &v).divergence() < 0.0
+        })
+        .count();
+    assert!(compressed > 0, "no compressed cell with shock viscosity");
     let slope: f64 = (0..g.nodes()).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
     let t = 1e-6;
     let f = sim.rheology.delta_floor;
@@ -91,4 +100,28 @@ fn stress_forces_do_work_equal_to_minus_the_stress_power() {
         }
     }
     assert!((work + power).abs() <= 1e-12 * magnitude, "work {work:e} + power {power:e}");
+}
+
+#[test]
+fn shock_viscosity_forces_do_work_equal_to_minus_its_power() {
+    // q = zeta max(-div u, 0) is an extra pressure: its nodal forces do work q div u per unit
+    // area (negative: it resists compression), to round-off.
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
+    icepic_solver::shock_viscosity::add_forces(&g, &sim.shock_viscosity, &state.u, &state.v, &mut fu, &mut fv);
+    let work: f64 = (0..g.nodes()).map(|n| fu[n] * state.u[n] + fv[n] * state.v[n]).sum();
+    let (mut power, mut magnitude) = (0.0, 0.0);
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let gr = Gradients::of_cell(&g, i, j, &state.u, &state.v);
+            let q = icepic_solver::shock_viscosity::stress(sim.shock_viscosity[g.cell(i, j)], &gr);
+            let term = g.cell_area() * q * gr.divergence();
+            power += term;
+            magnitude += term.abs();
+        }
+    }
+    assert!(magnitude > 0.0, "the run has no compressing cell");
+    assert!(power < 0.0);
+    assert!((work - power).abs() <= 1e-12 * magnitude, "work {work:e} vs q div u {power:e}");
 }

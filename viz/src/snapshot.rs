@@ -53,7 +53,7 @@ pub struct FieldSnapshot {
 impl FieldSnapshot {
     /// The fields after `sim.step(state)`: the stress is that of the step's final velocities and
     /// viscosities, evaluated as the solver's face-line force does (`MohrCoulomb::stress` with
-    /// the tension cut-off).
+    /// the tension cut-off, plus the shock viscosity's stress).
     pub fn capture(sim: &Simulation, state: &State) -> FieldSnapshot {
         let g = sim.grid;
         let mut sigma_xx = vec![0.0; g.cells()];
@@ -62,7 +62,8 @@ impl FieldSnapshot {
                 let c = g.cell(i, j);
                 if sim.pressure[c] > 0.0 {
                     let grads = Gradients::of_cell(&g, i, j, &state.u, &state.v);
-                    sigma_xx[c] = -sim.rheology.stress(sim.pressure[c], sim.eta[c], &grads).xx;
+                    sigma_xx[c] = -sim.rheology.stress(sim.pressure[c], sim.eta[c], &grads).xx
+                        + icepic_solver::shock_viscosity::stress(sim.shock_viscosity[c], &grads);
                 }
             }
         }

@@ -4,10 +4,11 @@
 //!
 //! Backward Euler of Eq. 2.1 with p fixed over the step is the minimum of a convex potential
 //!   Phi(u) = sum_nodes A_n [ M |u - u^n|^2 / (2 dt) + (M adv^n) . u + (c_w rho_w / 3) |u - U_w|^3
-//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u ],
+//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u + zeta_c min(div u, 0)^2 / 2 ],
 //! with psi(D) = p sin(phi) D^2 / (2 f) for D < f and p sin(phi) (D - f/2) above, f the floor
-//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7, and grad Phi is the residual of
-//! [`Momentum::residual`]. Each iteration solves the tangent system H d = -grad Phi (u and v
+//! max(e0, delta_min), and zeta_c the shock viscosity ([`crate::shock_viscosity`]; its tangent
+//! is zeta B_div^T B_div in compressed cells): psi'(D)/D is exactly eta of Eq. 2.6-2.7, and
+//! grad Phi is the residual of [`Momentum::residual`]. Each iteration solves the tangent system H d = -grad Phi (u and v
 //! together, banded Cholesky: H is symmetric positive definite because M/dt > 0), then
 //! backtracks d until Phi decreases enough (Armijo, factor 1e-4), which makes the iteration
 //! globally convergent for this convex problem. The plastic tangent eta (I - n n^T) has no

@@ -31,9 +31,18 @@
 //! over the step like p (so the step stays the minimum of a convex potential: q adds
 //! zeta min(div u, 0)^2 / 2 per unit area, see [`crate::newton`]).
 //!
-//! c_q (`solver.shock_viscosity`) is a numerical choice; 0 turns the term off (the paper's
-//! scheme). See `solver/src/shock_viscosity.rs` callers and the README for the measured
-//! effect on the one-dimensional jam.
+//! c_q (`solver.shock_viscosity`, default 1) is a numerical choice; 0 turns the term off (the
+//! paper's scheme). On the one-dimensional jam (`harness/src/jam.rs`) c_q = 1 brings the mean
+//! wall force from 8.5 % below the model's exact jam to within 1.2 % on 20, 10 and 5 m cells,
+//! the arrested concentration from 0.896 to 0.878-0.881 (exact 0.8745 without the
+//! consolidation behind the front) and the ringing from 6-19 % to 2-5 %; c_q = 2 gives the same
+//! force to 1 %.
+//!
+//! Where it enters: the residual's stress forces ([`add_forces`], so also the mask reaction of
+//! [`crate::force`]), Newton's potential (zeta min(div u, 0)^2 / 2 per unit area) and tangent
+//! (zeta B_div^T B_div in compressed cells) in [`crate::newton`], the Zhang-Hibler right-hand
+//! side lagged on the latest iterate ([`add_component_forces`]), and the face-line stress of
+//! method (b).
 
 use crate::grid::Grid;
 use crate::particle_to_grid::IceFields;

@@ -262,8 +262,11 @@ pub struct ModelJamState {
 pub struct ModelJam {
     pub parameters: JamParameters,
     pub history: Vec<ModelJamState>,
-    /// Time at which the block is used up (s); `INFINITY` if not within the duration.
+    /// Time at which the block is used up or stopped (s); `INFINITY` if not within the
+    /// duration.
     pub arrival_time: f64,
+    /// Length of ice at rest from then on (m): the jam, plus the block if it stopped.
+    pub final_length: f64,
 }
 
 impl ModelJam {
@@ -300,7 +303,9 @@ impl ModelJam {
             let k4 = rate(add(y, k3, h))?;
             let next: [f64; 3] = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
             t = k as f64 * h;
-            // The block is used up (or stopped) within this step: the front has arrived.
+            // The block is used up (the front has reached its upstream end) or stopped by the
+            // stress it carries (dense ice: its yield stress exceeds what the drag and its
+            // momentum can push through); either way all the ice is at rest from then on.
             if next[1] - next[0] <= 0.0 || next[2] <= 0.0 {
                 arrival_time = t;
                 break;
@@ -309,7 +314,8 @@ impl ModelJam {
             history.push(state(t, y)?);
         }
         let _ = t;
-        Ok(ModelJam { parameters: *p, history, arrival_time })
+        let final_length = y[1].max(y[0]);
+        Ok(ModelJam { parameters: *p, history, arrival_time, final_length })
     }
 
     /// The state at time t, linearly interpolated (the last state after the arrival).
@@ -332,14 +338,15 @@ impl ModelJam {
         }
     }
 
-    /// Force on the wall per unit width (N/m).
+    /// Force on the wall per unit width (N/m): sigma_1 plus the drag on the arrested zone while
+    /// the front runs, the drag on all the ice at rest after the arrival.
     pub fn wall_force_per_width(&self, t: f64) -> f64 {
-        let s = self.at(t);
-        let drag = self.parameters.drag_on_arrested_ice() * s.front;
+        let tau = self.parameters.drag_on_arrested_ice();
         if t < self.arrival_time {
-            s.front_stress + drag
+            let s = self.at(t);
+            s.front_stress + tau * s.front
         } else {
-            drag
+            tau * self.final_length
         }
     }
 

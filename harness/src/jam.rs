@@ -30,12 +30,19 @@
 //! wall over the arrested length L(t) = U_s t:
 //!   F(t) = sigma_1 + c_w rho_w V^2 U_s t,                      t < t*,
 //! where t* = L0 / (V + U_s) is when the front meets the strip's upstream end (which drifts at
-//! V toward the wall from L0, the initial strip length). After that no ice arrives; the ice is
-//! compacted to A1 and cannot expand under the drag that pushes it against the wall (the drag
-//! needs at most c_w rho_w V^2 L* < sigma_1 of it), so it stays where it is and
-//!   F = c_w rho_w V^2 L*,  L* = U_s t* = A0 L0 / A1,           t > t*.
-//! Global check: the ice's momentum balance, -F + drag on the arrested ice + rate at which
-//! moving ice is stopped (rho_i h A0 V (V + U_s)), gives the same F.
+//! V toward the wall from L0, the initial strip length). After that no ice arrives and the
+//! steady force is the drag on all the ice at rest, F = c_w rho_w V^2 L_f. For rigid arrested
+//! ice L_f = L* = U_s t* = A0 L0 / A1 ([`Jam`]). But ice at rest in this rheology (zeta = 0,
+//! Eq. 2.4) carries at least the stress (1 - sin phi) p(A): below that it must diverge. At
+//! rest, equilibrium gives sigma = tau s at a distance s from the jam's free upstream end, so
+//! the ice relaxes (expands toward the upstream end, never compacts further) to
+//!   A(s) = min(A_c, A_y(s)),  (1 - sin phi) p(A_y) = tau s,
+//! A_c its compacted concentration, with the total ice area fixed: L_f = s at the wall
+//! ([`relaxed_length`]; the paper's values: L_f = 347 m against L* = 329 m, F 5.6 % above
+//! tau L*). [`ModelJam`] gives that relaxed steady value after the arrival; the relaxation
+//! itself (drag-limited, slow) is not modelled.
+//! Global check while the front runs: the ice's momentum balance, -F + drag on the arrested
+//! ice + rate at which moving ice is stopped (rho_i h A0 V (V + U_s)), gives the same F.
 //!
 //! What the exact solution leaves out, all small against what it keeps:
 //! - Consolidation: the stress behind the front grows toward the wall (by tau L, up to 20 % of
@@ -265,8 +272,10 @@ pub struct ModelJam {
     /// Time at which the block is used up or stopped (s); `INFINITY` if not within the
     /// duration.
     pub arrival_time: f64,
-    /// Length of ice at rest from then on (m): the jam, plus the block if it stopped.
+    /// Length of ice at rest at the arrival (m): the jam, plus the block if it stopped.
     pub final_length: f64,
+    /// Its length in the relaxed steady state ([`relaxed_length`]) (m).
+    pub relaxed_length: f64,
 }
 
 impl ModelJam {
@@ -315,7 +324,9 @@ impl ModelJam {
         }
         let _ = t;
         let final_length = y[1].max(y[0]);
-        Ok(ModelJam { parameters: *p, history, arrival_time, final_length })
+        let mut jam = ModelJam { parameters: *p, history, arrival_time, final_length, relaxed_length: final_length };
+        jam.relaxed_length = relaxed_length(p, &jam.compacted_profile());
+        Ok(jam)
     }
 
     /// The state at time t, linearly interpolated (the last state after the arrival).
@@ -339,20 +350,63 @@ impl ModelJam {
     }
 
     /// Force on the wall per unit width (N/m): sigma_1 plus the drag on the arrested zone while
-    /// the front runs, the drag on all the ice at rest after the arrival.
+    /// the front runs; after the arrival, the drag on all the ice at rest in its relaxed steady
+    /// state (module docs; the relaxation transient is not modelled).
     pub fn wall_force_per_width(&self, t: f64) -> f64 {
         let tau = self.parameters.drag_on_arrested_ice();
         if t < self.arrival_time {
             let s = self.at(t);
             s.front_stress + tau * s.front
         } else {
-            tau * self.final_length
+            tau * self.relaxed_length
         }
+    }
+
+    /// The ice at rest after the arrival as (ice area per unit width from the wall, compacted
+    /// concentration) segments: the jam in the order it was arrested (A1 at the time), then
+    /// the block at A0 if it was stopped before being used up.
+    fn compacted_profile(&self) -> Vec<(f64, f64)> {
+        let mut out = Vec::with_capacity(self.history.len() + 1);
+        for w in self.history.windows(2) {
+            let area = 0.5 * (w[0].jam_concentration + w[1].jam_concentration) * (w[1].front - w[0].front);
+            out.push((area, w[1].jam_concentration));
+        }
+        if let Some(last) = self.history.last() {
+            let block = self.parameters.concentration * (last.edge - last.front).max(0.0);
+            if block > 0.0 {
+                out.push((block, self.parameters.concentration));
+            }
+        }
+        out
     }
 
     pub fn wall_force(&self, t: f64) -> f64 {
         self.wall_force_per_width(t) * self.parameters.width
     }
+}
+
+/// Length (m) of ice at rest against the wall once it has relaxed to the least stress the
+/// rheology allows (module docs): `profile` lists (area per unit width, compacted
+/// concentration) from the wall outward. Integrated from the free upstream end toward the
+/// wall in the material coordinate m (area from the wall): ds/dm = 1/A, A = min(A_c(m),
+/// A_y(s)). The tail where A_y < 1/2 (the first tenths of a metre) is left out: it spreads
+/// ever thinner (p > 0 for any A > 0) and holds a negligible area.
+pub fn relaxed_length(p: &JamParameters, profile: &[(f64, f64)]) -> f64 {
+    let tau = p.drag_on_arrested_ice();
+    let lower = (1.0 - p.sin_phi()) * p.p_star * p.thickness;
+    let yield_concentration = |s: f64| 1.0 + (tau * s / lower).ln() / p.k;
+    let mut s = lower * (-p.k * 0.5).exp() / tau;
+    const STEPS_PER_SEGMENT: usize = 64;
+    for &(area, compacted) in profile.iter().rev() {
+        let dm = area / STEPS_PER_SEGMENT as f64;
+        for _ in 0..STEPS_PER_SEGMENT {
+            // Midpoint in s for the step's concentration.
+            let a = compacted.min(yield_concentration(s));
+            let mid = s + 0.5 * dm / a;
+            s += dm / compacted.min(yield_concentration(mid));
+        }
+    }
+    s
 }
 
 /// Grid, particles and time step of a jam run.
@@ -405,6 +459,10 @@ pub struct JamSample {
     pub front: f64,
     /// Mean concentration of the arrested zone (see [`arrested_concentration`]).
     pub jam_concentration: f64,
+    /// Speed of the incoming ice toward the wall (m/s): -u at the node on the channel's centre
+    /// line half way between the front and the strip's upstream end (the last column above
+    /// A0 / 2).
+    pub incoming_speed: f64,
 }
 
 /// The column means of the concentration, from the wall's column on.
@@ -505,11 +563,15 @@ pub fn compare(
                     Ok(rec) => {
                         let cols = column_means(&sim.fields, nx, ny);
                         let front = front_from_field(&cols, r.cell_size, p.width, a_mid);
+                        let edge = (0..nx).rev().find(|&i| cols[i] > 0.5 * p.concentration).unwrap_or(0);
+                        let at_front = ((p.width + front) / r.cell_size).round() as usize;
+                        let ahead = ((at_front + edge.max(at_front)) / 2).min(nx);
                         samples.push(JamSample {
                             t: rec.force.t,
                             fx: rec.force.fx,
                             front,
                             jam_concentration: arrested_concentration(&cols, r.cell_size, p.width, front),
+                            incoming_speed: -state.u[sim.grid.node(ahead, ny / 2)],
                         });
                     }
                 }
@@ -639,6 +701,19 @@ mod tests {
         assert!(m.wall_force(50.0) < m.wall_force(10.0));
         let j = Jam::solve(&p).unwrap();
         assert!(j.wall_force(50.0) > j.wall_force(10.0));
+    }
+
+    #[test]
+    fn relaxed_jam_is_longer_than_the_compacted_one() {
+        // Paper values, A_c = A1 = 0.8765 over the 288 m^2 per metre of ice: the relaxed length
+        // is 347.0 m (an independent fine Euler integration gave 346.99 m) against A0 L0 / A1 =
+        // 328.6 m; half a metre covers the discretisation of either.
+        let p = JamParameters::paper();
+        let l = relaxed_length(&p, &[(288.0, 0.8765)]);
+        assert!((l - 347.0).abs() < 0.5, "L_f = {l}");
+        // Ice that would carry less than its lower yield stress only where it is: a short
+        // jam (tau L small) relaxes everywhere and is much longer.
+        assert!(relaxed_length(&p, &[(10.0, 0.8765)]) > 10.0 / 0.8765);
     }
 
     #[test]

@@ -46,8 +46,8 @@
 
 use crate::grid::Grid;
 use crate::particle_to_grid::IceFields;
-use crate::rheology::Gradients;
 use crate::scene::Rheology;
+use crate::strain::Gradients;
 
 /// Corner signs as in [`crate::stress_divergence`].
 const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];

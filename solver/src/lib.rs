@@ -23,6 +23,7 @@ pub mod rheology;
 pub mod ridging;
 pub mod scene;
 pub mod settings;
+pub mod shock_viscosity;
 pub mod simulation;
 pub mod strain;
 pub mod stress_divergence;

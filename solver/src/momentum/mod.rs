@@ -48,6 +48,8 @@ pub struct Momentum<'a> {
     pub settings: &'a SolverSettings,
     pub dt: f64,
     pub pressure: &'a [f64],
+    /// Shock-viscosity coefficient zeta per cell (N s/m), see [`crate::shock_viscosity`].
+    pub shock_viscosity: &'a [f64],
     pub nodes: &'a NodeData,
     pub forcing: Forcing,
     pub u_old: &'a [f64],

@@ -28,6 +28,7 @@ impl Momentum<'_> {
         let g = self.grid;
         viscosities(g, self.rheology, self.pressure, u, v, eta);
         nodal_forces(g, self.pressure, eta, u, v, &mut work.fu, &mut work.fv);
+        crate::shock_viscosity::add_forces(g, self.shock_viscosity, u, v, &mut work.fu, &mut work.fv);
         let nd = self.nodes;
         let [wx, wy] = self.forcing.water;
         let [ax, ay] = self.forcing.air_stress.unwrap_or([0.0; 2]);

@@ -129,6 +129,8 @@ fn assemble(
     let g = m.grid;
     let nd = m.nodes;
     explicit_forces(g, m.pressure, eta, u, v, comp, &mut work.expl);
+    // The shock viscosity lagged on the latest iterate (a Picard step, like eta here).
+    crate::shock_viscosity::add_component_forces(g, m.shock_viscosity, u, v, comp == Component::U, &mut work.expl);
     let (old, adv, fixed, w, air) = match comp {
         Component::U => {
             (m.u_old, &nd.adv_u, &nd.fixed_u, m.forcing.water[0], m.forcing.air_stress.map_or(0.0, |a| a[0]))

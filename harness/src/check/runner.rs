@@ -2,10 +2,10 @@
 //! keeps whatever a check needs (forces, diagnostics, or its own per-step observations) and turns
 //! a failed run into data instead of a panic.
 
-use std::time::Instant;
+use std::ops::ControlFlow;
 
 use icepic_solver::simulation::StepRecord;
-use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, State, StepDiagnostics, Summary};
+use icepic_solver::{ForceSample, Scene, Simulation, State, StepDiagnostics, Summary};
 use serde::{Deserialize, Serialize};
 
 use crate::force_metrics;
@@ -77,6 +77,7 @@ pub struct Run {
     pub forces: Vec<ForceSample>,
     pub diagnostics: Vec<StepDiagnostics>,
     pub summary: Summary,
+    /// The ice volume at t = 0 (m^3); 0 when the run did not complete a step.
     pub initial_volume: f64,
     /// Why the run stopped early, if it did (a non-finite value, a bad scene).
     pub error: Option<String>,
@@ -117,46 +118,25 @@ pub fn run(scene: &Scene) -> Run {
 
 /// Run a scene, calling `observe(sim, state, record)` after every step.
 pub fn run_observed(scene: &Scene, mut observe: impl FnMut(&Simulation, &State, &StepRecord)) -> Run {
-    let clock = Instant::now();
-    let mut out = RunOutput::default();
-    let mut run = Run {
-        scene: scene.clone(),
-        forces: Vec::new(),
-        diagnostics: Vec::new(),
-        summary: Summary::default(),
-        initial_volume: 0.0,
-        error: None,
-        wall_seconds: 0.0,
+    let mut initial_volume = 0.0;
+    let result = Simulation::run_with(scene, |sim, state, rec| {
+        initial_volume = state.initial_volume;
+        observe(sim, state, rec);
+        ControlFlow::Continue(())
+    });
+    let (out, error) = match result {
+        Ok(out) => (out, None),
+        Err(stopped) => (stopped.output, Some(stopped.error.to_string())),
     };
-    match Simulation::new(scene) {
-        Err(e) => run.error = Some(e.to_string()),
-        Ok((mut sim, mut state)) => {
-            run.initial_volume = state.initial_volume;
-            for _ in 0..scene.steps() {
-                match sim.step(&mut state) {
-                    Ok(rec) => {
-                        observe(&sim, &state, &rec);
-                        out.forces.push(rec.force);
-                        out.diagnostics.push(rec.diagnostics);
-                    }
-                    Err(e) => {
-                        run.error = Some(short_error(&e));
-                        break;
-                    }
-                }
-            }
-        }
+    Run {
+        scene: scene.clone(),
+        forces: out.forces,
+        diagnostics: out.diagnostics,
+        wall_seconds: out.summary.wall_seconds,
+        summary: out.summary,
+        initial_volume,
+        error,
     }
-    run.wall_seconds = clock.elapsed().as_secs_f64();
-    out.summary = Summary::of(&out, run.initial_volume, run.wall_seconds);
-    run.summary = out.summary;
-    run.forces = out.forces;
-    run.diagnostics = out.diagnostics;
-    run
-}
-
-fn short_error(e: &RunError) -> String {
-    e.to_string()
 }
 
 /// Quantiles of a sample (sorted copy); `q` in [0, 1], nearest-rank.

@@ -70,6 +70,8 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let w0 = 0.0 - uw;
     let mut w_be = w0;
     let mut time = 0.0;
+    // A hand-written step loop, not `Simulation::run_with`: the ice starts at rest, not at the
+    // scene's initial state (moving with the current).
     match Simulation::new(&scene) {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {

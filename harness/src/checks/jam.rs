@@ -64,6 +64,8 @@
 //! - The structure's nodes: the model's force leaves out the drag on the half cell beside the
 //!   face that belongs to the masked nodes (c_w rho_w V^2 dx / 2, 0.3 % of F at 10 m).
 
+use std::ops::ControlFlow;
+
 use icepic_solver::particle_to_grid::IceFields;
 use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::{Scene, Simulation};
@@ -550,34 +552,22 @@ pub fn compare(
     let (nx, ny) = s.cells();
     let a_mid = 0.5 * (p.concentration + model.at(0.0).jam_concentration.min(1.0));
     let mut samples = Vec::new();
-    let mut error = None;
-    match Simulation::new(&s) {
-        Err(e) => error = Some(e.to_string()),
-        Ok((mut sim, mut state)) => {
-            for _ in 0..s.steps() {
-                match sim.step(&mut state) {
-                    Err(e) => {
-                        error = Some(e.to_string());
-                        break;
-                    }
-                    Ok(rec) => {
-                        let cols = column_means(&sim.fields, nx, ny);
-                        let front = front_from_field(&cols, r.cell_size, p.width, a_mid);
-                        let edge = (0..nx).rev().find(|&i| cols[i] > 0.5 * p.concentration).unwrap_or(0);
-                        let at_front = ((p.width + front) / r.cell_size).round() as usize;
-                        let ahead = ((at_front + edge.max(at_front)) / 2).min(nx);
-                        samples.push(JamSample {
-                            t: rec.force.t,
-                            fx: rec.force.fx,
-                            front,
-                            jam_concentration: arrested_concentration(&cols, r.cell_size, p.width, front),
-                            incoming_speed: -state.u[sim.grid.node(ahead, ny / 2)],
-                        });
-                    }
-                }
-            }
-        }
-    }
+    let run = Simulation::run_with(&s, |sim, state, rec| {
+        let cols = column_means(&sim.fields, nx, ny);
+        let front = front_from_field(&cols, r.cell_size, p.width, a_mid);
+        let edge = (0..nx).rev().find(|&i| cols[i] > 0.5 * p.concentration).unwrap_or(0);
+        let at_front = ((p.width + front) / r.cell_size).round() as usize;
+        let ahead = ((at_front + edge.max(at_front)) / 2).min(nx);
+        samples.push(JamSample {
+            t: rec.force.t,
+            fx: rec.force.fx,
+            front,
+            jam_concentration: arrested_concentration(&cols, r.cell_size, p.width, front),
+            incoming_speed: -state.u[sim.grid.node(ahead, ny / 2)],
+        });
+        ControlFlow::Continue(())
+    });
+    let error = run.err().map(|stopped| stopped.error.to_string());
     let inside: Vec<&JamSample> = samples.iter().filter(|q| q.t >= window.0 && q.t <= window.1).collect();
     let count = inside.len().max(1) as f64;
     let mean = |f: &dyn Fn(&JamSample) -> f64| inside.iter().map(|q| f(q)).sum::<f64>() / count;

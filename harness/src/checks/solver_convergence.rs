@@ -11,6 +11,8 @@
 //! - `hard_steps`: the residual histories of the step of the peak force and of the first step
 //!   with packed ice at the structure end below the tolerance.
 
+use std::ops::ControlFlow;
+
 use icepic_solver::{Scene, Simulation};
 use serde::{Deserialize, Serialize};
 
@@ -232,24 +234,25 @@ pub const PACKED: f64 = 0.98;
 /// Residual histories of the step of the peak force and of the first step with packed ice
 /// (concentration >= [`PACKED`]) in a cell touching the structure.
 pub fn hard_steps(scene: &Scene) -> Result<Vec<StepHistory>, String> {
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
     let mut packed: Option<StepHistory> = None;
     let mut best: Option<(f64, StepHistory)> = None;
-    for _ in 0..scene.steps() {
-        let rec = sim.step(&mut state).map_err(|e| e.to_string())?;
+    Simulation::run_with(scene, |sim, _, rec| {
         let history = |label: &str| StepHistory {
             label: label.into(),
             step: rec.diagnostics.step,
             t: rec.force.t,
             residual: rec.diagnostics.momentum.residual_history.clone(),
         };
-        if packed.is_none() && packed_at_structure(&sim) {
+        if packed.is_none() && packed_at_structure(sim) {
             packed = Some(history("first step with packed ice (A >= 0.98) at the structure"));
         }
+        // The peak's step: the first of the largest Fx, as force_metrics::peak_fx.
         if best.as_ref().is_none_or(|(f, _)| rec.force.fx > *f) {
             best = Some((rec.force.fx, history("step of the peak force")));
         }
-    }
+        ControlFlow::Continue(())
+    })
+    .map_err(|stopped| stopped.error.to_string())?;
     Ok(best.map(|b| b.1).into_iter().chain(packed).collect())
 }
 

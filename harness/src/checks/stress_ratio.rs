@@ -22,6 +22,8 @@
 //!   sigma_xx / sigma_yy = Kp (not only the principal ratio). The wall is a square structure as
 //!   wide as the channel (allowed: its outline touches both walls), 10 m cells.
 
+use std::ops::ControlFlow;
+
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation, State};
@@ -156,7 +158,8 @@ fn eta_from(sim: &Simulation, mc: &MohrCoulomb, u: &[f64], v: &[f64], i: usize, 
 }
 
 /// The step from `state` taken with at most `k` pseudo-iterations, on a copy; returns the new
-/// state and the simulation that took it (its pressure is the step's).
+/// state and the simulation that took it (its pressure is the step's). One step from a given
+/// state, not a run: `Simulation::step` itself rather than `run_with`.
 fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, State, u32, bool, f64), String> {
     let scene = runner::set(scene, &format!("solver.max_pseudo_iterations={k}"));
     let (mut sim, _) = Simulation::new(&scene).map_err(|e| e.to_string())?;
@@ -200,11 +203,20 @@ fn balanced(
 
 /// Run `scene` for all but its last step and return the state before the last step.
 fn state_before_last(scene: &Scene) -> Result<State, String> {
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 1..scene.steps() {
-        sim.step(&mut state).map_err(|e| e.to_string())?;
+    let last = scene.steps().saturating_sub(1);
+    if last == 0 {
+        return Simulation::new(scene).map(|(_, state)| state).map_err(|e| e.to_string());
     }
-    Ok(state)
+    let mut before = None;
+    Simulation::run_with(scene, |_, state, _| {
+        if state.step < last {
+            return ControlFlow::Continue(());
+        }
+        before = Some(state.clone());
+        ControlFlow::Break(())
+    })
+    .map_err(|stopped| stopped.error.to_string())?;
+    before.ok_or_else(|| format!("the run ended before step {last}"))
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {

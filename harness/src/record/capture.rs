@@ -3,7 +3,9 @@
 //! are wanted, the fields at the peak of Fx; and the rerun of a stored scene to a time, for the
 //! fields of a run file that has no snapshots.
 
-use icepic_solver::{RunError, RunOutput, Scene, Simulation, Summary};
+use std::ops::ControlFlow;
+
+use icepic_solver::{RunError, RunOutput, Scene, Simulation};
 
 use super::fields::FieldSnapshot;
 
@@ -25,28 +27,22 @@ pub fn run_capturing(
     keep_peak: bool,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<(RunOutput, Capture), RunError> {
-    let clock = std::time::Instant::now();
-    let (mut sim, mut state) = Simulation::new(scene)?;
     let steps = scene.steps();
     let every = scene.record.fields_every as usize;
-    let mut out =
-        RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
     let mut cap = Capture::default();
     let mut best = f64::NEG_INFINITY;
-    for _ in 0..steps {
-        let rec = sim.step(&mut state)?;
+    let out = Simulation::run_with(scene, |sim, state, rec| {
         if every > 0 && state.step % every == 0 {
-            cap.snapshots.push(FieldSnapshot::capture(&sim, &state));
+            cap.snapshots.push(FieldSnapshot::capture(sim, state));
         }
         if keep_peak && rec.force.fx > best {
             best = rec.force.fx;
-            cap.peak = Some(FieldSnapshot::capture(&sim, &state));
+            cap.peak = Some(FieldSnapshot::capture(sim, state));
         }
-        out.forces.push(rec.force);
-        out.diagnostics.push(rec.diagnostics);
         progress(state.step, steps);
-    }
-    out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
+        ControlFlow::Continue(())
+    })
+    .map_err(|stopped| stopped.error)?;
     Ok((out, cap))
 }
 
@@ -54,9 +50,14 @@ pub fn run_capturing(
 /// capture its fields.
 pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
     let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 0..steps {
-        sim.step(&mut state).map_err(|e| format!("rerunning the stored scene: {e}"))?;
-    }
-    Ok(FieldSnapshot::capture(&sim, &state))
+    let mut fields = None;
+    Simulation::run_with(scene, |sim, state, _| {
+        if state.step < steps {
+            return ControlFlow::Continue(());
+        }
+        fields = Some(FieldSnapshot::capture(sim, state));
+        ControlFlow::Break(())
+    })
+    .map_err(|stopped| format!("rerunning the stored scene: {}", stopped.error))?;
+    fields.ok_or_else(|| format!("rerunning the stored scene: it has no step {steps}"))
 }

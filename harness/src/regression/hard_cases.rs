@@ -11,6 +11,7 @@
 //! acceptable outcome, reported as such, provided the invariants held up to the stop. A panic is
 //! always a failure: it is caught and reported.
 
+use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -38,7 +39,8 @@ pub struct HardCaseReport {
     pub max_volume_error: f64,
     /// Largest grid concentration after ridging over the steps completed.
     pub max_concentration: f64,
-    /// Steps whose pseudo-time loop hit its iteration limit.
+    /// Steps whose nonlinear loop ended above `solver.pseudo_tolerance` (at its iteration limit,
+    /// or stalled): `Summary::unconverged_solves`.
     pub unconverged_solves: usize,
     /// Largest final nonlinear residual (m/s).
     pub max_final_residual: f64,
@@ -141,13 +143,12 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         panic: None,
         wall_seconds: 0.0,
     };
+    // The observer keeps the steps too, so that a panic still reports the steps before it.
     let mut out = RunOutput::default();
     let mut initial_volume = 0.0;
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), RunError> {
-        let (mut sim, mut state) = Simulation::new(scene)?;
-        initial_volume = state.initial_volume;
-        for _ in 0..report.steps_planned {
-            let rec = sim.step(&mut state)?;
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        Simulation::run_with(scene, |sim, state, rec| {
+            initial_volume = state.initial_volume;
             let d = &rec.diagnostics;
             report.steps = state.step;
             let drift = (d.particle_volume + d.outflow_volume - initial_volume).abs();
@@ -156,16 +157,16 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
             report.max_concentration = report.max_concentration.max(d.max_concentration);
             if report.non_finite.is_none() {
                 report.non_finite =
-                    first_non_finite(&sim, &state, &rec.force).map(|q| format!("{q} after step {}", state.step));
+                    first_non_finite(sim, state, &rec.force).map(|q| format!("{q} after step {}", state.step));
             }
             out.forces.push(rec.force);
-            out.diagnostics.push(rec.diagnostics);
-        }
-        Ok(())
+            out.diagnostics.push(rec.diagnostics.clone());
+            ControlFlow::Continue(())
+        })
     }));
     match result {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => report.error = Some(e),
+        Ok(Ok(_)) => {}
+        Ok(Err(stopped)) => report.error = Some(stopped.error),
         Err(payload) => report.panic = Some(panic_message(payload.as_ref())),
     }
     report.wall_seconds = clock.elapsed().as_secs_f64();

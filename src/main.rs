@@ -5,6 +5,8 @@ mod cmd_bench;
 mod cmd_golden;
 mod cmd_plot;
 mod cmd_report;
+mod cmd_run;
+mod cmd_scene;
 mod cmd_study;
 mod cmd_validate;
 mod cmd_verify;

@@ -29,7 +29,8 @@ enum Action {
     /// Run golden scenes and store them, after printing what changes (never under CI=true).
     Refresh {
         names: Vec<String>,
-        /// Store runs whose pseudo-time loop hit its iteration limit in some step.
+        /// Store runs with steps whose nonlinear loop ended above the tolerance (at its iteration
+        /// limit, or stalled).
         #[arg(long)]
         allow_unconverged: bool,
         /// Rewrite files even when nothing compared has changed.

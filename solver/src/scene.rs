@@ -186,7 +186,9 @@ impl Default for Time {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Record {
-    /// Keep per-step solver diagnostics (iterations, residuals, volumes).
+    /// Write the per-step solver diagnostics (iterations, residuals, volumes) into the run file
+    /// as its `/diagnostics` channel (`icepic_harness::record`); the run's summary is computed from
+    /// them either way.
     pub diagnostics: bool,
     /// Keep a snapshot of the grid fields every this many steps (0 = never).
     pub fields_every: u32,

@@ -6,7 +6,8 @@
 //!   `t, fx, fy, fx_line, fy_line, max_stress` (s, N, N/m), as [`icepic_solver::ForceSample`];
 //! - channel `/diagnostics`, schema `icepic.StepDiagnostics`: one message per step, the serde
 //!   form of [`icepic_solver::StepDiagnostics`] (pseudo-iterations, SOR sweeps, residual history,
-//!   ice volume and area, outflow, ridging, wall-clock stage times);
+//!   ice volume and area, outflow, ridging, wall-clock stage times); absent when the scene has
+//!   `record.diagnostics = false` (the summary in the metadata is computed from them either way);
 //! - log and publish times are the simulation time in nanoseconds, the sequence is the step;
 //! - metadata `icepic.run`: the resolved scene (TOML), its FNV-1a hash, solver version, git
 //!   commit, build profile, creation date, the `--set` overrides and the run summary;
@@ -21,7 +22,8 @@
 //! reading: every f64 comes back bit for bit.
 //!
 //! Reading checks everything it can: magic at both ends, chunk CRCs, the data-section CRC, the
-//! schemas and channels, one message per step on both channels, and the metadata. Any failure
+//! schemas and channels, one message per step on both channels (none on `/diagnostics` for a
+//! scene that does not record them), and the metadata. Any failure
 //! is a [`RecordingError`] naming the file.
 //!
 //! The code: `write.rs` (the storable check and the encoding, [`encode`]), `read.rs` (decoding
@@ -98,7 +100,8 @@ pub struct Recording {
     pub run: BTreeMap<String, String>,
     /// `icepic.golden` metadata, if present.
     pub golden: Option<BTreeMap<String, String>>,
-    /// Log times (ns) and messages of `/force` and `/diagnostics`, in step order.
+    /// Log times (ns) and messages of `/force` and `/diagnostics`, in step order (no
+    /// diagnostics when the scene has `record.diagnostics = false`).
     pub force_times: Vec<u64>,
     pub force: Vec<Value>,
     pub diagnostics: Vec<Value>,
@@ -115,8 +118,11 @@ impl Recording {
     pub fn from_run(out: &RunOutput, input: &RecordingInput) -> Result<Recording, RecordingError> {
         check_storable(out)?;
         let force = out.forces.iter().map(|f| serde_json::to_value(f).expect("ForceSample serializes")).collect();
-        let diagnostics =
-            out.diagnostics.iter().map(|d| serde_json::to_value(d).expect("StepDiagnostics serializes")).collect();
+        let diagnostics = if input.scene.record.diagnostics {
+            out.diagnostics.iter().map(|d| serde_json::to_value(d).expect("StepDiagnostics serializes")).collect()
+        } else {
+            Vec::new()
+        };
         Ok(Recording {
             run: write::run_metadata(out, input),
             golden: input.golden.clone(),
@@ -229,6 +235,24 @@ mod tests {
                 })
                 .unwrap()
         );
+    }
+
+    #[test]
+    fn a_scene_without_diagnostics_is_recorded_without_the_diagnostics_channel() {
+        let out = tiny_output(4);
+        let scene = tiny_scene(4).with_override("record.diagnostics=false").unwrap();
+        let bytes = encode(&out, &input(&scene)).unwrap();
+        assert!(read_channel(&bytes, DIAGNOSTICS_TOPIC).unwrap().is_empty(), "no /diagnostics messages");
+        let rec = decode(&bytes).unwrap();
+        assert!(rec.diagnostics.is_empty());
+        assert_eq!(rec.series("force.fx").unwrap().len(), 4);
+        // The summary is still that of the whole run (it is computed from the diagnostics).
+        assert_eq!(rec.run["summary"], serde_json::to_string(&out.summary).unwrap());
+        // A file that lacks the channel while its scene asks for it is refused.
+        let with = tiny_scene(4);
+        let mut r = Recording::from_run(&out, &input(&with)).unwrap();
+        r.diagnostics.clear();
+        assert!(decode(&encode_recording(&r).unwrap()).is_err());
     }
 
     #[test]

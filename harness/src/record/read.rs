@@ -118,11 +118,14 @@ pub fn decode(buf: &[u8]) -> Result<Recording, String> {
             scene.steps()
         ));
     }
-    if diagnostics.len() != force.len() || diag_times != force_times {
+    // A scene with record.diagnostics = false is recorded without the channel.
+    let expected = if scene.record.diagnostics { force.len() } else { 0 };
+    if diagnostics.len() != expected || (expected > 0 && diag_times != force_times) {
         return Err(format!(
-            "{} {DIAGNOSTICS_TOPIC} messages do not match the {} {FORCE_TOPIC} messages",
+            "{} {DIAGNOSTICS_TOPIC} messages do not match the {} {FORCE_TOPIC} messages (record.diagnostics = {})",
             diagnostics.len(),
-            force.len()
+            force.len(),
+            scene.record.diagnostics
         ));
     }
     if force_times.windows(2).any(|w| w[1] <= w[0]) {

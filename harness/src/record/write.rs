@@ -125,11 +125,24 @@ pub fn encode_recording_with(rec: &Recording, extra: &[ExtraChannel]) -> Result<
         .library(format!("icepic {} ({FORMAT})", icepic_solver::VERSION));
     let mut w = options.create(Cursor::new(Vec::new()))?;
     let force_schema = schema_of("icepic.ForceSample", &rec.force[0], &describe_force);
-    let diag_schema = schema_of("icepic.StepDiagnostics", &rec.diagnostics[0], &describe_diagnostics);
     let fs = w.add_schema("icepic.ForceSample", "jsonschema", &serde_json::to_vec(&force_schema).expect("json"))?;
-    let ds = w.add_schema("icepic.StepDiagnostics", "jsonschema", &serde_json::to_vec(&diag_schema).expect("json"))?;
+    // No /diagnostics channel for a scene with record.diagnostics = false.
+    let ds = match rec.diagnostics.first() {
+        Some(d) => {
+            let diag_schema = schema_of("icepic.StepDiagnostics", d, &describe_diagnostics);
+            Some(w.add_schema(
+                "icepic.StepDiagnostics",
+                "jsonschema",
+                &serde_json::to_vec(&diag_schema).expect("json"),
+            )?)
+        }
+        None => None,
+    };
     let fc = w.add_channel(fs, FORCE_TOPIC, "json", &BTreeMap::new())?;
-    let dc = w.add_channel(ds, DIAGNOSTICS_TOPIC, "json", &BTreeMap::new())?;
+    let dc = match ds {
+        Some(ds) => Some(w.add_channel(ds, DIAGNOSTICS_TOPIC, "json", &BTreeMap::new())?),
+        None => None,
+    };
     let mut extra_ids = Vec::with_capacity(extra.len());
     for e in extra {
         let sid = w.add_schema(&e.schema_name, "jsonschema", &serde_json::to_vec(&e.schema).expect("json"))?;
@@ -151,9 +164,10 @@ pub fn encode_recording_with(rec: &Recording, extra: &[ExtraChannel]) -> Result<
         }
         Ok(())
     };
-    for (k, ((f, d), &time)) in rec.force.iter().zip(&rec.diagnostics).zip(&rec.force_times).enumerate() {
+    for (k, (f, &time)) in rec.force.iter().zip(&rec.force_times).enumerate() {
         let sequence = (k + 1) as u32;
-        for (channel_id, msg) in [(fc, f), (dc, d)] {
+        let diagnostics = dc.zip(rec.diagnostics.get(k));
+        for (channel_id, msg) in std::iter::once((fc, f)).chain(diagnostics) {
             let header = mcap::records::MessageHeader { channel_id, sequence, log_time: time, publish_time: time };
             w.write_to_known_channel(&header, &serde_json::to_vec(msg).expect("json"))?;
         }

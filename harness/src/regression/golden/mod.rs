@@ -163,7 +163,8 @@ pub fn check(set: &GoldenSet, name: &str, overrides: &[String]) -> Result<Compar
 
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RefreshOptions {
-    /// Store a run whose pseudo-time loop hit its iteration limit in some step.
+    /// Store a run with steps whose nonlinear loop ended above the tolerance (at its iteration
+    /// limit, or stalled).
     pub allow_unconverged: bool,
     /// Rewrite the file even when nothing compared has changed (e.g. after a format change).
     pub force: bool,
@@ -209,7 +210,7 @@ pub fn refresh(
         return Err(GoldenError::Refused {
             name: name.into(),
             reason: format!(
-                "{} of {} steps ended with the pseudo-time loop at its iteration limit (largest residual {:.3e} m/s); \
+                "{} of {} steps ended with the nonlinear loop above the tolerance, at its iteration limit or stalled (largest residual {:.3e} m/s); \
                  pass --allow-unconverged to store it anyway",
                 s.unconverged_solves, s.steps, s.max_final_residual
             ),

@@ -385,34 +385,14 @@ fn emit_slurm(a: &RunStudyArgs, plan: &[plan::PlannedScene], dir: &Path) -> i32 
         println!("submit with: {}/submit.sh", dir.display());
         return 0;
     }
-    let sbatch = |extra: &[String], script: &str| -> Result<String, String> {
-        let out = std::process::Command::new("sbatch")
-            .arg("--parsable")
-            .args(extra)
-            .arg(dir.join(script))
-            .output()
-            .map_err(|e| format!("sbatch: {e}"))?;
-        if !out.status.success() {
-            return Err(format!("sbatch {script}: {}", String::from_utf8_lossy(&out.stderr).trim()));
-        }
-        let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
-        Ok(id.split(';').next().unwrap_or("").to_string())
-    };
-    let array = match sbatch(&[], "study.sbatch") {
-        Ok(id) => id,
+    let jobs = match slurm::submit(&dir) {
+        Ok(j) => j,
         Err(e) => {
             eprintln!("error: {e}");
             return 1;
         }
     };
-    let merge = match sbatch(&[format!("--dependency=afterok:{array}")], "merge.sbatch") {
-        Ok(id) => id,
-        Err(e) => {
-            eprintln!("error: {e} (the array job {array} was submitted)");
-            return 1;
-        }
-    };
-    println!("array job {array} (tasks 0-{}), merge job {merge}", a.shards - 1);
+    println!("array job {} (tasks 0-{}), merge job {}", jobs.array, a.shards - 1, jobs.merge);
     println!(
         "results: {}/results/shard-K, merged: {}/merged, logs: {}/logs",
         dir.display(),

@@ -1,6 +1,7 @@
 //! Slurm job arrays for a study: one array task per shard, each writing its results into its
 //! own folder, and a merge job that runs after every task succeeded (`--dependency=afterok`).
-//! Time and memory requests are estimated from the scene sizes ([`estimate`]).
+//! Time and memory requests are estimated from the scene sizes ([`estimate`]); [`write_scripts`]
+//! writes the scripts and [`submit`] submits them (`icepic study --emit-slurm DIR --submit`).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -179,6 +180,38 @@ pub fn write_scripts(j: &SlurmJob) -> std::io::Result<()> {
         std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755))?;
     }
     Ok(())
+}
+
+/// The job ids of a submitted study.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Submitted {
+    pub array: String,
+    pub merge: String,
+}
+
+/// Submit the scripts [`write_scripts`] wrote into `dir`, as `submit.sh` does: the array
+/// (`study.sbatch`), then the merge (`merge.sbatch`) with `--dependency=afterok:ARRAY`, each by
+/// `sbatch --parsable`. The error says which submission failed and, for the merge, that the
+/// array is already queued.
+pub fn submit(dir: &Path) -> Result<Submitted, String> {
+    let sbatch = |extra: &[String], script: &str| -> Result<String, String> {
+        let out = std::process::Command::new("sbatch")
+            .arg("--parsable")
+            .args(extra)
+            .arg(dir.join(script))
+            .output()
+            .map_err(|e| format!("sbatch: {e}"))?;
+        if !out.status.success() {
+            return Err(format!("sbatch {script}: {}", String::from_utf8_lossy(&out.stderr).trim()));
+        }
+        // --parsable prints "jobid" or "jobid;cluster".
+        let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        Ok(id.split(';').next().unwrap_or("").to_string())
+    };
+    let array = sbatch(&[], "study.sbatch")?;
+    let merge = sbatch(&[format!("--dependency=afterok:{array}")], "merge.sbatch")
+        .map_err(|e| format!("{e} (the array job {array} was submitted)"))?;
+    Ok(Submitted { array, merge })
 }
 
 #[cfg(test)]

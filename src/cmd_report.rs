@@ -1,6 +1,6 @@
 //! `icepic report`: the self-contained HTML verification report (see `icepic_viz::report`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::CheckResult;
@@ -9,8 +9,9 @@ use icepic_viz::report::{self, ReportInputs, StudyInput};
 
 #[derive(clap::Args)]
 pub struct ReportArgs {
-    /// The HTML file to write (atomically: a temporary file, then a rename).
-    #[arg(long, default_value = "report.html", value_name = "FILE")]
+    /// The HTML file to write (atomically: a temporary file, then a rename), or a folder to write
+    /// report.html into (an existing folder, or a path ending in /, created if need be).
+    #[arg(long, default_value = "report.html", value_name = "FILE|DIR")]
     pub out: PathBuf,
     /// Level of the verification checks run for the report: test, quick, standard or full.
     #[arg(long, default_value = "quick", value_parser = ["test", "quick", "standard", "full"])]
@@ -45,11 +46,18 @@ pub fn run(args: ReportArgs) -> i32 {
                     return 1;
                 }
             };
-            if let Err(e) = icepic_harness::files::write_atomic(&args.out, html.as_bytes()) {
+            let out = match report_path(&args.out) {
+                Ok(p) => p,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return 1;
+                }
+            };
+            if let Err(e) = icepic_harness::files::write_atomic(&out, html.as_bytes()) {
                 eprintln!("error: {e}");
                 return 1;
             }
-            println!("wrote {} ({} KiB)", args.out.display(), html.len() / 1024);
+            println!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
             0
         }
         Err((code, e)) => {
@@ -57,6 +65,17 @@ pub fn run(args: ReportArgs) -> i32 {
             code
         }
     }
+}
+
+/// The file `--out` names: `report.html` inside it when it is a folder (one that exists, or a
+/// path ending in a separator, then created), else the path itself.
+fn report_path(out: &Path) -> Result<PathBuf, String> {
+    let names_a_folder = out.as_os_str().to_string_lossy().ends_with(std::path::MAIN_SEPARATOR);
+    if out.is_dir() || names_a_folder {
+        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        return Ok(out.join("report.html"));
+    }
+    Ok(out.to_path_buf())
 }
 
 fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {

@@ -100,3 +100,24 @@ fn report_from_verify_json_is_written_atomically_and_names_missing_inputs() {
     assert_eq!(o.status.code(), Some(2), "a file that is not verify --json output is bad input: {}", text(&o));
     assert_eq!(std::fs::read_to_string(&html).unwrap(), page, "and the old report is untouched");
 }
+
+/// `--out` may name a folder: the report is `report.html` inside it (it used to fail with "Is a
+/// directory"), for a folder that exists and for a new one given with a trailing slash.
+#[test]
+fn report_out_may_be_a_folder() {
+    use icepic_harness::check::{CheckResult, Expected};
+    let dir = tempfile::tempdir().unwrap();
+    let r = CheckResult::new("c", "c.claim", "a claim", "q", 0.5, Expected::AtMost { bound: 1.0 }, "why");
+    let json = serde_json::json!({"solver_version": "x", "level": "quick", "failed": 0, "results": [r]});
+    let verify = dir.path().join("verify.json");
+    std::fs::write(&verify, json.to_string()).unwrap();
+    let existing = dir.path().join("out");
+    std::fs::create_dir(&existing).unwrap();
+    let new = format!("{}/", dir.path().join("new").display());
+    for out in [existing.to_str().unwrap(), new.as_str()] {
+        let o = icepic(&["report", "--verify", verify.to_str().unwrap(), "--out", out]);
+        assert!(o.status.success(), "--out {out}: {}", text(&o));
+        let page = std::fs::read_to_string(std::path::Path::new(out).join("report.html")).unwrap();
+        assert!(page.contains("<code>c.claim</code>"), "--out {out}");
+    }
+}

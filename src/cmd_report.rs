@@ -105,7 +105,7 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
         }
     };
     let bench = match &args.bench {
-        None => Err("run the speed report (issue 6) and pass its JSON with --bench FILE".to_string()),
+        None => Err("run icepic bench speed-error and pass its speed_error.json with --bench FILE".to_string()),
         Some(p) => std::fs::read_to_string(p)
             .map_err(|e| format!("{}: {e}", p.display()))
             .and_then(|t| serde_json::from_str(&t).map_err(|e| format!("{}: not JSON: {e}", p.display()))),

@@ -1,5 +1,5 @@
 //! Check 4 at test size: convergence of the force under grid, time-step and particle refinement
-//! (issue #3). The GCI formulas are unit-tested against Celik et al.'s worked example in
+//!. The GCI formulas are unit-tested against Celik et al.'s worked example in
 //! harness/src/gci.rs (`gci_matches_celik_worked_example`).
 
 mod common;

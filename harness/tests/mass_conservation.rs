@@ -1,4 +1,4 @@
-//! Check 2 at test size: the PIC stages conserve ice volume (issue #3).
+//! Check 2 at test size: the PIC stages conserve ice volume.
 
 mod common;
 
@@ -13,7 +13,7 @@ fn results() -> &'static [CheckResult] {
     R.get_or_init(|| icepic_harness::checks::mass_conservation::check(Level::Test))
 }
 
-/// Tolerance 1e-12 relative (mass_conservation::RELATIVE): issue #3; round-off is ~1e-14.
+/// Tolerance 1e-12 relative (mass_conservation::RELATIVE); round-off is ~1e-14.
 #[test]
 fn particle_volume_plus_outflow_equals_initial_volume_every_step() {
     assert_pass(claim(results(), "mass_conservation.volume_budget"));

@@ -1,4 +1,4 @@
-//! Fuzzing the MCAP reader (issue #7): arbitrary bytes, and a real recording truncated,
+//! Fuzzing the MCAP reader: arbitrary bytes, and a real recording truncated,
 //! spliced or overwritten at random, never make `record::decode` panic; a damaged file is an
 //! error. Counts: 2000 arbitrary inputs and 2000 mutations of a real file per `cargo test`
 //! (PROPTEST_CASES raises both).

@@ -1,5 +1,5 @@
 //! Mirror symmetry at test size: a scene mirrored about the centre line gives the same Fx and
-//! the opposite Fy (issue #3).
+//! the opposite Fy.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Check 1 at test size: the Mohr-Coulomb principal-stress ratio (issue #3).
+//! Check 1 at test size: the Mohr-Coulomb principal-stress ratio.
 
 mod common;
 
@@ -21,7 +21,8 @@ fn balanced() -> &'static CheckResult {
 
 #[test]
 fn passive_ratio_matches_the_notes() {
-    // NOTES.md: Kp = 3.00, 3.69, 4.60, 5.83 at 30, 35, 40, 45 deg (printed to 0.005).
+    // Rankine's passive coefficient Kp = (1 + sin phi)/(1 - sin phi) = 3.00, 3.69, 4.60, 5.83 at
+    // 30, 35, 40, 45 deg, tabulated to two decimals (0.005).
     for (phi, kp) in [(30.0, 3.00), (35.0, 3.69), (40.0, 4.60), (45.0, 5.83)] {
         assert!((stress_ratio::passive_ratio(phi) - kp).abs() <= 0.005, "phi = {phi}");
     }
@@ -38,7 +39,7 @@ fn balanced_ratio_is_reported_for_every_pseudo_iteration_count() {
     assert_reported(balanced(), 5);
 }
 
-/// Tolerance 1 % on the 99th percentile (issue #3).
+/// Tolerance 1 % on the 99th percentile.
 #[test]
 fn balanced_ratio_is_within_one_percent_after_the_pseudo_iterations() {
     assert_pass(balanced());

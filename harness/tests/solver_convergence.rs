@@ -1,4 +1,4 @@
-//! The momentum solve converges, at test size (issue #10): every step of the reduced base case
+//! The momentum solve converges, at test size: every step of the reduced base case
 //! at the paper's e0 = 1e-20 and dt = 1 s, the peak force settling with the iteration budget,
 //! and the hard steps ending below the tolerance.
 
@@ -21,7 +21,7 @@ fn every_step_of_the_base_case_converges_at_the_papers_e0() {
     assert_pass(claim(results(), "solver_convergence.every_step"));
 }
 
-/// Tolerance: 0.5 % between the last two iteration caps (issue #10).
+/// Tolerance: 0.5 % between the last two iteration caps.
 #[test]
 fn peak_force_settles_as_the_iteration_budget_grows() {
     assert_pass(claim(results(), "solver_convergence.iteration_budget"));

@@ -1,4 +1,4 @@
-//! Check 3 at test size: the force does not depend on the threshold rate e0 (issue #3).
+//! Check 3 at test size: the force does not depend on the threshold rate e0.
 
 mod common;
 
@@ -24,14 +24,14 @@ fn sweep_varies_both_e0_and_delta_min_including_the_floor_off() {
     assert_reported(r, plan.len());
 }
 
-/// Tolerance 0.5 % on the peak (issue #3); T >= the default delta_min (the paper's e0 = 1e-20
+/// Tolerance 0.5 % on the peak; T >= the default delta_min (the paper's e0 = 1e-20
 /// is below what double precision solves: `smallest_solvable_floor`).
 #[test]
 fn force_is_insensitive_to_the_threshold_rate_up_to_the_default_floor() {
     assert_pass(claim(results(), "threshold_rate.insensitive_below"));
 }
 
-/// Tolerance 0.5 % on the peak (issue #3).
+/// Tolerance 0.5 % on the peak.
 #[test]
 fn default_delta_min_does_not_change_the_peak_force() {
     assert_pass(claim(results(), "threshold_rate.default_floor"));

@@ -8,7 +8,7 @@
 //! the peak Fx and the relative L2 error of the Fx history over time (the reference history
 //! interpolated linearly to each sample time). A setting is on the Pareto front when no other
 //! setting is both faster and more accurate (per error measure). As in SciML's work-precision
-//! diagrams (NOTES.md), error is drawn against time on log-log axes.
+//! diagrams (DiffEqDevTools.jl), error is drawn against time on log-log axes.
 
 use std::path::Path;
 use std::time::Instant;

@@ -1,6 +1,6 @@
 //! Richardson extrapolation and the Grid Convergence Index of Celik et al. (2008), "Procedure
 //! for estimation and reporting of uncertainty due to discretization in CFD applications",
-//! J. Fluids Eng. 130, 078001 (formulas in NOTES.md).
+//! J. Fluids Eng. 130, 078001.
 //!
 //! Three solutions f1, f2, f3 on steps h1 < h2 < h3 (fine to coarse), r21 = h2/h1, r32 = h3/h2,
 //! e21 = f2 - f1, e32 = f3 - f2, s = sign(e32/e21). The observed order solves
@@ -129,9 +129,9 @@ mod tests {
     use approx::assert_relative_eq;
 
     /// Celik et al. (2008) Table 1, column phi = 1: a 2-D case with N = 18000, 8000, 4500
-    /// cells, h = N^(-1/2), f = 6.063, 5.972, 5.863. The paper prints p = 1.53 (NOTES.md
-    /// 1.53397), f_ext = 6.1685, e_a = 1.5 %, e_ext = 1.7 %, GCI_fine = 2.2 %. NOTES.md's
-    /// 2.18 % is the GCI with p rounded to 1.53 (1.25 e_a / (1.5^1.53 - 1) = 2.183 %); with the
+    /// cells, h = N^(-1/2), f = 6.063, 5.972, 5.863. The paper prints p = 1.53 (1.53397
+    /// unrounded), f_ext = 6.1685, e_a = 1.5 %, e_ext = 1.7 %, GCI_fine = 2.2 %. A GCI of
+    /// 2.18 % is the one with p rounded to 1.53 (1.25 e_a / (1.5^1.53 - 1) = 2.183 %); with the
     /// unrounded p it is 2.175 %, which also prints as 2.2 %. Tolerances: half a unit in the last
     /// printed place.
     #[test]

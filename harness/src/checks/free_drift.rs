@@ -1,5 +1,5 @@
 //! Free drift: with no structure and negligible ice pressure, the ice velocity relaxes to the
-//! water velocity under quadratic drag alone (NOTES.md, "Useful exact results"):
+//! water velocity under quadratic drag alone (Eq. 2.1 with the water drag of Eq. 2.3 only):
 //!   rho_i h A du/dt = -c_w rho_w |u - U_w| (u - U_w)
 //! (our mass per unit area is rho_i times the mean thickness h A, and the drag is not scaled by
 //! concentration). With w = u - U_w and k = c_w rho_w / (rho_i h A), the exact solution is

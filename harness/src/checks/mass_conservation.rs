@@ -12,7 +12,7 @@
 //!   ridging only remove), and the grid's removed area is never negative;
 //! - `max_concentration`: concentration never exceeds 1 after the correction.
 //!
-//! Each reports its worst step. The tolerance 1e-12 relative is issue #3's; a sum of N ~ 1e4-1e5
+//! Each reports its worst step. The tolerance is 1e-12 relative: a sum of N ~ 1e4-1e5
 //! particle volumes has a round-off of about sqrt(N) eps ~ 1e-14 relative (N eps ~ 1e-11 in the
 //! worst case, never approached by sums of same-signed terms of similar size).
 
@@ -130,7 +130,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 "max over steps of |V_particles + V_outflow - V_0| / V_0",
                 budget.value,
                 Expected::AtMost { bound: RELATIVE },
-                "issue #3: 1e-12 relative; round-off of the volume sums is ~1e-14",
+                "1e-12 relative; round-off of the volume sums is ~1e-14",
             )
             .with_rounding(Rounding::WithinBound)
             .metric("outflow_fraction", final_outflow / v0)
@@ -145,7 +145,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 "max over steps of |V_grid - V_particles| / V_particles",
                 grid.value,
                 Expected::AtMost { bound: RELATIVE },
-                "issue #3: 1e-12 relative; the particle-to-grid weights sum to one",
+                "1e-12 relative; the particle-to-grid weights sum to one",
             )
             .with_rounding(Rounding::WithinBound),
             &grid,
@@ -158,7 +158,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 "max over steps of |volume change by ridging| / V_0",
                 ridging.value,
                 Expected::AtMost { bound: RELATIVE },
-                "issue #3: 1e-12 relative; ridging scales areas only",
+                "1e-12 relative; ridging scales areas only",
             )
             .with_rounding(Rounding::WithinBound)
             .metric("steps_with_ridging", ridged_steps as f64)
@@ -173,7 +173,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 "max over steps of max(area growth / A_0, -ridged area / A_0)",
                 area_growth.value.max(removed_negative.value / initial_area),
                 Expected::AtMost { bound: RELATIVE },
-                "issue #3: ridging never raises area; 1e-12 relative for the round-off of the area sums",
+                "ridging never raises area; 1e-12 relative for the round-off of the area sums",
             )
             .with_rounding(Rounding::WithinBound),
             &area_growth,

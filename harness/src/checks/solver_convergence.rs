@@ -1,4 +1,7 @@
-//! Check: the momentum solve converges, shown rather than asserted (NOTES.md pitfalls).
+//! Check: the momentum solve converges, shown rather than asserted: viscous-plastic solvers are
+//! known to stop short of convergence where velocity gradients are sharp (Lemieux et al. 2010,
+//! J. Comput. Phys. 229), and a stopping test on the size of the last update can pass while
+//! rigid zones never move (`solver/src/linear/sor.rs`).
 //!
 //! Claims, on the reduced base case of the level:
 //! - `every_step`: with the default settings every step's nonlinear loop ends below its
@@ -21,7 +24,9 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 use crate::force_metrics::{peak_fx, Peak};
 
 const CHECK: &str = "solver_convergence";
-/// Issue #10: the peak force "until it changes by less than 0.5 %".
+/// The peak force has settled when it changes by less than 0.5 % between the last two caps: a
+/// tenth of the 5 % asked of the discretisation (checks/grid_convergence.rs, `GCI_BOUND`), so
+/// that the nonlinear iteration is not what limits the answer.
 pub const SETTLED: f64 = 0.005;
 
 fn budget_table(rows: &[BudgetRow], method: &str, setting: &str, t: &mut Table) {
@@ -79,7 +84,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "steps whose loop ended above the tolerance",
         default_run.summary.unconverged_solves as f64,
         Expected::AtMost { bound: 0.0 },
-        "issue #10: every step converged; a step at its limit is counted, never silent",
+        "every step must converge; a step that ends above its tolerance is counted (Summary::unconverged_solves), never silent",
     )
     .metric("max_iterations", default_run.summary.max_pseudo_iterations as f64)
     .metric("mean_iterations", default_run.summary.mean_pseudo_iterations)
@@ -94,7 +99,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "relative change of the peak between the last two caps",
         last.change,
         Expected::AtMost { bound: SETTLED },
-        "issue #10: until the peak changes by less than 0.5 %",
+        "settled: less than 0.5 % between the last two caps, a tenth of the 5 % asked of the discretisation",
     )
     .with_rounding(Rounding::WithinBound)
     .with_evidence(t)

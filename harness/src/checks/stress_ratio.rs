@@ -1,8 +1,8 @@
 //! Check 1: the principal-stress ratio of the Mohr-Coulomb rheology.
 //!
 //! In a cell that deforms plastically, Eq. 2.4-2.6 give principal stresses -p (1 -+ sin phi), so
-//! sigma_2 / sigma_1 = Kp = (1 + sin phi)/(1 - sin phi) (NOTES.md: 3.00, 3.69, 4.60, 5.83 at 30, 35,
-//! 40, 45 deg). Three claims:
+//! sigma_2 / sigma_1 = Kp = (1 + sin phi)/(1 - sin phi), Rankine's passive coefficient (3.00, 3.69,
+//! 4.60, 5.83 at 30, 35, 40, 45 deg). Three claims:
 //!
 //! - `identity`: with eta evaluated again from the final velocity of each step the ratio is an
 //!   identity of the formulas; this measures that the harness and the solver agree on Delta, eta
@@ -33,8 +33,9 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "stress_ratio";
 
-/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor
-/// (issue #3: "Delta above the floor by a margin, e.g. 10x").
+/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor: a
+/// decade above the floor, the cell's viscosity is eta = p sin(phi)/Delta of Eq. 2.6, not the
+/// floor's cap.
 pub const PLASTIC_MARGIN: f64 = 10.0;
 
 /// Round-off bound on |ratio / Kp - 1| for eta evaluated from the same velocity: the ratio is
@@ -43,7 +44,8 @@ pub const PLASTIC_MARGIN: f64 = 10.0;
 /// for the ~10 operations of the stress and principal values.
 pub const ROUND_OFF: f64 = 1e-12;
 
-/// The accuracy asked of the ratio where it is not an identity (issue #3: "fraction within 1 %").
+/// The accuracy asked of the ratio where it is not an identity: 1 %, the ratio's difference
+/// between phi = 40 and 41 deg being 5 %.
 pub const RATIO_TOLERANCE: f64 = 0.01;
 
 pub fn passive_ratio(phi_deg: f64) -> f64 {
@@ -386,7 +388,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         &format!("99th percentile of |(sigma_2/sigma_1)/Kp - 1| at k = {kmax}"),
         last_p99,
         Expected::AtMost { bound: RATIO_TOLERANCE },
-        "issue #3 (ratio within 1 %); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
+        "ratio within 1 % (a fifth of the change of Kp per degree of phi); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
     )
     .with_evidence(t)
     .with_rounding(Rounding::WithinBound)

@@ -17,8 +17,9 @@
 //!
 //! Claims:
 //! - `smallest_solvable_floor` (reported): the reference's floor; the paper's e0 = 1e-20 lies
-//!   below it, which is what "the paper's claim may only be true of a solver that does not
-//!   converge" (NOTES.md) comes to in double precision.
+//!   below it: the paper's "smaller values made no difference" can only be true of a solver
+//!   that does not converge there, as double precision cannot resolve that floor (README,
+//!   "Convergence").
 //! - `insensitive_below`: the largest floor T such that every run with the reference's floor <=
 //!   f <= T converged at every step and has its peak within 0.5 % of the reference. Passes when
 //!   T is at least the solver's default delta_min: the default sits in the insensitive range.
@@ -29,7 +30,8 @@ use crate::check::{num, Cell, CheckResult, Expected, Rounding, Table};
 use crate::force_metrics::l2_relative_error;
 
 const CHECK: &str = "threshold_rate";
-/// Issue #3: insensitive means within 0.5 % on the peak force.
+/// Insensitive means within 0.5 % on the peak force: a tenth of the 5 % asked of the
+/// discretisation (checks/grid_convergence.rs, `GCI_BOUND`).
 pub const PEAK_TOLERANCE: f64 = 0.005;
 /// The paper's e0 (section 3).
 pub const PAPER_E0: f64 = 1e-20;
@@ -157,7 +159,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "largest floor T (1/s) up to which all converged runs agree with the reference within 0.5 %",
         threshold,
         Expected::AtLeast { bound: default_dm },
-        "issue #3: 0.5 % on the peak; the bound is the default floor, so the default is shown to sit in the insensitive range",
+        "0.5 % on the peak (a tenth of the 5 % asked of the discretisation); the bound is the default floor, so the default is shown to sit in the insensitive range",
     )
     .with_evidence(t.clone())
     .metric("reference_peak_fx_n", ref_peak)
@@ -172,7 +174,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         &format!("|peak(e0 = 1e-20, delta_min = {default_dm:e}) / peak(reference) - 1|"),
         default_rel,
         Expected::AtMost { bound: PEAK_TOLERANCE },
-        "issue #3: 0.5 % on the peak",
+        "0.5 % on the peak, a tenth of the 5 % asked of the discretisation",
     )
     .with_rounding(Rounding::WithinBound)
     .with_evidence(t)

@@ -1,4 +1,4 @@
-//! The hard-case catalogue (`scenes/hard/*.toml`, issue #7): run one scene step by step and
+//! The hard-case catalogue (`scenes/hard/*.toml`, README "Hard cases"): run one scene step by step and
 //! classify what happened. A run passes when it completes with
 //! - finite fields after every step (node velocities, pressure, viscosity, particle positions,
 //!   areas and volumes, the force sample),

@@ -1,6 +1,6 @@
 //! Comparing a fresh run with its golden file, field by field.
 //!
-//! The rule is MOOSE's (NOTES.md, "MOOSE gold files"): a value whose magnitude is below the
+//! The rule is that of MOOSE's gold-file comparison (exodiff / CSVDiff): a value whose magnitude is below the
 //! field's `abs_zero` counts as zero; two zeros agree; otherwise the relative difference
 //! |a - b| / max(|a|, |b|) must not exceed `rel_err`. Beside pass/fail we report, as MITgcm's
 //! testreport does, the digits of agreement -log10(|a - b| / (0.5 (|a| + |b|))), the smallest over
@@ -24,7 +24,7 @@ pub struct Tolerance {
     pub rel_err: f64,
 }
 
-/// MOOSE's default relative tolerance for gold files (NOTES.md).
+/// MOOSE's default relative tolerance for gold files (its `rel_err`, 5.5e-6).
 ///
 /// Why this value. On the same build and machine a run is bit-for-bit reproducible (tested in
 /// `tests/same_machine_determinism.rs`), so on the machine that refreshed the goldens any

@@ -4,6 +4,7 @@
 
 pub mod banded;
 pub mod sor;
+pub mod sparse;
 
 use crate::grid::Grid;
 use crate::stress_divergence::{slot, CENTRE};

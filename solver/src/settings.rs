@@ -30,6 +30,10 @@ pub enum LinearMethod {
     Direct,
     /// The paper's point successive over-relaxation (App. B), stopped on the scaled residual.
     Sor,
+    /// Sparse Cholesky factorisation with a nested-dissection ordering
+    /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
+    /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5).
+    SparseCholesky,
 }
 
 /// The nonlinear iteration for each step's momentum equations.
@@ -49,7 +53,8 @@ pub enum NonlinearMethod {
 pub struct SolverSettings {
     /// Nonlinear iteration: `zhang_hibler` (the paper's) or `newton`.
     pub nonlinear: NonlinearMethod,
-    /// Linear solver: for each level of App. B, or for Newton's tangent (`direct` only).
+    /// Linear solver: for each level of App. B, or for Newton's tangent (`direct` or
+    /// `sparse_cholesky`).
     pub linear: LinearMethod,
     /// Nonlinear iterations (App. B's pseudo-time iterations, or Newton iterations) at most per
     /// step. Newton needs 5-30 on the base case; the Zhang-Hibler loop needs more than 200 at

@@ -358,7 +358,7 @@ fn coupled_columns(sys: &SymmetricSystem) -> Option<(usize, usize)> {
 }
 
 /// Node n's d x d diagonal block solved alone into `x` (fixed components are 0).
-fn solve_node_block(sys: &SymmetricSystem, n: usize, x: &mut [f64]) {
+pub(super) fn solve_node_block(sys: &SymmetricSystem, n: usize, x: &mut [f64]) {
     let fixed = |r: usize| sys.fixed[r];
     if sys.dofs_per_node == 1 {
         x[0] = if fixed(n) { 0.0 } else { sys.rhs[n] / sys.diagonal(n) };

@@ -85,6 +85,7 @@ pub fn solver_for(s: &SolverSettings) -> Box<dyn LinearSolver> {
         LinearMethod::Sor => {
             Box::new(sor::PointSor { omega: s.sor_omega, tolerance: s.linear_tolerance, max_sweeps: s.max_sor_sweeps })
         }
+        LinearMethod::SparseCholesky => Box::new(sparse::SparseCholesky::new(sparse::SparseOrdering::NestedDissection)),
     }
 }
 

@@ -1,16 +1,16 @@
-//! Sparse Cholesky factorisation of a symmetric positive definite system on the node grid with
-//! `dofs_per_node` unknowns per node and the Q1 coupling of App. B (each node with its 8
-//! neighbours), over a set of "active" unknowns (the others, fixed or solved elsewhere, are
-//! left out). A fill-reducing ordering makes the factor cheaper than the band of
-//! [`super::banded`]: on an m x n node grid banded Cholesky costs ~ m n^3 and nested dissection
-//! ~ n^3 for n ~ m (George 1973, "Nested dissection of a regular finite element mesh", SIAM J.
-//! Numer. Anal. 10; George & Liu 1981, "Computer Solution of Large Sparse Positive Definite
-//! Systems", ch. 8).
+//! Sparse Cholesky factorisation of the symmetric positive definite systems of the seam in
+//! [`super`], over the free dofs of the coupled nodes (the other nodes' d x d blocks are solved
+//! alone, as in [`super::banded`]). A fill-reducing ordering makes the factor cheaper than the
+//! band: on a square grid of N nodes banded Cholesky costs ~ N^2 and nested dissection
+//! ~ N^1.5 (George 1973, "Nested dissection of a regular finite element mesh", SIAM J. Numer.
+//! Anal. 10; George & Liu 1981, "Computer Solution of Large Sparse Positive Definite Systems",
+//! ch. 8).
 //!
-//! The symbolic analysis (ordering, elimination tree, supernodes) depends only on the active
-//! set; it is done once and kept until the set changes. Each factorisation then only fills the
-//! values in place (no allocation) and calls faer's supernodal numeric Cholesky (Ng & Peyton
-//! 1993; faer's `SymbolicCholesky::factorize_numeric_llt`).
+//! The symbolic analysis (ordering, elimination tree, supernodes, where each matrix entry goes)
+//! depends only on the set of active dofs; it is kept for the last two sets seen (the
+//! Zhang-Hibler levels alternate between the u and v systems, whose fixed dofs differ), so each
+//! solve with a known set only copies the values and calls faer's numeric supernodal Cholesky
+//! (Ng & Peyton 1993, faer's `SymbolicCholesky::factorize_numeric_llt`) into the kept storage.
 //!
 //! Determinism: faer is built without its `rayon` feature and called with `Par::Seq`, so it runs
 //! on the calling thread alone; its kernels sum in an order fixed by the matrix dimensions and
@@ -21,21 +21,24 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
-use faer::sparse::linalg::{amd, SupernodalThreshold};
+pub use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
-use crate::grid::Grid;
+use super::banded::solve_node_block;
+use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
+use crate::grid::{slot, Grid};
 
-/// Fill-reducing ordering of the active unknowns.
+/// Fill-reducing ordering of the active dofs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SparseOrdering {
     /// Geometric nested dissection of the node grid (see [`nested_dissection`]). Default: on
-    /// the base-case tangent its factor has fewer nonzeros and factorises faster than AMD's
-    /// (solver/benches/factorisation.rs).
+    /// the base-case tangent it factorises faster than AMD (solver/benches/factorisation.rs).
     #[default]
     NestedDissection,
     /// Approximate minimum degree (Amestoy, Davis & Duff 1996), faer's implementation.
@@ -44,55 +47,55 @@ pub enum SparseOrdering {
 
 const NONE: u32 = u32::MAX;
 /// Node sets of at most this many nodes are not dissected further: their dense block is small
-/// and a separator there saves less than it costs in supernode overhead (tried 4-64 on the
-/// base case; 16 was fastest, solver/benches/factorisation.rs).
+/// and a separator there saves less than it costs in supernode overhead.
 pub const LEAF_NODES: usize = 16;
+/// Analyses kept (see the module docs).
+const KEPT: usize = 2;
 
 /// What one symbolic analysis found, for reports and benches.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SparseStats {
-    /// Active unknowns.
+    /// Active dofs (the order of the factorised matrix).
     pub unknowns: usize,
     /// Stored entries of the lower triangle of the matrix.
     pub matrix_nonzeros: usize,
     /// Stored values of the factor (supernodal: including the zeros inside supernodes).
     pub factor_values: usize,
-    /// Whether faer chose the supernodal factorisation (else simplicial).
+    /// Whether faer chose its supernodal factorisation (else simplicial).
     pub supernodal: bool,
 }
 
-/// The cached analysis of one active set.
+/// The analysis of one active set.
 struct Analysis {
-    nx: usize,
-    ny: usize,
+    grid: Grid,
     dofs_per_node: usize,
-    /// The key: which global unknowns are active.
+    /// The key: which dofs are active (free dofs of coupled nodes).
     active: Vec<bool>,
-    /// Ordered index -> global unknown.
+    /// Ordered index -> global dof.
     dof_of: Vec<u32>,
     /// Lower triangle of the ordered matrix, compressed by column, rows sorted.
     col_ptr: Vec<u32>,
     row_idx: Vec<u32>,
+    /// Index into the system's entries of each stored value: the entry (r, c) with r >= c in
+    /// the global numbering, the same triangle the banded solver reads.
+    source: Vec<u32>,
     values: Vec<f64>,
-    /// Position in `values` of the coupling of unknown r with component b of its neighbour in
-    /// stencil slot k, at [(r * 9 + k) * dofs_per_node + b] (NONE if either is not active).
-    position: Vec<u32>,
     symbolic: SymbolicCholesky<u32>,
     factor: Vec<f64>,
     mem: MemBuffer,
     rhs: Vec<f64>,
-    factored: bool,
 }
 
-/// Sparse Cholesky with a cached symbolic analysis; see the module docs.
+/// The sparse direct solver of the seam in [`super`]; see the module docs.
 #[derive(Default)]
 pub struct SparseCholesky {
     pub ordering: SparseOrdering,
     /// faer's choice between its simplicial and supernodal factorisations (default: by the
     /// flops per factor entry).
     pub supernodal: SupernodalThreshold,
-    analysis: Option<Box<Analysis>>,
-    /// Symbolic analyses done so far (one per distinct active set seen in a row).
+    /// The analyses kept, most recently used first.
+    kept: Vec<Analysis>,
+    /// Symbolic analyses done so far.
     pub analyses: u64,
 }
 
@@ -108,60 +111,67 @@ impl std::fmt::Debug for SparseCholesky {
 
 impl SparseCholesky {
     pub fn new(ordering: SparseOrdering) -> SparseCholesky {
-        SparseCholesky { ordering, supernodal: SupernodalThreshold::AUTO, analysis: None, analyses: 0 }
+        SparseCholesky { ordering, ..Default::default() }
     }
 
-    /// Get ready for the values of a system on `grid` whose active unknowns (global index
-    /// `node * dofs_per_node + component`) are those marked in `active`, and zero its values.
-    /// The symbolic analysis is redone only if the active set differs from the last one.
-    pub fn prepare(&mut self, grid: &Grid, dofs_per_node: usize, active: &[bool]) {
-        assert_eq!(active.len(), grid.nodes() * dofs_per_node, "one active flag per unknown");
-        let same = self.analysis.as_ref().is_some_and(|a| {
-            a.nx == grid.nx && a.ny == grid.ny && a.dofs_per_node == dofs_per_node && a.active == active
-        });
-        if !same {
-            let old = self.analysis.take();
-            self.analysis =
-                Some(Box::new(Analysis::new(grid, dofs_per_node, active, self.ordering, self.supernodal, old)));
-            self.analyses += 1;
-        }
-        let a = self.analysis.as_mut().expect("analysed");
-        a.values.iter_mut().for_each(|v| *v = 0.0);
-        a.factored = false;
-    }
-
-    /// The analysis of the last [`SparseCholesky::prepare`].
+    /// The most recent analysis.
     pub fn stats(&self) -> Option<SparseStats> {
-        self.analysis.as_ref().map(|a| SparseStats {
+        self.kept.first().map(|a| SparseStats {
             unknowns: a.dof_of.len(),
             matrix_nonzeros: a.row_idx.len(),
             factor_values: a.factor.len(),
-            supernodal: matches!(a.symbolic.raw(), faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Supernodal(_)),
+            supernodal: matches!(a.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)),
         })
     }
 
-    /// Add `value` to the entry (r, c) (and so (c, r)) of the matrix, for active unknowns r, c
-    /// of neighbouring (or the same) nodes. Give each off-diagonal pair once.
-    #[inline]
-    pub fn add(&mut self, r: usize, c: usize, value: f64) {
-        let a = self.analysis.as_mut().expect("prepare before add");
-        let k = a.slot_position(r, c);
-        debug_assert!(k != NONE, "entry ({r}, {c}) is not in the pattern");
-        a.values[k as usize] += value;
+    /// The analysis of `sys`'s active set, moved to the front of `kept` (done now if not kept).
+    fn analysis_for(&mut self, sys: &SymmetricSystem) -> &mut Analysis {
+        let d = sys.dofs_per_node;
+        let active: Vec<bool> = (0..sys.dofs()).map(|r| !sys.fixed[r] && sys.is_coupled(r / d)).collect();
+        let found = self.kept.iter().position(|a| a.grid == sys.grid && a.dofs_per_node == d && a.active == active);
+        match found {
+            Some(k) => self.kept[..=k].rotate_right(1),
+            None => {
+                // The least recently used analysis gives its storage to the new one.
+                let old = if self.kept.len() >= KEPT { self.kept.pop() } else { None };
+                let a = Analysis::new(&sys.grid, d, active, self.ordering, self.supernodal, old);
+                self.kept.insert(0, a);
+                self.analyses += 1;
+            }
+        }
+        &mut self.kept[0]
     }
+}
 
-    /// Factorise the assembled matrix. Err(global unknown) where it is not positive definite.
-    pub fn factor(&mut self) -> Result<(), usize> {
-        let a = self.analysis.as_mut().expect("prepare before factor");
-        a.factor()
-    }
-
-    /// Solve A y = x[active] in place: the active entries of `x` (global numbering) are
-    /// replaced by the solution, the others are left as they are.
-    pub fn solve_in_place(&mut self, x: &mut [f64]) {
-        let a = self.analysis.as_mut().expect("prepare before solve");
-        assert!(a.factored, "factor before solve");
-        a.solve_in_place(x);
+impl LinearSolver for SparseCholesky {
+    fn solve(&mut self, sys: &SymmetricSystem, x: &mut [f64]) -> Result<LinearOutcome, LinearError> {
+        let d = sys.dofs_per_node;
+        for n in 0..sys.grid.nodes() {
+            if !sys.is_coupled(n) {
+                solve_node_block(sys, n, &mut x[d * n..d * (n + 1)]);
+            }
+        }
+        for r in 0..sys.dofs() {
+            if sys.fixed[r] {
+                x[r] = 0.0;
+            }
+        }
+        let a = self.analysis_for(sys);
+        if !a.dof_of.is_empty() {
+            for (v, &e) in a.values.iter_mut().zip(&a.source) {
+                *v = sys.entries[e as usize];
+            }
+            a.factor().map_err(|dof| LinearError::NotPositiveDefinite { dof })?;
+            for (y, &r) in a.rhs.iter_mut().zip(&a.dof_of) {
+                *y = sys.rhs[r as usize];
+            }
+            a.solve_in_place();
+            for (y, &r) in a.rhs.iter().zip(&a.dof_of) {
+                x[r as usize] = *y;
+            }
+        }
+        let residual = sys.scaled_residual(x).0;
+        Ok(LinearOutcome { iterations: 0, residual, reason: StopReason::Direct })
     }
 }
 
@@ -169,63 +179,56 @@ impl Analysis {
     fn new(
         grid: &Grid,
         dpn: usize,
-        active: &[bool],
+        active: Vec<bool>,
         ordering: SparseOrdering,
         supernodal: SupernodalThreshold,
-        old: Option<Box<Analysis>>,
+        old: Option<Analysis>,
     ) -> Analysis {
         let nodes = grid.nodes();
         let ndof = nodes * dpn;
-        // Active nodes: those with at least one active unknown.
         let mut active_nodes: Vec<usize> = (0..nodes).filter(|&n| (0..dpn).any(|c| active[n * dpn + c])).collect();
         let dof_of: Vec<u32> = match ordering {
             SparseOrdering::NestedDissection => {
                 let mut order = Vec::with_capacity(active_nodes.len());
                 nested_dissection(grid, &mut active_nodes, &mut order);
-                order
-                    .iter()
-                    .flat_map(|&n| (0..dpn).map(move |c| n * dpn + c))
-                    .filter(|&d| active[d])
-                    .map(|d| d as u32)
-                    .collect()
+                let dofs = order.iter().flat_map(|&n| (0..dpn).map(move |c| n * dpn + c));
+                dofs.filter(|&r| active[r]).map(|r| r as u32).collect()
             }
-            SparseOrdering::Amd => amd_order(grid, dpn, active),
+            SparseOrdering::Amd => amd_order(grid, dpn, &active),
         };
         let mut index_of = vec![NONE; ndof];
-        for (p, &d) in dof_of.iter().enumerate() {
-            index_of[d as usize] = p as u32;
+        for (p, &r) in dof_of.iter().enumerate() {
+            index_of[r as usize] = p as u32;
         }
-        // Lower triangle by column (row >= column in the ordered numbering), and where each
-        // (unknown, slot, component) coupling and its mirror land in it.
+        // Lower triangle by column (row >= column in the ordered numbering), each value's
+        // source entry: row max(r, c), column min(r, c) of the global numbering.
         let n = dof_of.len();
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::with_capacity(9 * dpn * n / 2 + n);
-        let (mut position, mut factor) = old.map(|o| (o.position, o.factor)).unwrap_or_default();
-        position.clear();
-        position.resize(ndof * 9 * dpn, NONE);
+        let mut source = Vec::with_capacity(row_idx.capacity());
         col_ptr.push(0u32);
         let mut rows: Vec<(u32, u32)> = Vec::with_capacity(9 * dpn);
+        let stride = grid.ny + 1;
         for p in 0..n {
             rows.clear();
-            let d = dof_of[p] as usize;
-            for (k, m) in neighbours(grid, d / dpn).into_iter().enumerate() {
-                let Some(m) = m else { continue };
+            let r = dof_of[p] as usize;
+            for m in neighbours(grid, r / dpn).into_iter().flatten() {
                 for b in 0..dpn {
-                    let q = index_of[m * dpn + b];
+                    let c = m * dpn + b;
+                    let q = index_of[c];
                     if q != NONE && q as usize >= p {
-                        rows.push((q, (k * dpn + b) as u32));
+                        let (hi, lo) = (r.max(c), r.min(c));
+                        let (nh, nl) = (hi / dpn, lo / dpn);
+                        let di = (nl / stride) as i32 - (nh / stride) as i32;
+                        let dj = (nl % stride) as i32 - (nh % stride) as i32;
+                        rows.push((q, ((hi * 9 + slot(di, dj)) * dpn + lo % dpn) as u32));
                     }
                 }
             }
             rows.sort_unstable();
-            for &(q, kb) in &rows {
-                let (k, b) = (kb as usize / dpn, kb as usize % dpn);
-                let at = row_idx.len() as u32;
-                let e = dof_of[q as usize] as usize;
-                position[d * 9 * dpn + kb as usize] = at;
-                position[(e * 9 + 8 - k) * dpn + d % dpn] = at;
-                debug_assert_eq!(e, (neighbours(grid, d / dpn)[k].unwrap()) * dpn + b);
+            for &(q, e) in &rows {
                 row_idx.push(q);
+                source.push(e);
             }
             col_ptr.push(row_idx.len() as u32);
         }
@@ -235,86 +238,55 @@ impl Analysis {
         // the transpose of our lower one.
         let (up_ptr, up_idx) = transpose(n, &col_ptr, &row_idx);
         let pattern = SymbolicSparseColMatRef::new_checked(n, n, &up_ptr, None, &up_idx);
-        let symbolic = factorize_symbolic_cholesky(
-            pattern,
-            Side::Upper,
-            SymmetricOrdering::Identity,
-            CholeskySymbolicParams { supernodal_flop_ratio_threshold: supernodal, ..Default::default() },
-        )
-        .expect("symbolic Cholesky of a grid pattern");
+        let params = CholeskySymbolicParams { supernodal_flop_ratio_threshold: supernodal, ..Default::default() };
+        let symbolic = factorize_symbolic_cholesky(pattern, Side::Upper, SymmetricOrdering::Identity, params)
+            .expect("symbolic Cholesky of a grid pattern");
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Spec::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
-        // Storage kept from the last analysis where there is one (no fresh pages to fault in).
+        // Storage from the analysis this one replaces (no fresh pages to fault in).
+        let (mut factor, mut values) = old.map(|o| (o.factor, o.values)).unwrap_or_default();
         factor.clear();
         factor.resize(symbolic.len_val(), 0.0);
-        let nnz = row_idx.len();
+        values.clear();
+        values.resize(row_idx.len(), 0.0);
         Analysis {
-            nx: grid.nx,
-            ny: grid.ny,
+            grid: *grid,
             dofs_per_node: dpn,
-            active: active.to_vec(),
+            active,
             dof_of,
             col_ptr,
             row_idx,
-            values: vec![0.0; nnz],
-            position,
+            source,
+            values,
             symbolic,
             factor,
             mem: MemBuffer::new(req),
             rhs: vec![0.0; n],
-            factored: false,
         }
     }
 
-    #[inline]
-    fn slot_position(&self, r: usize, c: usize) -> u32 {
-        let dpn = self.dofs_per_node;
-        let stride = self.ny + 1;
-        let (nr, nc) = (r / dpn, c / dpn);
-        let (ir, jr) = (nr / stride, nr % stride);
-        let (ic, jc) = (nc / stride, nc % stride);
-        let (di, dj) = (ic as isize - ir as isize, jc as isize - jr as isize);
-        if di.abs() > 1 || dj.abs() > 1 {
-            return NONE;
-        }
-        let k = ((di + 1) * 3 + (dj + 1)) as usize;
-        self.position[(r * 9 + k) * dpn + c % dpn]
-    }
-
+    /// Factorise `values`; Err(global dof) at a pivot that is not positive.
     fn factor(&mut self) -> Result<(), usize> {
         let stack = MemStack::new(&mut self.mem);
-        match numeric(&self.symbolic, &self.col_ptr, &self.row_idx, &self.values, &mut self.factor, stack) {
-            Ok(()) => {
-                self.factored = true;
-                Ok(())
-            }
-            Err(index) => Err(self.dof_of[index] as usize),
-        }
+        numeric(&self.symbolic, &self.col_ptr, &self.row_idx, &self.values, &mut self.factor, stack)
+            .map_err(|p| self.dof_of[p] as usize)
     }
 
-    fn solve_in_place(&mut self, x: &mut [f64]) {
-        for (y, &d) in self.rhs.iter_mut().zip(&self.dof_of) {
-            *y = x[d as usize];
-        }
+    /// Solve with the factor, `rhs` in place (ordered numbering).
+    fn solve_in_place(&mut self) {
         let n = self.rhs.len();
         let llt = LltRef::<u32, f64>::new(&self.symbolic, &self.factor);
         let stack = MemStack::new(&mut self.mem);
-        llt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1),
-            Par::Seq,
-            stack,
-        );
-        for (y, &d) in self.rhs.iter().zip(&self.dof_of) {
-            x[d as usize] = *y;
-        }
+        let rhs = MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack);
     }
 }
 
 /// faer's numeric supernodal (or simplicial) LL^T of the lower triangle given by column, in
-/// the ordering of `symbolic`, into `factor`. Err(column) at a pivot that is not positive.
+/// the ordering of `symbolic`, into `factor`. Err(column, from 0) at a pivot that is not
+/// positive.
 fn numeric(
     symbolic: &SymbolicCholesky<u32>,
     col_ptr: &[u32],
@@ -328,7 +300,12 @@ fn numeric(
     symbolic
         .factorize_numeric_llt(factor, a, Side::Lower, LltRegularization::default(), Par::Seq, stack, Spec::default())
         .map(|_| ())
-        .map_err(|LltError::NonPositivePivot { index }| index)
+        .map_err(|LltError::NonPositivePivot { index }| match symbolic.raw() {
+            // faer 0.24's simplicial factorisation counts the failed column from 1, its
+            // supernodal one from 0.
+            SymbolicCholeskyRaw::Simplicial(_) => index - 1,
+            SymbolicCholeskyRaw::Supernodal(_) => index,
+        })
 }
 
 /// The transpose of an n x n pattern given by column (rows sorted): its rows come out sorted.
@@ -441,24 +418,27 @@ fn amd_order(grid: &Grid, dpn: usize, active: &[bool]) -> Vec<u32> {
 mod tests {
     use super::*;
 
-    /// A random-looking SPD system with the full 9-point pattern over the free unknowns of a
-    /// small grid: lower entries in [-1, 1], diagonal 20 (diagonally dominant: 17 neighbours).
-    fn assemble(s: &mut SparseCholesky, grid: &Grid, dpn: usize, active: &[bool]) {
-        s.prepare(grid, dpn, active);
-        for r in 0..active.len() {
-            if !active[r] {
-                continue;
-            }
-            for m in neighbours(grid, r / dpn).into_iter().flatten() {
-                for b in 0..dpn {
-                    let c = m * dpn + b;
-                    if c < r && active[c] {
-                        s.add(r, c, (((r * 31 + c * 17) % 23) as f64 - 11.0) / 11.0);
+    /// A random-looking SPD system with the full 9-point pattern over a grid, two dofs per
+    /// node: off-diagonal entries in [-1, 1], diagonal 20 (diagonally dominant: at most 17
+    /// neighbours), every node coupled, every seventh dof fixed.
+    fn system(grid: Grid) -> SymmetricSystem {
+        let mut sys = SymmetricSystem::new(grid, 2);
+        for n in 0..grid.nodes() {
+            sys.couple_cell([n; 4]);
+        }
+        for r in 0..sys.dofs() {
+            sys.fixed[r] = r % 7 == 3;
+            sys.rhs[r] = (r % 5) as f64 - 2.0;
+            for m in neighbours(&grid, r / 2).into_iter().flatten() {
+                for c in [2 * m, 2 * m + 1] {
+                    if c < r {
+                        sys.add_symmetric(r, c, (((r * 31 + c * 17) % 23) as f64 - 11.0) / 11.0);
                     }
                 }
             }
-            s.add(r, r, 20.0);
+            sys.add(r, r, 20.0);
         }
+        sys
     }
 
     /// The factor's bits do not depend on where its storage or faer's scratch lies in memory:
@@ -466,14 +446,13 @@ mod tests {
     /// faer's factorisations.
     #[test]
     fn factor_bits_do_not_depend_on_storage_address() {
-        let grid = Grid::new(40, 30, 1.0);
-        let active: Vec<bool> = (0..2 * grid.nodes()).map(|d| d % 7 != 3).collect();
+        let sys = system(Grid::new(40, 30, 1.0));
         for threshold in [SupernodalThreshold::FORCE_SUPERNODAL, SupernodalThreshold::FORCE_SIMPLICIAL] {
             let mut s = SparseCholesky::new(SparseOrdering::NestedDissection);
             s.supernodal = threshold;
-            assemble(&mut s, &grid, 2, &active);
-            s.factor().unwrap();
-            let a = s.analysis.as_ref().unwrap();
+            let mut x = vec![0.0; sys.dofs()];
+            s.solve(&sys, &mut x).unwrap();
+            let a = &s.kept[0];
             let len = a.factor.len();
             let req = a.symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Spec::default());
             for shift in 1..8 {
@@ -485,5 +464,17 @@ mod tests {
                 assert!(same, "{threshold:?}: factor at an offset of {shift} values differs");
             }
         }
+    }
+
+    /// Nested dissection lists every node once.
+    #[test]
+    fn nested_dissection_is_a_permutation_of_the_nodes() {
+        let grid = Grid::new(37, 23, 1.0);
+        let mut nodes: Vec<usize> = (0..grid.nodes()).filter(|n| n % 5 != 0).collect();
+        let mut order = Vec::new();
+        nested_dissection(&grid, &mut nodes.clone(), &mut order);
+        order.sort_unstable();
+        nodes.sort_unstable();
+        assert_eq!(order, nodes);
     }
 }

@@ -3,17 +3,20 @@
 //! in, when the ice has reached the structure and is deforming. Each bench repeats one stage on
 //! that state; stages that change their input get a fresh copy per iteration (not timed).
 //!
-//! `cargo bench -p icepic-solver --bench stages`; `ICEPIC_BENCH_WARM_STEPS` changes the state.
+//! `cargo bench -p icepic-solver --bench stages`; `ICEPIC_BENCH_WARM_STEPS` changes the state;
+//! `-- tangent` runs only the direct solvers on the Newton tangent.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use icepic_solver::grid::CENTRE;
-use icepic_solver::linear::{sor, SymmetricSystem};
+use icepic_solver::linear::banded::BandedCholesky;
+use icepic_solver::linear::sparse::{SparseCholesky, SparseOrdering};
+use icepic_solver::linear::{sor, LinearSolver, SymmetricSystem};
 use icepic_solver::momentum::{Momentum, Work};
 use icepic_solver::particle_to_grid::particles_to_grid;
 use icepic_solver::rheology::viscosities;
-use icepic_solver::settings::{Factorisation, NonlinearMethod};
+use icepic_solver::settings::{Factorisation, LinearMethod, NonlinearMethod};
 use icepic_solver::stress_divergence::viscous_stencil;
 use icepic_solver::{advection, pressure, ridging, Scene, Simulation, State};
 
@@ -55,10 +58,11 @@ fn u_system(f: &Fixture) -> SymmetricSystem {
     for n in 0..g.nodes() {
         let (a, m) = (sim.nodes.area[n], sim.nodes.mass[n]);
         let d = drag * (f.state.u[n] - sim.forcing.water[0]).hypot(f.state.v[n]);
-        sys.scale[n] = a * (m / dt + d);
+        let scale = a * (m / dt + d);
+        sys.scale[n] = scale;
         let row = sys.stencil_mut(n);
         row.copy_from_slice(&stencil[n]);
-        row[CENTRE] += sys.scale[n];
+        row[CENTRE] += scale;
         sys.rhs[n] = a * (m * f.u_old[n] / dt + d * sim.forcing.water[0]);
         sys.fixed[n] = sim.nodes.fixed_u[n];
     }
@@ -151,10 +155,15 @@ fn stages(c: &mut Criterion) {
         ("newton_tiled", NonlinearMethod::Newton, Factorisation::Tiled),
         ("newton_row_dot", NonlinearMethod::Newton, Factorisation::RowDot),
     ];
-    for (name, nonlinear, factorisation) in methods {
+    let sparse = ("newton_sparse_cholesky", NonlinearMethod::Newton, Factorisation::Tiled);
+    let mut tangent = None;
+    for (name, nonlinear, factorisation) in methods.into_iter().chain([sparse]) {
         let mut settings = f.sim.scene.solver.clone();
         settings.nonlinear = nonlinear;
         settings.factorisation = factorisation;
+        if name == sparse.0 {
+            settings.linear = LinearMethod::SparseCholesky;
+        }
         let m = Momentum {
             grid: &g,
             rheology: &f.sim.rheology,
@@ -175,6 +184,23 @@ fn stages(c: &mut Criterion) {
                 BatchSize::LargeInput,
             )
         });
+        tangent = work.last_system().cloned();
+    }
+    group.finish();
+
+    // One linear solve (fill, factorise, solve, residual) of the last Newton tangent of the
+    // fixture's step, by each direct solver (README, "Performance").
+    let tangent = tangent.expect("Newton assembled a tangent");
+    let mut group = c.benchmark_group("tangent");
+    group.sample_size(20);
+    let solvers: [(&str, Box<dyn LinearSolver>); 3] = [
+        ("banded_tiled", Box::new(BandedCholesky::new(Factorisation::Tiled))),
+        ("sparse_nested_dissection", Box::new(SparseCholesky::new(SparseOrdering::NestedDissection))),
+        ("sparse_amd", Box::new(SparseCholesky::new(SparseOrdering::Amd))),
+    ];
+    for (name, mut solver) in solvers {
+        let mut x = vec![0.0; tangent.dofs()];
+        group.bench_function(name, |b| b.iter(|| black_box(solver.solve(&tangent, &mut x).expect("SPD"))));
     }
     group.finish();
 

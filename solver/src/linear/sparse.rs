@@ -15,9 +15,10 @@
 //! Determinism: faer is built without its `rayon` feature and called with `Par::Seq`, so it runs
 //! on the calling thread alone; its kernels sum in an order fixed by the matrix dimensions and
 //! the symbolic structure (checked bit for bit, for factor storage at different addresses, in
-//! this module's tests). They pick their SIMD width (up to AVX2 with FMA) once per machine, so
-//! results are bit-identical run to run and for any thread count on one machine, but may
-//! differ in the last bits between x86-64 machines with and without FMA.
+//! this module's tests). They pick their instruction set at run time, once per machine (FMA,
+//! AVX2, AVX-512 in the matrix-multiply kernels), so results are bit-identical run to run and
+//! for any thread count on one machine, but may differ in the last bits between x86-64
+//! machines of different instruction sets; the banded solver, plain SSE2, does not.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
@@ -48,7 +49,7 @@ pub enum SparseOrdering {
 const NONE: u32 = u32::MAX;
 /// Node sets of at most this many nodes are not dissected further: their dense block is small
 /// and a separator there saves less than it costs in supernode overhead.
-pub const LEAF_NODES: usize = 16;
+pub const LEAF_NODES: usize = 8;
 /// Analyses kept (see the module docs).
 const KEPT: usize = 2;
 
@@ -111,7 +112,7 @@ impl std::fmt::Debug for SparseCholesky {
 
 impl SparseCholesky {
     pub fn new(ordering: SparseOrdering) -> SparseCholesky {
-        SparseCholesky { ordering, ..Default::default() }
+        SparseCholesky { ordering, supernodal: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() }
     }
 
     /// The most recent analysis.

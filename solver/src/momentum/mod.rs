@@ -142,6 +142,11 @@ impl Work {
         }
     }
 
+    /// The system last assembled (for benches of the linear solvers on a real tangent).
+    pub fn last_system(&self) -> Option<&SymmetricSystem> {
+        self.system.as_ref()
+    }
+
     /// The linear solver the settings name (give it back with [`Work::put_linear`]).
     fn take_linear(&mut self, s: &SolverSettings) -> Box<dyn LinearSolver> {
         match self.linear.take() {

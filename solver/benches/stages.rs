@@ -177,6 +177,10 @@ fn stages(c: &mut Criterion) {
         };
         let mut work = Work::new(&g);
         let mut eta = vec![0.0; g.cells()];
+        // One solve outside the bench (which a filter may skip) leaves the step's last tangent.
+        let (mut u, mut v) = (f.u_old.clone(), f.v_old.clone());
+        m.solve(&mut u, &mut v, &mut eta, &mut work).expect("solves");
+        tangent = work.last_system().cloned();
         group.bench_function(name, |b| {
             b.iter_batched_ref(
                 || (f.u_old.clone(), f.v_old.clone()),
@@ -184,7 +188,6 @@ fn stages(c: &mut Criterion) {
                 BatchSize::LargeInput,
             )
         });
-        tangent = work.last_system().cloned();
     }
     group.finish();
 

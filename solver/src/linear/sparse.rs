@@ -88,16 +88,21 @@ struct Analysis {
 }
 
 /// The sparse direct solver of the seam in [`super`]; see the module docs.
-#[derive(Default)]
 pub struct SparseCholesky {
     pub ordering: SparseOrdering,
-    /// faer's choice between its simplicial and supernodal factorisations (default: by the
-    /// flops per factor entry).
+    /// faer's choice between its simplicial and supernodal factorisations (default: always
+    /// supernodal, see [`SparseCholesky::new`]).
     pub supernodal: SupernodalThreshold,
     /// The analyses kept, most recently used first.
     kept: Vec<Analysis>,
     /// Symbolic analyses done so far.
     pub analyses: u64,
+}
+
+impl Default for SparseCholesky {
+    fn default() -> SparseCholesky {
+        SparseCholesky::new(SparseOrdering::default())
+    }
 }
 
 impl std::fmt::Debug for SparseCholesky {
@@ -111,8 +116,11 @@ impl std::fmt::Debug for SparseCholesky {
 }
 
 impl SparseCholesky {
+    /// faer's supernodal factorisation whatever its heuristic says: the simplicial one took 2-3
+    /// times as long on the base-case tangents at 20 m and 10 m, where the heuristic picks it
+    /// at 20 m.
     pub fn new(ordering: SparseOrdering) -> SparseCholesky {
-        SparseCholesky { ordering, supernodal: SupernodalThreshold::FORCE_SUPERNODAL, ..Default::default() }
+        SparseCholesky { ordering, supernodal: SupernodalThreshold::FORCE_SUPERNODAL, kept: Vec::new(), analyses: 0 }
     }
 
     /// The most recent analysis.

@@ -20,10 +20,12 @@ use crate::grid::Grid;
 use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Work};
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
+use crate::planted::{self, Bug};
 use crate::pressure::pressure;
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
+use crate::shock_viscosity;
 use crate::structure;
 
 /// A step whose nonlinear loop ends with a scaled residual above this (m/s) is not merely
@@ -98,6 +100,8 @@ pub struct Simulation {
     pub forcing: Forcing,
     pub fields: IceFields,
     pub pressure: Vec<f64>,
+    /// Shock-viscosity coefficient per cell (N s/m), see [`crate::shock_viscosity`].
+    pub shock_viscosity: Vec<f64>,
     /// Viscosity from the latest velocities (N s/m).
     pub eta: Vec<f64>,
     work: Work,
@@ -117,7 +121,8 @@ impl Simulation {
             let ua = -d.wind_speed;
             [d.air_drag * d.air_density * ua.abs() * ua, 0.0]
         });
-        let forcing = Forcing { water: [-d.speed, 0.0], water_drag: d.water_drag * d.water_density, air_stress };
+        let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
+        let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let particles = Particles::initial(scene);
         let u = (0..n).map(|k| if mask[k] { 0.0 } else { -d.speed }).collect();
         let state = State {
@@ -137,6 +142,7 @@ impl Simulation {
             forcing,
             fields: IceFields::zeros(&grid),
             pressure: vec![0.0; grid.cells()],
+            shock_viscosity: vec![0.0; grid.cells()],
             eta: vec![0.0; grid.cells()],
             work: Work::new(&grid),
             grid,
@@ -179,6 +185,15 @@ impl Simulation {
             let (i, j) = g.cell_ij(c);
             return Err(nonfinite("pressure", "pressure", format!("cell ({i}, {j})")));
         }
+        shock_viscosity::coefficients(
+            &g,
+            &self.scene.rheology,
+            self.scene.ice.density,
+            self.scene.solver.shock_viscosity,
+            &self.fields,
+            &self.pressure,
+            &mut self.shock_viscosity,
+        );
         times.pressure = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -199,6 +214,7 @@ impl Simulation {
             settings: solver,
             dt,
             pressure: &self.pressure,
+            shock_viscosity: &self.shock_viscosity,
             nodes: &self.nodes,
             forcing: self.forcing,
             u_old: &u_old,
@@ -244,6 +260,7 @@ impl Simulation {
             &self.mask,
             &self.pressure,
             &self.eta,
+            &self.shock_viscosity,
             &state.u,
             &state.v,
         );

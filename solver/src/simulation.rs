@@ -194,6 +194,7 @@ impl Simulation {
             solver.momentum_advection,
             &u_old,
             &v_old,
+            dt,
         );
         let momentum = Momentum {
             grid: &g,

@@ -148,8 +148,10 @@ fn gauss4() -> ([f64; 4], [f64; 4]) {
 }
 
 /// The advection terms of App. B for a linear velocity u = u0 + a x, v = v0 + b y at the
-/// interior nodes: M (u u_x + v u_y) = M u a and M (u v_x + v v_y) = M v b. Central
-/// differences are exact for a linear field; tolerance 1e-12 relative.
+/// interior nodes: M (u u_x + v u_y) = M u a and M (u v_x + v v_y) = M v b to first order in
+/// dt. In the semi-Lagrangian form (bilinear interpolation is exact for a linear field, and the
+/// midpoint trace gives u(x_d) = u - a dt u (1 - a dt / 2)) they are exactly M u a (1 - a dt / 2)
+/// and M v b (1 - b dt / 2); tolerance 1e-12 relative.
 fn advection_terms() -> Result<(), String> {
     let grid = Grid::new(6, 5, 10.0);
     let mask = vec![false; grid.nodes()];
@@ -165,12 +167,13 @@ fn advection_terms() -> Result<(), String> {
         u[n] = -0.5 + a * x;
         v[n] = 0.1 + b * y;
     }
-    nodes.update(&grid, &fields, 910.0, 0.05, true, &u, &v);
+    let dt = 1.0;
+    nodes.update(&grid, &fields, 910.0, 0.05, true, &u, &v, dt);
     for i in 1..grid.nx {
         for j in 1..grid.ny {
             let n = grid.node(i, j);
             let m = 910.0 * 1.35;
-            let (eu, ev) = (m * u[n] * a, m * v[n] * b);
+            let (eu, ev) = (m * u[n] * a * (1.0 - 0.5 * a * dt), m * v[n] * b * (1.0 - 0.5 * b * dt));
             check(
                 (nodes.adv_u[n] - eu).abs() <= 1e-12 * eu.abs() && (nodes.adv_v[n] - ev).abs() <= 1e-12 * ev.abs(),
                 || {

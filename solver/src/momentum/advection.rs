@@ -1,32 +1,54 @@
 //! The momentum advection terms of App. B, which the paper adds to Zhang & Hibler's scheme
-//! "by using velocities from the previous time step".
+//! "by using velocities from the previous time step": M (u u_x + v u_y) and M (u v_x + v v_y)
+//! at u^n, in semi-Lagrangian form: per node, M (u^n(x) - u^n(x_d)) / dt, with x_d the departure point of
+//! the node traced back over dt along u^n by the midpoint rule the particles use (Eq. A.4,
+//! A.5) and u^n(x_d) from the bilinear map (Eq. A.3). Added to the inertia term
+//! M (u^{n+1} - u^n) / dt it makes the node's acceleration the Lagrangian one,
+//! M (u^{n+1}(x) - u^n(x_d)) / dt; for smooth u it tends to M (u . grad) u as dt -> 0.
+//!
+//! Why not the central differences of u^n that a literal reading of App. B gives: lagged
+//! (forward Euler) central differences of an advection term are unstable at every Courant
+//! number C = |u| dt / dx > 0 (von Neumann amplification |1 + i C sin(k dx)| > 1), held only
+//! by drag and stress. At a free ice edge, where there is no stress to damp it and the water
+//! drag c_w rho_w |u - U_w| / M is weak, a disturbance grows step after step: on the strip
+//! arrested by a wall (600 x 240 m channel, 10 m cells) the speed at the upstream edge rose
+//! from 0.6 m/s at t = 65 s to 10 m/s at 134 s and 8e4 m/s at 168 s, every step "converged",
+//! until Newton's line search stalled on a potential dominated by the drag of those speeds;
+//! without the advection terms the same run stays below 0.7 m/s. The interpolated u^n(x_d) is
+//! a convex combination of the four surrounding node values, so the term can never produce a
+//! velocity outside the range of u^n: it is stable at any Courant number (at C <= 1 it is
+//! first-order upwinding, with numerical diffusion |u| dx (1 - C) / 2 per axis). It is the
+//! grid-side counterpart of the PIC transport of the particles (semi-Lagrangian advection:
+//! Staniforth & Côté, Mon. Weather Rev. 119, 1991).
+//!
+//! A departure point beyond an open edge or a wall is clamped to the domain: water arriving
+//! through the upstream edge carries that edge's velocity, and the walls are full slip.
 
 use super::nodes::NodeData;
+use crate::advection::velocity_at;
 use crate::grid::Grid;
 
-/// Momentum advection force per unit area M (u u_x + v u_y) at u^n (App. B), central
-/// differences on the node grid (one-sided at the edges); zero at fixed nodes. Writes
-/// `nodes.adv_u`, `nodes.adv_v` from `nodes.mass`.
-pub fn momentum_advection(g: &Grid, nodes: &mut NodeData, u: &[f64], v: &[f64]) {
-    let d = |f: &[f64], i: usize, j: usize, along_x: bool| -> f64 {
-        let (lo, hi) = if along_x {
-            (g.node(i.saturating_sub(1), j), g.node((i + 1).min(g.nx), j))
-        } else {
-            (g.node(i, j.saturating_sub(1)), g.node(i, (j + 1).min(g.ny)))
-        };
-        let span =
-            if along_x { (i + 1).min(g.nx) - i.saturating_sub(1) } else { (j + 1).min(g.ny) - j.saturating_sub(1) };
-        (f[hi] - f[lo]) / (span as f64 * g.dx)
-    };
+/// Per node, the advection force per unit area (N/m^2) M (u^n(x) - u^n(x_d)) / dt for u and v
+/// (module docs); zero at fixed nodes. Writes `nodes.adv_u`, `nodes.adv_v` from `nodes.mass`.
+pub fn momentum_advection(g: &Grid, nodes: &mut NodeData, u: &[f64], v: &[f64], dt: f64) {
+    let (length, width) = (g.length(), g.width());
+    let inside = |x: f64, y: f64| (x.clamp(0.0, length), y.clamp(0.0, width));
     for i in 0..=g.nx {
         for j in 0..=g.ny {
             let n = g.node(i, j);
-            let (un, vn) = (u[n], v[n]);
-            let mass = nodes.mass[n];
-            nodes.adv_u[n] =
-                if nodes.fixed_u[n] { 0.0 } else { mass * (un * d(u, i, j, true) + vn * d(u, i, j, false)) };
-            nodes.adv_v[n] =
-                if nodes.fixed_v[n] { 0.0 } else { mass * (un * d(v, i, j, true) + vn * d(v, i, j, false)) };
+            if nodes.fixed_u[n] && nodes.fixed_v[n] {
+                nodes.adv_u[n] = 0.0;
+                nodes.adv_v[n] = 0.0;
+                continue;
+            }
+            let (x, y) = g.node_xy(i, j);
+            let (xm, ym) = inside(x - 0.5 * dt * u[n], y - 0.5 * dt * v[n]);
+            let (um, vm) = velocity_at(g, u, v, xm, ym);
+            let (xd, yd) = inside(x - dt * um, y - dt * vm);
+            let (ud, vd) = velocity_at(g, u, v, xd, yd);
+            let k = nodes.mass[n] / dt;
+            nodes.adv_u[n] = if nodes.fixed_u[n] { 0.0 } else { k * (u[n] - ud) };
+            nodes.adv_v[n] = if nodes.fixed_v[n] { 0.0 } else { k * (v[n] - vd) };
         }
     }
 }

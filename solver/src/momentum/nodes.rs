@@ -16,7 +16,8 @@ pub struct NodeData {
     /// Dirichlet nodes for u (structure) and v (structure and walls).
     pub fixed_u: Vec<bool>,
     pub fixed_v: Vec<bool>,
-    /// Momentum advection force per unit area at u^n, M (u u_x + v u_y) (N/m^2).
+    /// Momentum advection force per unit area at u^n, M (u u_x + v u_y) (N/m^2), in the
+    /// semi-Lagrangian form of [`super::advection`].
     pub adv_u: Vec<f64>,
     pub adv_v: Vec<f64>,
 }
@@ -42,7 +43,9 @@ impl NodeData {
 
     /// Node mass from the mean thickness h A of the adjacent cells, floored at `min_thickness`
     /// (section 2.3: open-water nodes need "a minimum value of ice thickness"), times rho_i; and,
-    /// if `advection`, the advection terms at u^n (App. B).
+    /// if `advection`, the advection terms at u^n over a step of `dt` (App. B; see
+    /// [`super::advection`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         g: &Grid,
@@ -52,6 +55,7 @@ impl NodeData {
         advection: bool,
         u: &[f64],
         v: &[f64],
+        dt: f64,
     ) {
         for i in 0..=g.nx {
             for j in 0..=g.ny {
@@ -65,7 +69,7 @@ impl NodeData {
             }
         }
         if advection && !planted::is(Bug::NoMomentumAdvection) {
-            momentum_advection(g, self, u, v);
+            momentum_advection(g, self, u, v, dt);
         }
     }
 }

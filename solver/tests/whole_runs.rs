@@ -92,3 +92,35 @@ fn reduced_base_case_gives_a_positive_peak_with_negligible_side_force() {
     assert!(sum.ice_volume_relative_drift.abs() < 1e-12);
     assert!(sum.grid_volume_max_relative_error < 1e-12);
 }
+
+/// An ice strip held by a wall across a 240 m channel (10 m cells): its upstream edge faces
+/// open water, where nothing but water drag and the node's inertia acts on the velocity. The
+/// edge node may spread a little faster than the drift (measured: at most 1.13 m/s over 170 s),
+/// but no node may run away: with the momentum advection of App. B by lagged central
+/// differences (unstable at every Courant number) the edge speed rose from 0.6 m/s to 10 m/s
+/// by t = 134 s and 8e4 m/s by t = 168 s, until the solve diverged. Bound: 4 times the drift.
+#[test]
+fn an_ice_edge_beside_open_water_does_not_run_away() {
+    let s = Scene::default()
+        .with_overrides(&[
+            "domain.length=600",
+            "domain.width=240",
+            "domain.cell_size=10",
+            "structure.shape=\"square\"",
+            "structure.width=240",
+            "structure.center=[120,120]",
+            "ice.x_min=240",
+            "ice.x_max=400",
+            "ice.particles_per_cell=8",
+            "time.duration=170",
+        ])
+        .unwrap();
+    let (mut sim, mut state) = Simulation::new(&s).unwrap();
+    let mut fastest: f64 = 0.0;
+    for _ in 0..s.steps() {
+        let r = sim.step(&mut state).unwrap();
+        assert!(r.diagnostics.momentum.converged, "step at t = {}", r.force.t);
+        fastest = state.u.iter().zip(&state.v).fold(fastest, |m, (u, v)| m.max(u.hypot(*v)));
+    }
+    assert!(fastest < 4.0 * s.drift.speed, "a node reached {fastest} m/s");
+}

@@ -1,0 +1,85 @@
+//! Claims about the momentum advection terms of App. B in semi-Lagrangian form
+//! (`solver/src/momentum/advection.rs`).
+
+use icepic_solver::grid::Grid;
+use icepic_solver::momentum::advection::momentum_advection;
+use icepic_solver::momentum::NodeData;
+
+fn nodes(g: &Grid) -> NodeData {
+    let mut nd = NodeData::new(g, &vec![false; g.nodes()]);
+    nd.mass.iter_mut().enumerate().for_each(|(n, m)| *m = 45.5 + 10.0 * (n % 7) as f64);
+    nd
+}
+
+/// The node's Lagrangian old velocity u^n - adv dt / M is u^n interpolated at the departure
+/// point: a convex combination of node values, so it lies within [min u^n, max u^n] however
+/// rough the field and however large the Courant number (here up to 3 |u| dt / dx = 15).
+/// This is what makes the term stable. Tolerance: round-off of values of size 5 m/s.
+#[test]
+fn the_departure_value_stays_within_the_range_of_the_velocities() {
+    let g = Grid::new(20, 12, 10.0);
+    let mut nd = nodes(&g);
+    // A deterministic rough field: a checkerboard on a shear, speeds up to 5 m/s.
+    let (u, v): (Vec<f64>, Vec<f64>) = (0..g.nodes())
+        .map(|n| {
+            let (i, j) = g.node_ij(n);
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            (-2.0 + 3.0 * sign + 0.1 * j as f64, 1.5 * sign - 0.05 * i as f64)
+        })
+        .unzip();
+    let dt = 10.0;
+    momentum_advection(&g, &mut nd, &u, &v, dt);
+    let range = |f: &[f64]| f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    let ((ulo, uhi), (vlo, vhi)) = (range(&u), range(&v));
+    for n in 0..g.nodes() {
+        let ud = u[n] - nd.adv_u[n] * dt / nd.mass[n];
+        let vd = v[n] - nd.adv_v[n] * dt / nd.mass[n];
+        assert!(ud >= ulo - 1e-12 && ud <= uhi + 1e-12, "node {n}: departure u {ud}");
+        assert!(vd >= vlo - 1e-12 && vd <= vhi + 1e-12, "node {n}: departure v {vd}");
+    }
+}
+
+/// For the linear field u = s x, v = 0 (bilinear interpolation is exact), the midpoint trace
+/// gives the departure point x (1 - s dt (1 - s dt / 2)), so adv / M = s^2 x (1 - s dt / 2):
+/// u u_x = s^2 x to first order in s dt. Checked to round-off at every node whose departure
+/// point is inside the domain (all of them: the flow is toward +x, the trace toward x = 0).
+#[test]
+fn the_term_is_u_grad_u_to_first_order_in_dt() {
+    let g = Grid::new(20, 4, 10.0);
+    let mut nd = nodes(&g);
+    let s = 0.01;
+    let u: Vec<f64> = (0..g.nodes()).map(|n| s * g.node_xy(g.node_ij(n).0, 0).0).collect();
+    let v = vec![0.0; g.nodes()];
+    for dt in [1.0, 0.1] {
+        momentum_advection(&g, &mut nd, &u, &v, dt);
+        for n in 0..g.nodes() {
+            let x = g.node_xy(g.node_ij(n).0, 0).0;
+            let expected = s * s * x * (1.0 - 0.5 * s * dt);
+            let got = nd.adv_u[n] / nd.mass[n];
+            assert!((got - expected).abs() <= 1e-12 * (s * s * x).max(1e-12), "x = {x}: {got} vs {expected}");
+            assert_eq!(nd.adv_v[n], 0.0);
+        }
+    }
+}
+
+/// Fixed components get no advection force (they are not solved for).
+#[test]
+fn fixed_nodes_get_no_advection() {
+    let g = Grid::new(6, 6, 10.0);
+    let mut mask = vec![false; g.nodes()];
+    mask[g.node(3, 3)] = true;
+    let mut nd = NodeData::new(&g, &mask);
+    nd.mass.iter_mut().for_each(|m| *m = 100.0);
+    let u: Vec<f64> = (0..g.nodes()).map(|n| 0.1 * (n % 5) as f64 - 0.5).collect();
+    let v: Vec<f64> = (0..g.nodes()).map(|n| 0.07 * (n % 3) as f64).collect();
+    momentum_advection(&g, &mut nd, &u, &v, 1.0);
+    for n in 0..g.nodes() {
+        if nd.fixed_u[n] {
+            assert_eq!(nd.adv_u[n], 0.0);
+        }
+        if nd.fixed_v[n] {
+            assert_eq!(nd.adv_v[n], 0.0);
+        }
+    }
+    assert!(nd.adv_u.iter().any(|&a| a != 0.0));
+}

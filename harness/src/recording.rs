@@ -307,6 +307,10 @@ fn schema_of(title: &str, example: &Value, describe: &dyn Fn(&str) -> Option<&'s
 fn describe_force(key: &str) -> Option<&'static str> {
     Some(match key {
         "t" => "simulation time (s)",
+        "dt" => "time step of this step (s)",
+        "rejected" => {
+            "attempts at this step the adaptive time step rejected (dt, reason, residual), each retried with dt halved"
+        }
         "fx" => "force along the drift by the mask reaction, method (a) (N)",
         "fy" => "force across the drift by the mask reaction (N)",
         "fx_line" => "force along the drift by the face line, method (b) (N)",
@@ -319,6 +323,10 @@ fn describe_force(key: &str) -> Option<&'static str> {
 fn describe_diagnostics(key: &str) -> Option<&'static str> {
     Some(match key {
         "t" => "simulation time (s)",
+        "dt" => "time step of this step (s)",
+        "rejected" => {
+            "attempts at this step the adaptive time step rejected (dt, reason, residual), each retried with dt halved"
+        }
         "momentum.pseudo_iterations" => "pseudo-time iterations of the momentum solve",
         "momentum.residual" => "final scaled nonlinear residual (m/s)",
         "momentum.max_sweeps" => "largest SOR sweep count of one linear solve (0 for the direct solver)",
@@ -547,7 +555,16 @@ pub fn decode(buf: &[u8]) -> Result<Recording, String> {
     if force.is_empty() {
         return Err(format!("no {FORCE_TOPIC} messages"));
     }
-    if force.len() != scene.steps() {
+    if scene.time.adaptive {
+        // An adaptive run's step count is known only at its end: it must reach the duration.
+        let last = force.last().and_then(|f| f["t"].as_f64()).unwrap_or(0.0);
+        if (last - scene.time.duration).abs() > 1e-9 * scene.time.duration {
+            return Err(format!(
+                "{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {} s (truncated?)",
+                scene.time.duration
+            ));
+        }
+    } else if force.len() != scene.steps() {
         return Err(format!(
             "{} {FORCE_TOPIC} messages, but the stored scene has {} steps (truncated?)",
             force.len(),

@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use icepic_solver::simulation::StepRecord;
+use icepic_solver::step_control::StepControl;
 use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, State, StepDiagnostics, Summary};
 use serde::{Deserialize, Serialize};
 
@@ -134,8 +135,9 @@ pub fn run_observed(scene: &Scene, mut observe: impl FnMut(&Simulation, &State, 
         Err(e) => run.error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             run.initial_volume = state.initial_volume;
-            for _ in 0..scene.steps() {
-                match sim.step(&mut state) {
+            let mut control = StepControl::new(scene);
+            while !control.done(&state) {
+                match control.advance(&mut sim, &mut state) {
                     Ok(rec) => {
                         observe(&sim, &state, &rec);
                         out.forces.push(rec.force);

@@ -146,6 +146,13 @@ pub enum RunError {
          reduce time.dt (now {dt} s) or raise solver.delta_min"
     )]
     NotPositiveDefinite { step: usize, time: f64, location: String, dt: f64 },
+    /// An adaptive run whose step failed at every time step from the controller's down to
+    /// `time.dt_min` ([`crate::step_control`]).
+    #[error(
+        "adaptive time step: the step from t = {time} s failed at every dt down to time.dt_min = {dt_min} s \
+         ({attempts} attempts); last attempt: {last}"
+    )]
+    StepControl { time: f64, dt_min: f64, attempts: usize, last: Box<RunError> },
     #[error("invalid scene: {0}")]
     Scene(#[from] SceneError),
 }

@@ -24,6 +24,7 @@ pub mod ridging;
 pub mod scene;
 pub mod settings;
 pub mod simulation;
+pub mod step_control;
 pub mod strain;
 pub mod stress_divergence;
 pub mod structure;

@@ -170,14 +170,57 @@ impl Rheology {
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
     /// Time step (s). Not in the paper; 1 s (at 5 s the base case's momentum solve diverges; README, "Physics choices").
+    /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.
     pub duration: f64,
+    /// Adaptive time step ([`crate::step_control`]): a step whose momentum solve fails is
+    /// retried from the saved state with dt halved, and dt grows back by 1.5 after 5 accepted
+    /// steps, bounded by `cfl` and `dt_max`. Default false: every step is `dt`. Written to a
+    /// scene file only when true, so fixed-step scenes keep their text (and settings hash).
+    #[serde(skip_serializing_if = "is_false")]
+    pub adaptive: bool,
+    /// With `adaptive`: the largest Courant number max |u| dt / dx of a step, |u| the largest
+    /// node speed at its start (the speed the particles are advected with). Unset: 1, a
+    /// particle crosses at most one cell per step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cfl: Option<f64>,
+    /// With `adaptive`: the largest step (s), >= `dt`. Unset: `dt`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_max: Option<f64>,
+    /// With `adaptive`: the smallest step (s), 0 < dt_min <= dt; a step that fails at it stops
+    /// the run. Unset: dt / 1024 (ten halvings).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dt_min: Option<f64>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 impl Default for Time {
     fn default() -> Self {
-        Time { dt: 1.0, duration: 300.0 }
+        Time { dt: 1.0, duration: 300.0, adaptive: false, cfl: None, dt_max: None, dt_min: None }
+    }
+}
+
+/// Default `time.cfl` of an adaptive run.
+pub const DEFAULT_CFL: f64 = 1.0;
+/// Default `time.dt_min` of an adaptive run, as a fraction of `time.dt`: ten halvings.
+pub const DEFAULT_DT_MIN_FRACTION: f64 = 1.0 / 1024.0;
+
+impl Time {
+    /// The Courant number bound of an adaptive run.
+    pub fn cfl(&self) -> f64 {
+        self.cfl.unwrap_or(DEFAULT_CFL)
+    }
+    /// The largest step of an adaptive run (s).
+    pub fn dt_max(&self) -> f64 {
+        self.dt_max.unwrap_or(self.dt)
+    }
+    /// The smallest step of an adaptive run (s).
+    pub fn dt_min(&self) -> f64 {
+        self.dt_min.unwrap_or(self.dt * DEFAULT_DT_MIN_FRACTION)
     }
 }
 
@@ -233,6 +276,8 @@ impl Scene {
         ((d.length / d.cell_size).round() as usize, (d.width / d.cell_size).round() as usize)
     }
 
+    /// Steps of a fixed-step run, duration / dt. An adaptive run's count is known only at its end
+    /// (this is its count if every step were `time.dt`).
     pub fn steps(&self) -> usize {
         (self.time.duration / self.time.dt).round() as usize
     }
@@ -355,6 +400,36 @@ impl Scene {
                 what: format!("{steps:.3e} time steps (time.duration / time.dt)"),
                 limit: format!("at most {MAX_STEPS:.0e}: raise time.dt or shorten time.duration"),
             });
+        }
+        if !t.adaptive {
+            for (key, value) in [("time.cfl", t.cfl), ("time.dt_max", t.dt_max), ("time.dt_min", t.dt_min)] {
+                if let Some(x) = value {
+                    return Err(SceneError::range(key, x, "only with time.adaptive = true (unset otherwise)"));
+                }
+            }
+        }
+        if let Some(c) = t.cfl {
+            positive("time.cfl", c)?;
+        }
+        if let Some(m) = t.dt_max {
+            if !(m.is_finite() && m >= t.dt) {
+                return Err(SceneError::range("time.dt_max", m, format!("a finite number >= time.dt = {}", t.dt)));
+            }
+        }
+        if let Some(m) = t.dt_min {
+            if !(m.is_finite() && m > 0.0 && m <= t.dt) {
+                return Err(SceneError::range("time.dt_min", m, format!("(0, time.dt = {}]", t.dt)));
+            }
+        }
+        if t.adaptive {
+            // The most steps an adaptive run can take, every one at dt_min.
+            let worst = (t.duration / t.dt_min()).ceil();
+            if !(worst <= MAX_STEPS) {
+                return Err(SceneError::TooLarge {
+                    what: format!("up to {worst:.3e} time steps (time.duration / time.dt_min = {})", t.dt_min()),
+                    limit: format!("at most {MAX_STEPS:.0e}: raise time.dt_min or shorten time.duration"),
+                });
+            }
         }
         self.solver.validate()?;
         Ok(())

@@ -25,6 +25,8 @@ use crate::pressure::pressure;
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
+pub use crate::step_control::RejectedAttempt;
+use crate::step_control::StepControl;
 use crate::structure;
 
 /// A step whose nonlinear loop ends with a scaled residual above this (m/s) is not merely
@@ -64,6 +66,13 @@ pub struct StageTimes {
 pub struct StepDiagnostics {
     pub step: usize,
     pub t: f64,
+    /// The step's time step (s): `time.dt`, or the adaptive controller's ([`crate::step_control`]).
+    #[serde(default)]
+    pub dt: f64,
+    /// Attempts at this step that the adaptive controller rejected, in order, each retried from
+    /// the saved state with dt halved (empty for a fixed step).
+    #[serde(default)]
+    pub rejected: Vec<RejectedAttempt>,
     pub momentum: MomentumReport,
     /// Ice volume on the particles and on the grid (sum h A dx dy), and the outflow so far (m^3).
     pub particle_volume: f64,
@@ -146,9 +155,14 @@ impl Simulation {
         Ok((sim, state))
     }
 
-    /// Advance `state` by one time step.
+    /// Advance `state` by one time step of `time.dt`.
     pub fn step(&mut self, state: &mut State) -> Result<StepRecord, RunError> {
-        let dt = self.scene.time.dt;
+        self.step_dt(state, self.scene.time.dt)
+    }
+
+    /// Advance `state` by one time step of `dt` (s). On an error `state` is partly advanced;
+    /// [`crate::step_control`] keeps a copy to retry from.
+    pub fn step_dt(&mut self, state: &mut State, dt: f64) -> Result<StepRecord, RunError> {
         let step = state.step + 1;
         let t = state.time + dt;
         let g = self.grid;
@@ -262,6 +276,8 @@ impl Simulation {
         let diagnostics = StepDiagnostics {
             step,
             t,
+            dt,
+            rejected: Vec::new(),
             momentum: report,
             particle_volume: p.total_volume(),
             grid_volume: self.fields.volume(&g),
@@ -295,8 +311,9 @@ impl Simulation {
             ..Default::default()
         };
         let mut stop = None;
-        while state.step < steps {
-            match sim.step(&mut state) {
+        let mut control = StepControl::new(scene);
+        while !control.done(&state) {
+            match control.advance(&mut sim, &mut state) {
                 Ok(rec) => {
                     let flow = observe(&sim, &state, &rec);
                     out.forces.push(rec.force);
@@ -318,11 +335,12 @@ impl Simulation {
         }
     }
 
-    /// Run to the scene's duration, calling `progress(step, steps)` after each step.
+    /// Run to the scene's duration, calling `progress(step, steps)` after each step (for an
+    /// adaptive run, the simulated time in units of `time.dt`, so that it ends at `steps`).
     pub fn run(scene: &Scene, mut progress: impl FnMut(usize, usize)) -> Result<RunOutput, RunError> {
         let steps = scene.steps();
         Simulation::run_with(scene, |_, state, _| {
-            progress(state.step, steps);
+            progress(StepControl::progress(scene, state), steps);
             ControlFlow::Continue(())
         })
         .map_err(|stopped| stopped.error)
@@ -376,6 +394,14 @@ pub struct Summary {
     pub unconverged_linear_solves: u64,
     /// Largest final nonlinear residual over all steps (m/s).
     pub max_final_residual: f64,
+    /// Attempts the adaptive controller rejected (and retried with dt halved), over all steps.
+    #[serde(default)]
+    pub rejected_steps: usize,
+    /// Smallest and largest accepted time step (s).
+    #[serde(default)]
+    pub min_dt_seconds: f64,
+    #[serde(default)]
+    pub max_dt_seconds: f64,
 }
 
 impl Summary {
@@ -392,7 +418,11 @@ impl Summary {
             s.final_time_seconds = f.t;
         }
         let mut iters = 0u64;
+        s.min_dt_seconds = if out.diagnostics.is_empty() { 0.0 } else { f64::INFINITY };
         for d in &out.diagnostics {
+            s.rejected_steps += d.rejected.len();
+            s.min_dt_seconds = s.min_dt_seconds.min(d.dt);
+            s.max_dt_seconds = s.max_dt_seconds.max(d.dt);
             let m = &d.momentum;
             s.max_pseudo_iterations = s.max_pseudo_iterations.max(m.pseudo_iterations);
             iters += m.pseudo_iterations as u64;

@@ -320,3 +320,42 @@ fn overrides_applied_together_may_shrink_the_domain_with_its_ice() {
     let text = Scene::default().with_override("domain.length=400").unwrap_err().to_string();
     assert!(text.starts_with("structure.center = [460, 250] with half-extent [50.0, 50.0]: allowed is"), "{text}");
 }
+
+#[test]
+fn adaptive_time_step_keys_are_range_checked() {
+    let adaptive = "[time]\nadaptive = true\n";
+    assert_range_error(&format!("{adaptive}cfl = 0.0\n"), "time.cfl", "> 0");
+    assert_range_error(&format!("{adaptive}cfl = -1.0\n"), "time.cfl", "> 0");
+    assert_range_error(&format!("{adaptive}dt_max = 0.5\n"), "time.dt_max", ">= time.dt = 1");
+    assert_range_error(&format!("{adaptive}dt_min = 0.0\n"), "time.dt_min", "(0, time.dt = 1]");
+    assert_range_error(&format!("{adaptive}dt_min = 2.0\n"), "time.dt_min", "(0, time.dt = 1]");
+    Scene::from_toml(&format!("{adaptive}cfl = 0.5\ndt_max = 4.0\ndt_min = 0.01\n")).unwrap();
+    // Ten halvings of the default dt_min over 300 s fit; 1e-6 s would allow 3e8 steps.
+    match error_of(&format!("{adaptive}dt_min = 1e-6\n")) {
+        SceneError::TooLarge { what, limit } => {
+            assert!(what.contains("time.dt_min"), "{what}");
+            assert!(limit.contains("raise time.dt_min"), "{limit}");
+        }
+        other => panic!("expected too large, got {other:?}"),
+    }
+}
+
+#[test]
+fn adaptive_time_step_keys_without_adaptive_are_rejected() {
+    for key in ["cfl = 0.5", "dt_max = 2.0", "dt_min = 0.1"] {
+        let name = format!("time.{}", key.split(' ').next().unwrap());
+        assert_range_error(&format!("[time]\n{key}\n"), &name, "only with time.adaptive = true");
+    }
+}
+
+#[test]
+fn a_fixed_step_scene_keeps_its_text() {
+    // The adaptive keys are written only when used, so fixed-step scenes (and their settings
+    // hash in recordings) are what they were before the keys existed.
+    let text = Scene::default().to_toml();
+    for key in ["adaptive", "cfl", "dt_max", "dt_min"] {
+        assert!(!text.contains(key), "{key} in\n{text}");
+    }
+    let adaptive = Scene::from_toml("[time]\nadaptive = true\ncfl = 0.5\n").unwrap();
+    assert_eq!(Scene::from_toml(&adaptive.to_toml()).unwrap(), adaptive);
+}

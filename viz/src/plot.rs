@@ -9,7 +9,8 @@
 use std::path::{Path, PathBuf};
 
 use icepic_harness::recording::{self, Recording};
-use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, Summary};
+use icepic_solver::step_control::StepControl;
+use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation};
 
 use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
 use crate::snapshot::{self, FieldSnapshot};
@@ -187,27 +188,21 @@ pub fn run_capturing(
     keep_peak: bool,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<(RunOutput, Capture), RunError> {
-    let clock = std::time::Instant::now();
-    let (mut sim, mut state) = Simulation::new(scene)?;
     let steps = scene.steps();
     let every = scene.record.fields_every as usize;
-    let mut out =
-        RunOutput { forces: Vec::with_capacity(steps), diagnostics: Vec::with_capacity(steps), ..Default::default() };
     let mut cap = Capture::default();
     let mut best = f64::NEG_INFINITY;
-    for _ in 0..steps {
-        let rec = sim.step(&mut state)?;
+    let out = Simulation::run_with(scene, |sim, state, rec| {
         if every > 0 && state.step % every == 0 {
-            cap.snapshots.push(FieldSnapshot::capture(&sim, &state));
+            cap.snapshots.push(FieldSnapshot::capture(sim, state));
         }
         if keep_peak && rec.force.fx > best {
             best = rec.force.fx;
-            cap.peak = Some(FieldSnapshot::capture(&sim, &state));
+            cap.peak = Some(FieldSnapshot::capture(sim, state));
         }
-        out.forces.push(rec.force);
-        out.diagnostics.push(rec.diagnostics);
-        progress(state.step, steps);
-    }
-    out.summary = Summary::of(&out, state.initial_volume, clock.elapsed().as_secs_f64());
+        progress(StepControl::progress(scene, state), steps);
+        std::ops::ControlFlow::Continue(())
+    })
+    .map_err(|stopped| stopped.error)?;
     Ok((out, cap))
 }

@@ -1,0 +1,180 @@
+//! The time step of a run: `time.dt` for every step (the default), or, with
+//! `time.adaptive = true`, an adaptive controller.
+//!
+//! Adaptive control. A step whose momentum solve fails (diverged, not converged to
+//! `solver.pseudo_tolerance`, a tangent not positive definite, a non-finite velocity) is
+//! rejected: the state is restored from the copy taken before the step and the step retried with
+//! dt halved. A smaller dt makes the step's problem better conditioned in the two ways that
+//! matter here: the inertia M/dt that holds every node grows against the stress stiffness, and
+//! the pressure, held fixed over the step, is held for less time while the ice it pushes
+//! decompresses (the plastic-wave limit of splitting transport from momentum; Williams,
+//! Tremblay & Lemieux, J. Comput. Phys. 2017). After `GROW_AFTER` accepted steps in a row the
+//! step grows by `GROWTH`, up to `time.dt_max`; every step is also bounded by the Courant
+//! number `time.cfl` >= max |u| dt / dx, |u| the largest node speed at its start, which the
+//! particles are advected with (App. A), and the last step ends on `time.duration`. A step that
+//! fails at `time.dt_min` is not halved again: if its solve merely ended unconverged below
+//! [`crate::simulation::DIVERGED_RESIDUAL`] it is kept and counted as a fixed step would be;
+//! otherwise the run stops with [`RunError::StepControl`].
+//!
+//! Halving on a failed Newton iteration and slow regrowth are the usual safeguards of implicit
+//! integrators (Hairer & Wanner, Solving Ordinary Differential Equations II, on the step
+//! reduction after a failed Newton iteration); the factors are conventional, not tuned. Everything depends only on the state, so an adaptive run is as
+//! deterministic as a fixed one. Each accepted step records its dt and the attempts rejected
+//! before it ([`RejectedAttempt`]) in its diagnostics; forces are recorded at accepted steps.
+
+use crate::error::RunError;
+use crate::scene::Scene;
+use crate::simulation::{Simulation, State, StepRecord};
+
+/// Growth factor of the step after `GROW_AFTER` accepted steps in a row.
+pub const GROWTH: f64 = 1.5;
+/// Accepted steps in a row before the step grows.
+pub const GROW_AFTER: u32 = 5;
+
+/// Why an attempt was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RejectReason {
+    /// The solve ended above [`DIVERGED_RESIDUAL`].
+    Diverged,
+    /// The solve ended above the tolerance but below [`DIVERGED_RESIDUAL`].
+    Unconverged,
+    /// A linear system was not positive definite.
+    NotPositiveDefinite,
+    /// A non-finite velocity, residual or force.
+    NonFinite,
+}
+
+/// One rejected attempt at a step.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RejectedAttempt {
+    /// The attempted time step (s).
+    pub dt: f64,
+    pub reason: RejectReason,
+    /// The solve's final scaled residual (m/s); 0 where the solve gave none.
+    pub residual: f64,
+}
+
+/// Chooses each step's dt and retries failed steps (module docs).
+#[derive(Debug, Clone)]
+pub struct StepControl {
+    adaptive: bool,
+    steps: usize,
+    duration: f64,
+    /// The controller's current step (s), before the Courant and end-of-run bounds.
+    dt: f64,
+    dt_min: f64,
+    dt_max: f64,
+    cfl: f64,
+    /// Accepted steps since the step last changed.
+    accepted: u32,
+}
+
+impl StepControl {
+    pub fn new(scene: &Scene) -> StepControl {
+        let t = &scene.time;
+        StepControl {
+            adaptive: t.adaptive,
+            steps: scene.steps(),
+            duration: t.duration,
+            dt: t.dt,
+            dt_min: t.dt_min(),
+            dt_max: t.dt_max(),
+            cfl: t.cfl(),
+            accepted: 0,
+        }
+    }
+
+    /// Whether the run has reached its end: `steps` fixed steps, or `duration`.
+    pub fn done(&self, state: &State) -> bool {
+        if self.adaptive {
+            self.duration - state.time <= END_TOLERANCE * self.duration
+        } else {
+            state.step >= self.steps
+        }
+    }
+
+    /// A progress position in fixed steps: the step count, or for an adaptive run the
+    /// simulated time in units of `time.dt`.
+    pub fn progress(scene: &Scene, state: &State) -> usize {
+        if scene.time.adaptive {
+            (state.time / scene.time.dt).round() as usize
+        } else {
+            state.step
+        }
+    }
+
+    /// The next step's dt for `state` (s): the controller's, bounded by the Courant number and
+    /// the end of the run.
+    pub fn next_dt(&self, sim: &Simulation, state: &State) -> f64 {
+        let speed = state.u.iter().zip(&state.v).fold(0.0_f64, |m, (u, v)| m.max(u.hypot(*v)));
+        let mut dt = self.dt.min(self.dt_max);
+        if speed > 0.0 {
+            dt = dt.min(self.cfl * sim.grid.dx / speed);
+        }
+        let remaining = self.duration - state.time;
+        if dt >= remaining * (1.0 - END_TOLERANCE) {
+            dt = remaining;
+        }
+        dt
+    }
+
+    /// Advance `state` by one accepted step.
+    pub fn advance(&mut self, sim: &mut Simulation, state: &mut State) -> Result<StepRecord, RunError> {
+        if !self.adaptive {
+            return sim.step(state);
+        }
+        let mut rejected = Vec::new();
+        loop {
+            let dt = self.next_dt(sim, state);
+            let saved = state.clone();
+            let outcome = sim.step_dt(state, dt);
+            let failure = match &outcome {
+                Ok(rec) if rec.diagnostics.momentum.converged => None,
+                Ok(rec) => Some((RejectReason::Unconverged, rec.diagnostics.momentum.residual)),
+                Err(RunError::Diverged { residual, .. }) => Some((RejectReason::Diverged, *residual)),
+                Err(RunError::NotPositiveDefinite { .. }) => Some((RejectReason::NotPositiveDefinite, 0.0)),
+                Err(RunError::NonFinite { stage: "momentum" | "force", .. }) => Some((RejectReason::NonFinite, 0.0)),
+                Err(_) => return outcome,
+            };
+            let Some((reason, residual)) = failure else {
+                return Ok(self.accept(outcome, rejected));
+            };
+            rejected.push(RejectedAttempt { dt, reason, residual });
+            if 0.5 * dt < self.dt_min {
+                return match outcome {
+                    // Unconverged below DIVERGED_RESIDUAL (a larger residual is an error): what a
+                    // fixed step would keep, counted in the summary's unconverged solves.
+                    Ok(rec) => {
+                        rejected.pop();
+                        Ok(self.accept(Ok(rec), rejected))
+                    }
+                    Err(e) => Err(RunError::StepControl {
+                        time: saved.time,
+                        dt_min: self.dt_min,
+                        attempts: rejected.len(),
+                        last: Box::new(e),
+                    }),
+                };
+            }
+            *state = saved;
+            self.dt = 0.5 * dt;
+            self.accepted = 0;
+        }
+    }
+
+    fn accept(&mut self, outcome: Result<StepRecord, RunError>, rejected: Vec<RejectedAttempt>) -> StepRecord {
+        let mut rec = outcome.expect("only a successful step is accepted");
+        rec.diagnostics.rejected = rejected;
+        self.accepted += 1;
+        if self.accepted >= GROW_AFTER && self.dt < self.dt_max {
+            self.dt = (self.dt * GROWTH).min(self.dt_max);
+            self.accepted = 0;
+        }
+        rec
+    }
+}
+
+/// Relative tolerance on the end of an adaptive run: a remainder of duration below this
+/// fraction is round-off of the summed steps, not a step to take.
+const END_TOLERANCE: f64 = 1e-12;

@@ -1,0 +1,96 @@
+//! Claims about the time step of a run: fixed by default, adaptive on request
+//! (`solver/src/step_control.rs`).
+
+use std::ops::ControlFlow;
+
+use icepic_solver::step_control::{RejectReason, GROWTH, GROW_AFTER};
+use icepic_solver::{RunOutput, Scene, Simulation};
+
+fn scene(overrides: &[&str]) -> Scene {
+    let mut all = vec!["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30"];
+    all.extend_from_slice(overrides);
+    Scene::default().with_overrides(&all).unwrap()
+}
+
+fn run(s: &Scene) -> RunOutput {
+    Simulation::run(s, |_, _| {}).unwrap()
+}
+
+/// Without `time.adaptive` the controller only counts steps: the same forces, bit for bit, as
+/// calling `Simulation::step` by hand, every step of `time.dt` and nothing rejected.
+#[test]
+fn fixed_steps_are_what_step_gives() {
+    let s = scene(&[]);
+    let out = run(&s);
+    let (mut sim, mut state) = Simulation::new(&s).unwrap();
+    let by_hand: Vec<_> = (0..s.steps()).map(|_| sim.step(&mut state).unwrap().force).collect();
+    assert_eq!(out.forces, by_hand);
+    assert!(out.diagnostics.iter().all(|d| d.dt == s.time.dt && d.rejected.is_empty()));
+    assert_eq!(out.summary.rejected_steps, 0);
+}
+
+/// A nonlinear iteration limit of 18, too low for some steps at dt = 1 s (the base case needs
+/// 5-30 Newton iterations), makes them fail (8 of 83 attempts, measured); each is retried from the saved state with half the step
+/// until it converges. Claims: every kept step converged; each rejection halves the attempt
+/// before it and the kept step is half the last rejected one; the step never exceeds dt_max
+/// and grows by at most GROWTH after GROW_AFTER kept steps; the steps sum to the duration
+/// (to round-off of 30 additions); the run is bit-reproducible.
+#[test]
+fn a_failed_step_is_retried_with_half_the_step() {
+    let s = scene(&["time.adaptive=true", "solver.max_pseudo_iterations=18"]);
+    let out = run(&s);
+    assert!(out.summary.rejected_steps > 0, "the limit should make some steps fail");
+    assert_eq!(out.summary.unconverged_solves, 0);
+    let mut t = 0.0;
+    let mut since_change = 0;
+    let mut previous = s.time.dt;
+    for d in &out.diagnostics {
+        assert!(d.momentum.converged, "step at t = {}", d.t);
+        assert!(d.dt <= s.time.dt_max(), "dt {} > dt_max", d.dt);
+        for (k, r) in d.rejected.iter().enumerate() {
+            if k == 0 {
+                assert!(r.dt <= GROWTH * previous * (1.0 + 1e-12), "first attempt {} after {previous}", r.dt);
+            } else {
+                assert_eq!(r.dt, 0.5 * d.rejected[k - 1].dt, "attempt {k} at t = {}", d.t);
+            }
+            assert_eq!(r.reason, RejectReason::Unconverged);
+        }
+        if let Some(last) = d.rejected.last() {
+            assert_eq!(d.dt, 0.5 * last.dt, "kept step after a rejection at t = {}", d.t);
+            since_change = 0;
+        } else if d.dt > previous {
+            assert!(since_change >= GROW_AFTER, "grew after {since_change} steps");
+            assert!(d.dt <= GROWTH * previous * (1.0 + 1e-12), "grew from {previous} to {}", d.dt);
+            since_change = 0;
+        }
+        since_change += 1;
+        t += d.dt;
+        previous = d.dt;
+    }
+    assert!((t - s.time.duration).abs() < 1e-12 * s.time.duration, "steps sum to {t}");
+    assert!((out.forces.last().unwrap().t - s.time.duration).abs() < 1e-12 * s.time.duration);
+    assert_eq!(run(&s).forces, out.forces);
+}
+
+/// Each adaptive step keeps the Courant number of the speed it starts from (the largest node
+/// speed of the step before) at or below `time.cfl`. At cfl = 0.02 on 20 m cells a 0.5 m/s
+/// drift allows 0.8 s, so the bound binds; tolerance: round-off of one division.
+#[test]
+fn adaptive_steps_respect_the_courant_number() {
+    let s = scene(&["time.adaptive=true", "time.cfl=0.02"]);
+    let mut start_speed = vec![s.drift.speed];
+    let out = Simulation::run_with(&s, |_, state, _| {
+        start_speed.push(state.u.iter().zip(&state.v).fold(0.0_f64, |m, (u, v)| m.max(u.hypot(*v))));
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let dx = s.domain.cell_size;
+    let mut binds = false;
+    for (d, speed) in out.diagnostics.iter().zip(&start_speed) {
+        let courant = speed * d.dt / dx;
+        assert!(courant <= 0.02 * (1.0 + 1e-12), "Courant number {courant} at t = {}", d.t);
+        binds |= courant > 0.02 * (1.0 - 1e-9);
+    }
+    assert!(binds, "the bound never bound");
+    assert!((out.forces.last().unwrap().t - s.time.duration).abs() < 1e-12 * s.time.duration);
+}

@@ -169,7 +169,8 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper; 1 s (at 5 s the base case's momentum solve diverges; README, "Physics choices").
+    /// Time step (s). Not in the paper; 1 s (at 5 s the base case runs but peaks at 0.60 MN
+    /// against 0.38 MN at 1 s; README, "Convergence").
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.

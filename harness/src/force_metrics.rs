@@ -35,18 +35,29 @@ pub fn peak_fx(forces: &[ForceSample]) -> Peak {
     peak_of(forces, |f| f.fx)
 }
 
-/// The plateau mean of Fx: the mean over the samples with T/2 <= t <= T, T = steps x dt the end
-/// of the scene's run, the second half of the run, where the force has passed its peak (the
+/// The plateau mean of Fx: the mean over the samples with T/2 <= t <= T, T the end of the
+/// scene's run ([`end_time`]), the second half of the run, where the force has passed its peak (the
 /// paper: "the force peaks near 120 s and then drops slightly"). NaN when no sample falls there
 /// (a run that stopped before T/2). Times are compared with 1e-9 s of slack for the round-off
 /// of t = k dt.
 pub fn plateau_mean_fx(forces: &[ForceSample], scene: &Scene) -> f64 {
-    let end = scene.steps() as f64 * scene.time.dt;
+    let end = end_time(scene);
     let xs: Vec<f64> = forces.iter().filter(|f| f.t >= 0.5 * end - 1e-9 && f.t <= end + 1e-9).map(|f| f.fx).collect();
     if xs.is_empty() {
         return f64::NAN;
     }
     xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+/// The time a scene's run ends (s): steps x dt with a fixed time step (the duration rounded to
+/// whole steps), the duration itself with the adaptive one (`time.adaptive`), whose last step
+/// ends on it.
+pub fn end_time(scene: &Scene) -> f64 {
+    if scene.time.adaptive {
+        scene.time.duration
+    } else {
+        scene.steps() as f64 * scene.time.dt
+    }
 }
 
 /// The reference's Fx at time t, linearly interpolated between its samples (exactly its sample

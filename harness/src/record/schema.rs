@@ -33,6 +33,10 @@ pub(super) fn schema_of(title: &str, example: &Value, describe: &dyn Fn(&str) ->
 pub(super) fn describe_force(key: &str) -> Option<&'static str> {
     Some(match key {
         "t" => "simulation time (s)",
+        "dt" => "time step of this step (s)",
+        "rejected" => {
+            "attempts at this step the adaptive time step rejected (dt, reason, residual), each retried with dt halved"
+        }
         "fx" => "force along the drift by the mask reaction, method (a) (N)",
         "fy" => "force across the drift by the mask reaction (N)",
         "fx_line" => "force along the drift by the face line, method (b) (N)",
@@ -45,6 +49,10 @@ pub(super) fn describe_force(key: &str) -> Option<&'static str> {
 pub(super) fn describe_diagnostics(key: &str) -> Option<&'static str> {
     Some(match key {
         "t" => "simulation time (s)",
+        "dt" => "time step of this step (s)",
+        "rejected" => {
+            "attempts at this step the adaptive time step rejected (dt, reason, residual), each retried with dt halved"
+        }
         "momentum.pseudo_iterations" => "pseudo-time iterations of the momentum solve",
         "momentum.residual" => "final scaled nonlinear residual (m/s)",
         "momentum.max_sweeps" => "largest SOR sweep count of one linear solve (0 for the direct solver)",

@@ -67,7 +67,7 @@ pub struct Gci {
 /// Safety factor of Celik et al. for three grids.
 pub const SAFETY_FACTOR: f64 = 1.25;
 
-/// The GCI of three solutions `f` on steps `h`, both ordered fine to coarse (h[0] < h[1] < h[2]).
+/// The GCI of three solutions `f` on steps `h`, both ordered fine to coarse (`h[0] < h[1] < h[2]`).
 pub fn gci(h: [f64; 3], f: [f64; 3]) -> Gci {
     let (r21, r32) = (h[1] / h[0], h[2] / h[1]);
     let (e21, e32) = (f[1] - f[0], f[2] - f[1]);

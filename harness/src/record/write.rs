@@ -90,8 +90,8 @@ pub fn encode(out: &RunOutput, input: &RecordingInput) -> Result<Vec<u8>, Record
 }
 
 /// A JSON channel beside `/force` and `/diagnostics` (e.g. the `foxglove.Grid` field snapshots
-/// of `icepic-viz`): its topic, schema (a JSON schema) and messages with their log times (ns).
-/// [`decode`] skips such channels; [`read_channel`] reads one back.
+/// of [`super::fields`]): its topic, schema (a JSON schema) and messages with their log times (ns).
+/// [`super::decode`] skips such channels; [`super::read_channel`] reads one back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExtraChannel {
     pub topic: String,

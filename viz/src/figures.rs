@@ -670,10 +670,12 @@ impl XyChart {
             let (markers, dashed) = (s.markers, s.dashed);
             let radius = if markers { 4 } else { 0 };
             let rest = if dashed { 16 } else { 8 };
+            // A markers-only series shows its marker alone (zero-length segments).
+            let (a, b) = if s.line { ((0, 8), (rest, 24)) } else { ((12, 12), (12, 12)) };
             anno.label(s.label.as_str()).legend(move |(x, y)| {
                 EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (8, 0)], style)
-                    + PathElement::new(vec![(rest, 0), (24, 0)], style)
+                    + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
+                    + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
                     + Circle::new((12, 0), radius, color.filled())
             });
             if s.markers && s.line {
@@ -700,7 +702,11 @@ impl Figure for XyChart {
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-        let (x0, x1) = range(xs, self.log_x, false);
+        let (x0, mut x1) = range(xs, self.log_x, false);
+        // Room on the right for the texts beside the points.
+        if self.series.iter().any(|s| !s.point_labels.is_empty()) {
+            x1 = if self.log_x { x1 * (x1 / x0).powf(0.3) } else { x1 + 0.3 * (x1 - x0) };
+        }
         let ys = self
             .series
             .iter()

@@ -146,6 +146,26 @@ impl SymmetricSystem {
         self.entries[k] += value;
     }
 
+    /// Finite-element assembly of a cell: add `value` at (r, c) and, if they differ, (c, r),
+    /// where r and c are the cell's local dofs (corner k % 4 of [`Grid::corners`], component
+    /// k / 4) of a two-dof system. The same entries as [`SymmetricSystem::add_symmetric`] on the
+    /// global dofs, without the index arithmetic (the corners' relative slots are fixed).
+    #[inline]
+    pub fn add_cell_pair(&mut self, corners: &[usize; 4], r: usize, c: usize, value: f64) {
+        debug_assert_eq!(self.dofs_per_node, 2);
+        // Slot of corner b seen from corner a, corners ordered (0,0), (1,0), (0,1), (1,1).
+        const DI: [i32; 4] = [0, 1, 0, 1];
+        const DJ: [i32; 4] = [0, 0, 1, 1];
+        let (a, b) = (r % 4, c % 4);
+        let (ra, cb) = (2 * corners[a] + r / 4, 2 * corners[b] + c / 4);
+        let forward = slot(DI[b] - DI[a], DJ[b] - DJ[a]);
+        self.entries[(ra * 9 + forward) * 2 + c / 4] += value;
+        if ra != cb {
+            let back = slot(DI[a] - DI[b], DJ[a] - DJ[b]);
+            self.entries[(cb * 9 + back) * 2 + r / 4] += value;
+        }
+    }
+
     /// Add `value` at (r, c) and, if c != r, at (c, r).
     #[inline]
     pub fn add_symmetric(&mut self, r: usize, c: usize, value: f64) {

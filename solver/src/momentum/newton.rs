@@ -124,7 +124,7 @@ impl NonlinearIteration for Newton {
                         let val: f64 =
                             scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
                         if val != 0.0 {
-                            h.add_symmetric(dofs[a], dofs[bb], val);
+                            h.add_cell_pair(&corners, a, bb, val);
                         }
                     }
                 }

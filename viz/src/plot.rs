@@ -128,12 +128,24 @@ pub fn peak_time(forces: &[ForceSample]) -> f64 {
 }
 
 /// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
-/// capture its fields.
+/// capture its fields. An adaptive scene is rerun through its step control (the same steps
+/// as the run, which is deterministic) up to the first step ending within half a step of `t`.
 pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
-    let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
     let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 0..steps {
-        sim.step(&mut state).map_err(|e| format!("rerunning the stored scene: {e}"))?;
+    let failed = |e: RunError| format!("rerunning the stored scene: {e}");
+    if scene.time.adaptive {
+        let mut control = StepControl::new(scene);
+        loop {
+            let rec = control.advance(&mut sim, &mut state).map_err(failed)?;
+            if control.done(&state) || state.time >= t - 0.5 * rec.diagnostics.dt {
+                break;
+            }
+        }
+    } else {
+        let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
+        for _ in 0..steps {
+            sim.step(&mut state).map_err(failed)?;
+        }
     }
     Ok(FieldSnapshot::capture(&sim, &state))
 }

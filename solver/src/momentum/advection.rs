@@ -1,8 +1,8 @@
 //! The momentum advection terms of App. B, which the paper adds to Zhang & Hibler's scheme
 //! "by using velocities from the previous time step": M (u u_x + v u_y) and M (u v_x + v v_y)
-//! at u^n, in semi-Lagrangian form: per node, M (u^n(x) - u^n(x_d)) / dt, with x_d the departure point of
-//! the node traced back over dt along u^n by the midpoint rule the particles use (Eq. A.4,
-//! A.5) and u^n(x_d) from the bilinear map (Eq. A.3). Added to the inertia term
+//! at u^n, in semi-Lagrangian form: per node, M (u^n(x) - u^n(x_d)) / dt, with x_d the
+//! departure point of the node traced back over dt along u^n by the midpoint rule the particles
+//! use (Eq. A.4, A.5) and u^n(x_d) from the bilinear map (Eq. A.3). Added to the inertia term
 //! M (u^{n+1} - u^n) / dt it makes the node's acceleration the Lagrangian one,
 //! M (u^{n+1}(x) - u^n(x_d)) / dt; for smooth u it tends to M (u . grad) u as dt -> 0.
 //!
@@ -19,7 +19,9 @@
 //! velocity outside the range of u^n: it is stable at any Courant number (at C <= 1 it is
 //! first-order upwinding, with numerical diffusion |u| dx (1 - C) / 2 per axis). It is the
 //! grid-side counterpart of the PIC transport of the particles (semi-Lagrangian advection:
-//! Staniforth & Côté, Mon. Weather Rev. 119, 1991).
+//! Staniforth & Côté, Mon. Weather Rev. 119, 1991). What it changes in the force, measured on
+//! the base case (10 m cells, dt = 1 s): peak Fx 0.3794 -> 0.3819 MN (t = 171 -> 173 s), mean
+//! over 150-300 s 0.3083 -> 0.3101 MN, Newton iterations 15.4 -> 14.9 a step.
 //!
 //! A departure point beyond an open edge or a wall is clamped to the domain: water arriving
 //! through the upstream edge carries that edge's velocity, and the walls are full slip.

@@ -268,8 +268,9 @@ fn run_main(a: &RunStudyArgs) -> i32 {
 fn finish(rep: &StudyReport, out: Option<&Path>, json: bool, timing: Option<&str>) -> i32 {
     if let Some(dir) = out {
         // report.json is the study's own record; study.json is what `icepic report --study` reads.
-        let written = run::write_json(&dir.join("report.json"), rep)
-            .and_then(|()| run::write_json(&dir.join("study.json"), &icepic_harness::study::report_input(rep)));
+        let written = run::write_json(&dir.join("report.json"), rep).and_then(|()| {
+            run::write_json(&dir.join("study.json"), &icepic_harness::study::study_file::StudyFile::of(rep))
+        });
         if let Err(e) = written {
             eprintln!("error: {e}");
             return 1;
@@ -384,34 +385,14 @@ fn emit_slurm(a: &RunStudyArgs, plan: &[plan::PlannedScene], dir: &Path) -> i32 
         println!("submit with: {}/submit.sh", dir.display());
         return 0;
     }
-    let sbatch = |extra: &[String], script: &str| -> Result<String, String> {
-        let out = std::process::Command::new("sbatch")
-            .arg("--parsable")
-            .args(extra)
-            .arg(dir.join(script))
-            .output()
-            .map_err(|e| format!("sbatch: {e}"))?;
-        if !out.status.success() {
-            return Err(format!("sbatch {script}: {}", String::from_utf8_lossy(&out.stderr).trim()));
-        }
-        let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
-        Ok(id.split(';').next().unwrap_or("").to_string())
-    };
-    let array = match sbatch(&[], "study.sbatch") {
-        Ok(id) => id,
+    let jobs = match slurm::submit(&dir) {
+        Ok(j) => j,
         Err(e) => {
             eprintln!("error: {e}");
             return 1;
         }
     };
-    let merge = match sbatch(&[format!("--dependency=afterok:{array}")], "merge.sbatch") {
-        Ok(id) => id,
-        Err(e) => {
-            eprintln!("error: {e} (the array job {array} was submitted)");
-            return 1;
-        }
-    };
-    println!("array job {array} (tasks 0-{}), merge job {merge}", a.shards - 1);
+    println!("array job {} (tasks 0-{}), merge job {}", jobs.array, a.shards - 1, jobs.merge);
     println!(
         "results: {}/results/shard-K, merged: {}/merged, logs: {}/logs",
         dir.display(),

@@ -1,7 +1,7 @@
 //! The one-dimensional jam against its exact solution (harness/src/jam.rs): the run at 20 m
 //! cells, 20 particles per cell, dt = 1 s, 50 s, compared over 10-50 s.
 
-use icepic_harness::jam::{compare, JamComparison, JamParameters, JamResolution};
+use icepic_harness::checks::jam::{compare, JamComparison, JamParameters, JamResolution};
 
 fn run(overrides: &[&str]) -> JamComparison {
     let r = JamResolution { cell_size: 20.0, particles_per_cell: 20.0, dt: 1.0, duration: 50.0 };

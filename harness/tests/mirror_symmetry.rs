@@ -1,11 +1,11 @@
 //! Mirror symmetry at test size: a scene mirrored about the centre line gives the same Fx and
-//! the opposite Fy (issue #3).
+//! the opposite Fy.
 
 mod common;
 
 use common::{assert_pass, assert_reported};
-use icepic_harness::mirror_symmetry;
-use icepic_harness::runner::Level;
+use icepic_harness::check::runner::Level;
+use icepic_harness::checks::mirror_symmetry;
 
 #[test]
 fn mirrored_scene_is_the_mirror_image() {

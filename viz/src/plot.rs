@@ -8,12 +8,12 @@
 
 use std::path::{Path, PathBuf};
 
-use icepic_harness::recording::{self, Recording};
-use icepic_solver::step_control::StepControl;
-use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation};
+use icepic_harness::force_metrics;
+use icepic_harness::record::fields::{self as snapshot, FieldSnapshot};
+use icepic_harness::record::{self, capture};
+use icepic_solver::{ForceSample, Scene};
 
 use crate::figures::{self, FieldMap, ForceHistory, MapFrame, Picture, VelocityField};
-use crate::snapshot::{self, FieldSnapshot};
 
 /// Where the field figures' data came from.
 #[derive(Debug, Clone, PartialEq)]
@@ -100,54 +100,11 @@ pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, Stri
     for (stem, p) in FIGURES.iter().zip(pics) {
         for (ext, bytes) in [("png", p.png.as_slice()), ("svg", p.svg.as_bytes())] {
             let path = dir.join(format!("{stem}.{ext}"));
-            recording::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
+            icepic_harness::files::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
             files.push(path);
         }
     }
     Ok(files)
-}
-
-/// The force samples of a recording.
-pub fn forces_of(rec: &Recording) -> Result<Vec<ForceSample>, String> {
-    rec.force
-        .iter()
-        .enumerate()
-        .map(|(k, v)| serde_json::from_value(v.clone()).map_err(|e| format!("/force message {k}: {e}")))
-        .collect()
-}
-
-/// The time of the peak of Fx (mask reaction), the first one if several are equal.
-pub fn peak_time(forces: &[ForceSample]) -> f64 {
-    let mut best = (f64::NEG_INFINITY, forces.first().map_or(0.0, |f| f.t));
-    for f in forces {
-        if f.fx > best.0 {
-            best = (f.fx, f.t);
-        }
-    }
-    best.1
-}
-
-/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
-/// capture its fields. An adaptive scene is rerun through its step control (the same steps
-/// as the run, which is deterministic) up to the first step ending within half a step of `t`.
-pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    let failed = |e: RunError| format!("rerunning the stored scene: {e}");
-    if scene.time.adaptive {
-        let mut control = StepControl::new(scene);
-        loop {
-            let rec = control.advance(&mut sim, &mut state).map_err(failed)?;
-            if control.done(&state) || state.time >= t - 0.5 * rec.diagnostics.dt {
-                break;
-            }
-        }
-    } else {
-        let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
-        for _ in 0..steps {
-            sim.step(&mut state).map_err(failed)?;
-        }
-    }
-    Ok(FieldSnapshot::capture(&sim, &state))
 }
 
 /// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
@@ -162,10 +119,10 @@ pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutpu
 /// fields came from, and the time asked for.
 pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>, FieldSource, f64), String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let rec = recording::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let rec = record::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
-    let forces = forces_of(&rec)?;
-    let requested_time = time.unwrap_or_else(|| peak_time(&forces));
+    let forces = rec.forces()?;
+    let requested_time = time.unwrap_or_else(|| force_metrics::peak_fx(&forces).t);
     let snapshots = snapshot::read_snapshots(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let (fields, source) = match snapshots
         .into_iter()
@@ -176,45 +133,10 @@ pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>,
             (s, FieldSource::Recorded { t })
         }
         None => {
-            let s = rerun_to(&scene, requested_time)?;
+            let s = capture::rerun_to(&scene, requested_time)?;
             let t = s.t;
             (s, FieldSource::Rerun { t })
         }
     };
     Ok((pictures(&scene, &forces, &fields)?, source, requested_time))
-}
-
-/// What `icepic run` keeps beside the force history.
-#[derive(Debug, Clone, Default)]
-pub struct Capture {
-    /// Every `record.fields_every`-th step (none when it is 0).
-    pub snapshots: Vec<FieldSnapshot>,
-    /// The fields at the peak of Fx (mask reaction), when asked for.
-    pub peak: Option<FieldSnapshot>,
-}
-
-/// Run a scene as `Simulation::run` does, keeping the field snapshots the scene asks for
-/// (`record.fields_every`) and, with `keep_peak`, the fields at the force peak.
-pub fn run_capturing(
-    scene: &Scene,
-    keep_peak: bool,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<(RunOutput, Capture), RunError> {
-    let steps = scene.steps();
-    let every = scene.record.fields_every as usize;
-    let mut cap = Capture::default();
-    let mut best = f64::NEG_INFINITY;
-    let out = Simulation::run_with(scene, |sim, state, rec| {
-        if every > 0 && state.step % every == 0 {
-            cap.snapshots.push(FieldSnapshot::capture(sim, state));
-        }
-        if keep_peak && rec.force.fx > best {
-            best = rec.force.fx;
-            cap.peak = Some(FieldSnapshot::capture(sim, state));
-        }
-        progress(StepControl::progress(scene, state), steps);
-        std::ops::ControlFlow::Continue(())
-    })
-    .map_err(|stopped| stopped.error)?;
-    Ok((out, cap))
 }

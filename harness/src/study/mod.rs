@@ -7,17 +7,16 @@ pub mod merge;
 pub mod plan;
 pub mod run;
 pub mod slurm;
+pub mod study_file;
 
 use std::fmt::Write as _;
 
 use icepic_solver::scene::Shape;
 use serde::{Deserialize, Serialize};
 
-use crate::report::{num, Table};
-use fit::{
-    axis_fits, joint_fit, paper_exponent, paper_table1, paper_table2, shape_coefficients_at_paper_exponents, AxisFit,
-    JointFit,
-};
+use crate::check::{num, Table};
+use crate::paper::{table1_peak_mn, table2_shape_coefficient};
+use fit::{axis_fits, joint_fit, paper_exponent, shape_coefficients_at_paper_exponents, AxisFit, JointFit};
 use plan::{Axis, Point};
 use run::{PlanEntry, SceneResult};
 
@@ -141,10 +140,10 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
             shape: s,
             simulated_mn: r.peak_mn,
             simulated_line_mn: r.peak_line_mn,
-            paper_mn: paper_table1(s),
-            relative_difference: rel(r.peak_mn, paper_table1(s)),
+            paper_mn: table1_peak_mn(s),
+            relative_difference: rel(r.peak_mn, table1_peak_mn(s)),
             normalized: square.map_or(f64::NAN, |q| r.peak_mn / q),
-            paper_normalized: paper_table1(s) / paper_table1(Shape::Square),
+            paper_normalized: table1_peak_mn(s) / table1_peak_mn(Shape::Square),
         })
         .collect();
     for r in &table1 {
@@ -164,7 +163,7 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
         f(b).total_cmp(&f(a))
     });
     let mut paper_ranking = ranking.clone();
-    paper_ranking.sort_by(|a, b| paper_table1(*b).total_cmp(&paper_table1(*a)));
+    paper_ranking.sort_by(|a, b| table1_peak_mn(*b).total_cmp(&table1_peak_mn(*a)));
     if ranking != paper_ranking {
         disagreements.push(format!(
             "shape ranking by base-case peak: simulated {}, paper {}",
@@ -185,8 +184,8 @@ pub fn report(results: &[SceneResult], plan: &[PlanEntry], design: &str, resolut
                     shape: s,
                     fitted: x,
                     at_paper_exponents: constrained.iter().find(|c| c.0 == s).map_or(f64::NAN, |c| c.1),
-                    paper: paper_table2(s),
-                    relative_difference: rel(x, paper_table2(s)),
+                    paper: table2_shape_coefficient(s),
+                    relative_difference: rel(x, table2_shape_coefficient(s)),
                 })
                 .collect()
         })
@@ -438,32 +437,4 @@ impl StudyReport {
         }
         out
     }
-}
-
-/// The study in the layout `icepic report --study DIR` reads from `DIR/study.json`: the base
-/// peak per shape (Table 1, Fig. 6), the three one-at-a-time sweeps of the circle (Figs 7-9)
-/// and the fitted shape coefficients (Table 2).
-pub fn report_input(rep: &StudyReport) -> serde_json::Value {
-    use serde_json::json;
-    let base = |p: &Point| (p.h - 1.0).abs() < 1e-9 && (p.phi - 40.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9;
-    let sweep = |vary: fn(&Point) -> f64, fixed: fn(&Point) -> bool| {
-        let mut points: Vec<(f64, f64)> = rep
-            .results
-            .iter()
-            .filter(|r| r.point.shape == Shape::Circle && r.error.is_none() && fixed(&r.point))
-            .map(|r| (vary(&r.point), r.peak_mn * 1e6))
-            .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        json!({ "shape": "circle", "points": points.iter().map(|(x, f)| json!({"value": x, "peak_fx_n": f})).collect::<Vec<_>>() })
-    };
-    json!({
-        "shapes": rep.results.iter().filter(|r| base(&r.point) && r.error.is_none())
-            .map(|r| json!({"shape": r.point.shape.name(), "peak_fx_n": r.peak_mn * 1e6})).collect::<Vec<_>>(),
-        "sweeps": {
-            "thickness": sweep(|p| p.h, |p| (p.phi - 40.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9),
-            "friction_angle": sweep(|p| p.phi, |p| (p.h - 1.0).abs() < 1e-9 && (p.v - 0.5).abs() < 1e-9),
-            "speed": sweep(|p| p.v, |p| (p.h - 1.0).abs() < 1e-9 && (p.phi - 40.0).abs() < 1e-9),
-        },
-        "shape_coefficients": rep.table2.iter().map(|r| json!({"shape": r.shape.name(), "s": r.fitted})).collect::<Vec<_>>(),
-    })
 }

@@ -2,12 +2,13 @@
 //! keeps whatever a check needs (forces, diagnostics, or its own per-step observations) and turns
 //! a failed run into data instead of a panic.
 
-use std::time::Instant;
+use std::ops::ControlFlow;
 
 use icepic_solver::simulation::StepRecord;
-use icepic_solver::step_control::StepControl;
-use icepic_solver::{ForceSample, RunError, RunOutput, Scene, Simulation, State, StepDiagnostics, Summary};
+use icepic_solver::{ForceSample, Scene, Simulation, State, StepDiagnostics, Summary};
 use serde::{Deserialize, Serialize};
+
+use crate::force_metrics;
 
 /// How big the checks' runs are. `Test` is what `cargo test` runs, `Quick` is
 /// `icepic verify --quick` (under a minute in release), `Standard` is `icepic verify` (a few
@@ -76,6 +77,7 @@ pub struct Run {
     pub forces: Vec<ForceSample>,
     pub diagnostics: Vec<StepDiagnostics>,
     pub summary: Summary,
+    /// The ice volume at t = 0 (m^3); 0 when the run did not complete a step.
     pub initial_volume: f64,
     /// Why the run stopped early, if it did (a non-finite value, a bad scene).
     pub error: Option<String>,
@@ -86,17 +88,13 @@ impl Run {
     pub fn completed(&self) -> bool {
         self.error.is_none()
     }
+    /// The peak of Fx ([`force_metrics::peak_fx`]), NaN for a run without steps.
     pub fn peak_fx(&self) -> f64 {
-        self.forces.iter().map(|f| f.fx).fold(f64::NAN, f64::max)
+        force_metrics::peak_fx(&self.forces).value
     }
-    /// Mean of Fx over t in [t0, t1] (the plateau), NaN if no sample falls there.
-    pub fn mean_fx(&self, t0: f64, t1: f64) -> f64 {
-        let xs: Vec<f64> = self.forces.iter().filter(|f| f.t >= t0 - 1e-9 && f.t <= t1 + 1e-9).map(|f| f.fx).collect();
-        if xs.is_empty() {
-            f64::NAN
-        } else {
-            xs.iter().sum::<f64>() / xs.len() as f64
-        }
+    /// The plateau mean of Fx ([`force_metrics::plateau_mean_fx`]).
+    pub fn plateau_mean_fx(&self) -> f64 {
+        force_metrics::plateau_mean_fx(&self.forces, &self.scene)
     }
     pub fn total_pseudo_iterations(&self) -> u64 {
         self.diagnostics.iter().map(|d| d.momentum.pseudo_iterations as u64).sum()
@@ -120,64 +118,25 @@ pub fn run(scene: &Scene) -> Run {
 
 /// Run a scene, calling `observe(sim, state, record)` after every step.
 pub fn run_observed(scene: &Scene, mut observe: impl FnMut(&Simulation, &State, &StepRecord)) -> Run {
-    let clock = Instant::now();
-    let mut out = RunOutput::default();
-    let mut run = Run {
-        scene: scene.clone(),
-        forces: Vec::new(),
-        diagnostics: Vec::new(),
-        summary: Summary::default(),
-        initial_volume: 0.0,
-        error: None,
-        wall_seconds: 0.0,
+    let mut initial_volume = 0.0;
+    let result = Simulation::run_with(scene, |sim, state, rec| {
+        initial_volume = state.initial_volume;
+        observe(sim, state, rec);
+        ControlFlow::Continue(())
+    });
+    let (out, error) = match result {
+        Ok(out) => (out, None),
+        Err(stopped) => (stopped.output, Some(stopped.error.to_string())),
     };
-    match Simulation::new(scene) {
-        Err(e) => run.error = Some(e.to_string()),
-        Ok((mut sim, mut state)) => {
-            run.initial_volume = state.initial_volume;
-            let mut control = StepControl::new(scene);
-            while !control.done(&state) {
-                match control.advance(&mut sim, &mut state) {
-                    Ok(rec) => {
-                        observe(&sim, &state, &rec);
-                        out.forces.push(rec.force);
-                        out.diagnostics.push(rec.diagnostics);
-                    }
-                    Err(e) => {
-                        run.error = Some(short_error(&e));
-                        break;
-                    }
-                }
-            }
-        }
+    Run {
+        scene: scene.clone(),
+        forces: out.forces,
+        diagnostics: out.diagnostics,
+        wall_seconds: out.summary.wall_seconds,
+        summary: out.summary,
+        initial_volume,
+        error,
     }
-    run.wall_seconds = clock.elapsed().as_secs_f64();
-    out.summary = Summary::of(&out, run.initial_volume, run.wall_seconds);
-    run.summary = out.summary;
-    run.forces = out.forces;
-    run.diagnostics = out.diagnostics;
-    run
-}
-
-fn short_error(e: &RunError) -> String {
-    e.to_string()
-}
-
-/// sqrt(sum (a - b)^2 / sum b^2) over the common samples of two force histories (Fx).
-pub fn l2_relative(a: &[ForceSample], reference: &[ForceSample]) -> f64 {
-    let n = a.len().min(reference.len());
-    if n == 0 {
-        return f64::NAN;
-    }
-    let (mut num, mut den) = (0.0, 0.0);
-    for k in 0..n {
-        num += (a[k].fx - reference[k].fx).powi(2);
-        den += reference[k].fx.powi(2);
-    }
-    if a.len() != reference.len() {
-        return f64::NAN;
-    }
-    (num / den).sqrt()
 }
 
 /// Quantiles of a sample (sorted copy); `q` in [0, 1], nearest-rank.

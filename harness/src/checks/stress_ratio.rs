@@ -1,8 +1,8 @@
 //! Check 1: the principal-stress ratio of the Mohr-Coulomb rheology.
 //!
 //! In a cell that deforms plastically, Eq. 2.4-2.6 give principal stresses -p (1 -+ sin phi), so
-//! sigma_2 / sigma_1 = Kp = (1 + sin phi)/(1 - sin phi) (NOTES.md: 3.00, 3.69, 4.60, 5.83 at 30, 35,
-//! 40, 45 deg). Three claims:
+//! sigma_2 / sigma_1 = Kp = (1 + sin phi)/(1 - sin phi), Rankine's passive coefficient (3.00, 3.69,
+//! 4.60, 5.83 at 30, 35, 40, 45 deg). Three claims:
 //!
 //! - `identity`: with eta evaluated again from the final velocity of each step the ratio is an
 //!   identity of the formulas; this measures that the harness and the solver agree on Delta, eta
@@ -22,17 +22,20 @@
 //!   sigma_xx / sigma_yy = Kp (not only the principal ratio). The wall is a square structure as
 //!   wide as the channel (allowed: its outline touches both walls), 10 m cells.
 
+use std::ops::ControlFlow;
+
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation, State};
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, quantile, Level};
+use crate::check::runner::{self, quantile, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "stress_ratio";
 
-/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor
-/// (issue #3: "Delta above the floor by a margin, e.g. 10x").
+/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor: a
+/// decade above the floor, the cell's viscosity is eta = p sin(phi)/Delta of Eq. 2.6, not the
+/// floor's cap.
 pub const PLASTIC_MARGIN: f64 = 10.0;
 
 /// Round-off bound on |ratio / Kp - 1| for eta evaluated from the same velocity: the ratio is
@@ -41,7 +44,8 @@ pub const PLASTIC_MARGIN: f64 = 10.0;
 /// for the ~10 operations of the stress and principal values.
 pub const ROUND_OFF: f64 = 1e-12;
 
-/// The accuracy asked of the ratio where it is not an identity (issue #3: "fraction within 1 %").
+/// The accuracy asked of the ratio where it is not an identity: 1 %, the ratio's difference
+/// between phi = 40 and 41 deg being 5 %.
 pub const RATIO_TOLERANCE: f64 = 0.01;
 
 pub fn passive_ratio(phi_deg: f64) -> f64 {
@@ -156,7 +160,8 @@ fn eta_from(sim: &Simulation, mc: &MohrCoulomb, u: &[f64], v: &[f64], i: usize, 
 }
 
 /// The step from `state` taken with at most `k` pseudo-iterations, on a copy; returns the new
-/// state and the simulation that took it (its pressure is the step's).
+/// state and the simulation that took it (its pressure is the step's). One step from a given
+/// state, not a run: `Simulation::step` itself rather than `run_with`.
 fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, State, u32, bool, f64), String> {
     let scene = runner::set(scene, &format!("solver.max_pseudo_iterations={k}"));
     let (mut sim, _) = Simulation::new(&scene).map_err(|e| e.to_string())?;
@@ -200,11 +205,20 @@ fn balanced(
 
 /// Run `scene` for all but its last step and return the state before the last step.
 fn state_before_last(scene: &Scene) -> Result<State, String> {
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 1..scene.steps() {
-        sim.step(&mut state).map_err(|e| e.to_string())?;
+    let last = scene.steps().saturating_sub(1);
+    if last == 0 {
+        return Simulation::new(scene).map(|(_, state)| state).map_err(|e| e.to_string());
     }
-    Ok(state)
+    let mut before = None;
+    Simulation::run_with(scene, |_, state, _| {
+        if state.step < last {
+            return ControlFlow::Continue(());
+        }
+        before = Some(state.clone());
+        ControlFlow::Break(())
+    })
+    .map_err(|stopped| stopped.error.to_string())?;
+    before.ok_or_else(|| format!("the run ended before step {last}"))
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
@@ -361,7 +375,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
     }
     let kmax = *ks.last().expect("non-empty");
     let converged_at: Vec<String> =
-        t.rows.iter().filter(|row| row[2] == crate::report::Cell::Bool(true)).map(|row| row[0].to_string()).collect();
+        t.rows.iter().filter(|row| row[2] == crate::check::Cell::Bool(true)).map(|row| row[0].to_string()).collect();
     notes.push(if converged_at.is_empty() {
         format!("the step converged for none of k = {ks:?}")
     } else {
@@ -374,7 +388,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         &format!("99th percentile of |(sigma_2/sigma_1)/Kp - 1| at k = {kmax}"),
         last_p99,
         Expected::AtMost { bound: RATIO_TOLERANCE },
-        "issue #3 (ratio within 1 %); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
+        "ratio within 1 % (a fifth of the change of Kp per degree of phi); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
     )
     .with_evidence(t)
     .with_rounding(Rounding::WithinBound)

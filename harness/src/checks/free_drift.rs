@@ -1,5 +1,5 @@
 //! Free drift: with no structure and negligible ice pressure, the ice velocity relaxes to the
-//! water velocity under quadratic drag alone (NOTES.md, "Useful exact results"):
+//! water velocity under quadratic drag alone (Eq. 2.1 with the water drag of Eq. 2.3 only):
 //!   rho_i h A du/dt = -c_w rho_w |u - U_w| (u - U_w)
 //! (our mass per unit area is rho_i times the mean thickness h A, and the drag is not scaled by
 //! concentration). With w = u - U_w and k = c_w rho_w / (rho_i h A), the exact solution is
@@ -27,8 +27,8 @@
 use icepic_solver::scene::Structures;
 use icepic_solver::{Scene, Simulation};
 
-use crate::report::{CheckResult, Expected, Rounding, Table};
-use crate::runner::{self, Level};
+use crate::check::runner::{self, Level};
+use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "free_drift";
 
@@ -70,6 +70,8 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let w0 = 0.0 - uw;
     let mut w_be = w0;
     let mut time = 0.0;
+    // A hand-written step loop, not `Simulation::run_with`: the ice starts at rest, not at the
+    // scene's initial state (moving with the current).
     match Simulation::new(&scene) {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {

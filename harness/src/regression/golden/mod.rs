@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 
 use icepic_solver::{RunOutput, Scene, Simulation};
 
-use crate::recording::{self, Provenance, Recording, RecordingInput, SceneFile};
+use crate::force_metrics;
+use crate::record::{self, Provenance, Recording, RecordingInput, SceneFile};
 pub use compare::{Comparison, Tolerance};
 
 /// Why a golden could not be checked or refreshed. Each is a failure.
@@ -107,8 +108,8 @@ impl GoldenSet {
     /// Read and check the golden file of `name`.
     pub fn read_golden(&self, name: &str) -> Result<Recording, GoldenError> {
         let path = self.golden_path(name);
-        let rec = recording::read(&path).map_err(|e| match e {
-            recording::RecordingError::File { reason, .. } => GoldenError::GoldenFile { path: path.clone(), reason },
+        let rec = record::read(&path).map_err(|e| match e {
+            record::RecordingError::File { reason, .. } => GoldenError::GoldenFile { path: path.clone(), reason },
             other => GoldenError::GoldenFile { path: path.clone(), reason: other.to_string() },
         })?;
         compare::tolerances_of(&rec).map_err(|reason| GoldenError::GoldenFile { path: path.clone(), reason })?;
@@ -162,7 +163,8 @@ pub fn check(set: &GoldenSet, name: &str, overrides: &[String]) -> Result<Compar
 
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RefreshOptions {
-    /// Store a run whose pseudo-time loop hit its iteration limit in some step.
+    /// Store a run with steps whose nonlinear loop ended above the tolerance (at its iteration
+    /// limit, or stalled).
     pub allow_unconverged: bool,
     /// Rewrite the file even when nothing compared has changed (e.g. after a format change).
     pub force: bool,
@@ -208,7 +210,7 @@ pub fn refresh(
         return Err(GoldenError::Refused {
             name: name.into(),
             reason: format!(
-                "{} of {} steps ended with the pseudo-time loop at its iteration limit (largest residual {:.3e} m/s); \
+                "{} of {} steps ended with the nonlinear loop above the tolerance, at its iteration limit or stalled (largest residual {:.3e} m/s); \
                  pass --allow-unconverged to store it anyway",
                 s.unconverged_solves, s.steps, s.max_final_residual
             ),
@@ -257,12 +259,12 @@ pub fn refresh(
         let _ = writeln!(report, "  dry run: nothing written");
         return Ok(RefreshOutcome::WouldWrite);
     }
-    let bytes = recording::encode_recording(&fresh.recording)
+    let bytes = record::encode_recording(&fresh.recording)
         .map_err(|e| GoldenError::Refused { name: name.into(), reason: format!("MCAP writer: {e}") })?;
     // Read back what we are about to store: a golden that does not decode is never written.
-    recording::decode(&bytes)
+    record::decode(&bytes)
         .map_err(|e| GoldenError::Refused { name: name.into(), reason: format!("self-check: {e}") })?;
-    recording::write_atomic(&path, &bytes)
+    crate::files::write_atomic(&path, &bytes)
         .map_err(|e| GoldenError::GoldenFile { path: path.clone(), reason: e.to_string() })?;
     let _ = writeln!(report, "  wrote {} ({} bytes)", path.display(), bytes.len());
     Ok(outcome)
@@ -313,19 +315,17 @@ pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, String> {
         "golden", "peak Fx MN", "at t s", "peak line MN", "max|Fy| MN", "max stress kN/m"
     );
     for (name, r) in goldens {
-        let fx = r.series("force.fx")?;
-        let t = r.series("force.t")?;
-        let line = r.series("force.fx_line")?;
+        let forces = r.forces()?;
         let fy = r.series("force.fy")?;
         let stress = r.series("force.max_stress")?;
-        let (k, peak) = fx.iter().enumerate().fold((0, f64::MIN), |a, (k, &x)| if x > a.1 { (k, x) } else { a });
+        let peak = force_metrics::peak_fx(&forces);
         let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
         out.push_str(&format!(
             "{:<16} {:>10} {:>8} {:>12} {:>10} {:>12}\n",
             name,
-            sig3(peak / 1e6),
-            t[k],
-            sig3(max(&line) / 1e6),
+            sig3(peak.value / 1e6),
+            peak.t,
+            sig3(force_metrics::peak_of(&forces, |f| f.fx_line).value / 1e6),
             format!("{:.3}", fy.iter().map(|x| x.abs()).fold(0.0, f64::max) / 1e6),
             sig3(max(&stress) / 1e3)
         ));

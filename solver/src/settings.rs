@@ -32,7 +32,9 @@ pub enum LinearMethod {
     Sor,
     /// Sparse Cholesky factorisation with a nested-dissection ordering
     /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
-    /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5).
+    /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5): the
+    /// base case takes 38 % less CPU time than with `direct` for the same forces to 1e-12
+    /// (README, "Performance").
     SparseCholesky,
 }
 
@@ -139,7 +141,7 @@ impl SolverSettings {
             return Err(SceneError::range(
                 "solver.linear",
                 "\"sor\"",
-                "\"direct\" with solver.nonlinear = \"newton\" (\"sor\" needs solver.nonlinear = \"zhang_hibler\")",
+                "\"sparse_cholesky\" or \"direct\" with solver.nonlinear = \"newton\" (\"sor\" needs solver.nonlinear = \"zhang_hibler\")",
             ));
         }
         Ok(())

@@ -93,9 +93,9 @@ fn sparse_and_banded_cholesky_give_the_same_solution_to_round_off() {
                 // a margin up to 6 decades of stiffness contrast.
                 let diff = relative_difference(&sparse, &banded);
                 assert!(diff < 1e-10, "d = {d}, {decades} decades, {ordering:?}: relative difference {diff:e}");
-                for r in 0..sys.dofs() {
-                    if sys.fixed[r] {
-                        assert_eq!(sparse[r], 0.0, "fixed dof {r}");
+                for (r, (&x, &fixed)) in sparse.iter().zip(&sys.fixed).enumerate() {
+                    if fixed {
+                        assert_eq!(x, 0.0, "fixed dof {r}");
                     }
                 }
             }

@@ -160,9 +160,9 @@ impl LinearSolver for SparseCholesky {
                 solve_node_block(sys, n, &mut x[d * n..d * (n + 1)]);
             }
         }
-        for r in 0..sys.dofs() {
-            if sys.fixed[r] {
-                x[r] = 0.0;
+        for (xr, &fixed) in x.iter_mut().zip(&sys.fixed) {
+            if fixed {
+                *xr = 0.0;
             }
         }
         let a = self.analysis_for(sys);
@@ -218,9 +218,9 @@ impl Analysis {
         col_ptr.push(0u32);
         let mut rows: Vec<(u32, u32)> = Vec::with_capacity(9 * dpn);
         let stride = grid.ny + 1;
-        for p in 0..n {
+        for (p, &r) in dof_of.iter().enumerate() {
             rows.clear();
-            let r = dof_of[p] as usize;
+            let r = r as usize;
             for m in neighbours(grid, r / dpn).into_iter().flatten() {
                 for b in 0..dpn {
                     let c = m * dpn + b;

@@ -39,7 +39,8 @@ use crate::grid::{slot, Grid};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SparseOrdering {
     /// Geometric nested dissection of the node grid (see [`nested_dissection`]). Default: on
-    /// the base-case tangent it factorises faster than AMD (solver/benches/factorisation.rs).
+    /// the base-case tangent its factor has 0.69 M values against AMD's 0.76 M and the solve
+    /// takes 24 against 27 ms (`cargo bench -p icepic-solver --bench stages -- tangent`).
     #[default]
     NestedDissection,
     /// Approximate minimum degree (Amestoy, Davis & Duff 1996), faer's implementation.
@@ -48,7 +49,8 @@ pub enum SparseOrdering {
 
 const NONE: u32 = u32::MAX;
 /// Node sets of at most this many nodes are not dissected further: their dense block is small
-/// and a separator there saves less than it costs in supernode overhead.
+/// and a separator there saves less than it costs in supernode overhead (4 to 32 took the same
+/// time on the base-case grid within the noise of the shared machine, 64 and more longer).
 pub const LEAF_NODES: usize = 8;
 /// Analyses kept (see the module docs).
 const KEPT: usize = 2;

@@ -25,6 +25,7 @@ pub mod scene;
 pub mod settings;
 pub mod shock_viscosity;
 pub mod simulation;
+pub mod step_control;
 pub mod strain;
 pub mod stress_divergence;
 pub mod structure;

@@ -33,7 +33,7 @@ pub enum LinearMethod {
     /// Sparse Cholesky factorisation with a nested-dissection ordering
     /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
     /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5): the
-    /// base case takes 38 % less CPU time than with `direct` for the same forces to 1e-12
+    /// base case takes a third less CPU time than with `direct` for the same forces to 1e-13
     /// (README, "Performance").
     SparseCholesky,
 }

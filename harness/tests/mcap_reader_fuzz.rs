@@ -1,13 +1,16 @@
 //! Fuzzing the MCAP reader (issue #7): arbitrary bytes, and a real recording truncated,
 //! spliced or overwritten at random, never make `record::decode` panic; a damaged file is an
 //! error. Counts: 2000 arbitrary inputs and 2000 mutations of a real file per `cargo test`
-//! (PROPTEST_CASES raises both).
+//! (PROPTEST_CASES raises both). A failing input is saved to `mcap_reader_fuzz.proptest-regressions`
+//! beside this file (proptest's source-parallel persistence) and replayed first on every later
+//! run: commit that file with the fix.
 
 use std::sync::OnceLock;
 
 use icepic_harness::record::{self, Provenance, RecordingInput};
 use icepic_solver::{Scene, Simulation};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 /// A real recording of a tiny run.
 fn good() -> &'static [u8] {
@@ -43,7 +46,11 @@ fn cases() -> u32 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: cases(),
+        failure_persistence: Some(Box::new(FileFailurePersistence::SourceParallel("proptest-regressions"))),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn arbitrary_bytes_never_panic_the_reader(bytes in proptest::collection::vec(any::<u8>(), 0..4096)) {

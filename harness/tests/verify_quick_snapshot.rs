@@ -1,13 +1,21 @@
-//! The rounded summary of `icepic verify --quick` (one leading digit per claim, and the verdict)
-//! is held in an insta snapshot, so that a change in a verdict or a leading digit is reviewed.
-//! Update with `INSTA_UPDATE=always cargo test -p icepic-harness --test verify_quick_snapshot`
-//! (or `cargo insta review`) after checking the change; with CI=true a mismatch fails.
+//! The rounded summary of `icepic verify --quick` (each claim's verdict, its measured value and
+//! bound to two significant digits, one for round-off quantities: `check::Rounding`) is held in
+//! an insta snapshot, so that a change in a verdict or a value is reviewed. A failing claim
+//! never enters it: every failure must be a known failure (`check::known_failures`, asserted
+//! here to still fail), and those are left out. Update with
+//! `INSTA_UPDATE=always cargo test -p icepic-harness --test verify_quick_snapshot` (or
+//! `cargo insta review`) after checking the change; with CI=true a mismatch fails.
 
+use icepic_harness::check::known_failures::{audit, without_known};
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::snapshot_rows;
 
 #[test]
-fn verify_quick_summary_is_reviewed() {
+fn verify_quick_summary_is_reviewed_and_fails_only_where_known() {
     let results = icepic_harness::check::suite::run_all(Level::Quick, |_| {});
-    insta::assert_yaml_snapshot!("verify_quick", snapshot_rows(&results));
+    if let Err(errors) = audit(&results, Level::Quick) {
+        panic!("{}", errors.join("\n"));
+    }
+    let rows = snapshot_rows(&without_known(&results, Level::Quick)).unwrap_or_else(|e| panic!("{e}"));
+    insta::assert_yaml_snapshot!("verify_quick", rows);
 }

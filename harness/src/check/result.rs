@@ -72,15 +72,30 @@ impl Expected {
     }
 }
 
-/// How the measured value enters the reviewed snapshot (see [`SnapshotRow`]).
+/// How many significant digits of the measured value enter the reviewed snapshot (see
+/// [`SnapshotRow`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Rounding {
-    /// A physical value: keep its leading significant digit.
-    Leading,
-    /// A round-off level value (e.g. 1e-16): its digits are noise; keep only whether it is within
-    /// the bound.
-    WithinBound,
+    /// A physical value: [`PHYSICAL_DIGITS`] significant digits.
+    Physical,
+    /// A round-off level value (e.g. 2e-16): [`ROUND_OFF_DIGITS`] significant digit, its order of
+    /// magnitude, so that a drift from 1e-14 to just under the bound shows.
+    RoundOff,
+}
+
+/// Significant digits of a physical value in the snapshot.
+pub const PHYSICAL_DIGITS: usize = 2;
+/// Significant digits of a round-off level value in the snapshot.
+pub const ROUND_OFF_DIGITS: usize = 1;
+
+impl Rounding {
+    pub fn digits(self) -> usize {
+        match self {
+            Rounding::Physical => PHYSICAL_DIGITS,
+            Rounding::RoundOff => ROUND_OFF_DIGITS,
+        }
+    }
 }
 
 /// One cell of an evidence table.
@@ -226,7 +241,7 @@ impl CheckResult {
             tolerance_source: source.into(),
             verdict,
             notes: Vec::new(),
-            rounding: Rounding::Leading,
+            rounding: Rounding::Physical,
             metrics: BTreeMap::new(),
             evidence: Table::default(),
         }
@@ -304,53 +319,59 @@ pub fn render_summary(results: &[CheckResult]) -> String {
     out
 }
 
-/// A claim reduced to what a reviewer must see change: the verdict and the leading digit.
+/// A claim reduced to what a reviewer must see change: the verdict, the measured value and the
+/// bound, rounded to the claim's [`Rounding`] digits. Wall times never enter it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SnapshotRow {
     pub id: String,
     pub verdict: Verdict,
     pub measured: String,
+    pub expected: String,
 }
 
-/// The rounded summary held by the insta snapshot: one leading significant digit (or, for
-/// round-off quantities, whether the bound, itself to one digit, holds). Wall times never enter
-/// it.
-pub fn snapshot_rows(results: &[CheckResult]) -> Vec<SnapshotRow> {
-    results
+/// The rounded rows of the reviewed snapshot. A failing claim cannot enter a snapshot (a
+/// snapshot that holds a failure accepts it): the error lists the failing claims, which must be
+/// fixed or listed, with their reason, in [`crate::check::known_failures::KNOWN_FAILURES`] and
+/// left out.
+pub fn snapshot_rows(results: &[CheckResult]) -> Result<Vec<SnapshotRow>, String> {
+    let failed: Vec<&str> = results.iter().filter(|r| r.verdict == Verdict::Fail).map(|r| r.id.as_str()).collect();
+    if !failed.is_empty() {
+        return Err(format!("failing claims cannot enter a snapshot: {}", failed.join(", ")));
+    }
+    Ok(results
         .iter()
         .map(|r| {
-            let measured = match r.rounding {
-                Rounding::Leading => leading_digit(r.measured),
-                Rounding::WithinBound => {
-                    let side = if r.expected.holds(r.measured) { "within" } else { "outside" };
-                    format!("{side} {}", rounded_expected(&r.expected))
-                }
-            };
-            SnapshotRow { id: r.id.clone(), verdict: r.verdict, measured }
+            let d = r.rounding.digits();
+            SnapshotRow {
+                id: r.id.clone(),
+                verdict: r.verdict,
+                measured: significant(r.measured, d),
+                expected: rounded_expected(&r.expected, d),
+            }
         })
-        .collect()
+        .collect())
 }
 
-/// The bound with one significant digit (a derived bound's later digits vary with the run).
-fn rounded_expected(e: &Expected) -> String {
+/// The bound with `d` significant digits.
+fn rounded_expected(e: &Expected, d: usize) -> String {
     match *e {
-        Expected::AtMost { bound } => format!("<= {}", leading_digit(bound)),
-        Expected::AtLeast { bound } => format!(">= {}", leading_digit(bound)),
-        Expected::Near { value, tolerance } => format!("{} +- {}", leading_digit(value), leading_digit(tolerance)),
+        Expected::AtMost { bound } => format!("<= {}", significant(bound, d)),
+        Expected::AtLeast { bound } => format!(">= {}", significant(bound, d)),
+        Expected::Near { value, tolerance } => format!("{} +- {}", significant(value, d), significant(tolerance, d)),
         Expected::Report => "(reported)".into(),
     }
 }
 
-/// `x` rounded to one significant digit, written as `3e-1`.
-pub fn leading_digit(x: f64) -> String {
+/// `x` rounded to `d` >= 1 significant digits, in scientific notation: `3.1e-1` for (0.3125, 2),
+/// `3e-1` for (0.3125, 1).
+pub fn significant(x: f64, d: usize) -> String {
     if !x.is_finite() {
         return num(x);
     }
     if x == 0.0 {
         return "0".into();
     }
-    let s = format!("{x:.0e}");
-    s.replace("e0", "")
+    format!("{x:.p$e}", p = d.max(1) - 1)
 }
 
 #[cfg(test)]
@@ -358,11 +379,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn leading_digit_keeps_one_significant_figure() {
-        assert_eq!(leading_digit(0.3125), "3e-1");
-        assert_eq!(leading_digit(4.6), "5");
-        assert_eq!(leading_digit(-1.2e-7), "-1e-7");
-        assert_eq!(leading_digit(0.0), "0");
+    fn significant_keeps_the_stated_digits() {
+        assert_eq!(significant(0.3125, 2), "3.1e-1");
+        assert_eq!(significant(0.3125, 1), "3e-1");
+        assert_eq!(significant(4.6, 1), "5e0");
+        assert_eq!(significant(-1.26e-7, 2), "-1.3e-7");
+        assert_eq!(significant(0.0, 2), "0");
+        assert_eq!(significant(f64::NAN, 2), "none");
+    }
+
+    #[test]
+    fn a_failing_claim_cannot_enter_a_snapshot() {
+        let pass = CheckResult::new("c", "c.ok", "", "", 0.5, Expected::AtMost { bound: 1.0 }, "");
+        let fail = CheckResult::new("c", "c.bad", "", "", 2.0, Expected::AtMost { bound: 1.0 }, "");
+        assert_eq!(snapshot_rows(std::slice::from_ref(&pass)).unwrap()[0].measured, "5.0e-1");
+        let err = snapshot_rows(&[pass, fail]).unwrap_err();
+        assert!(err.contains("c.bad") && !err.contains("c.ok"), "{err}");
+    }
+
+    #[test]
+    fn a_drift_under_the_bound_shows_in_the_snapshot() {
+        let row = |x: f64| {
+            let r = CheckResult::new("c", "c.x", "", "", x, Expected::AtMost { bound: 1e-12 }, "")
+                .with_rounding(Rounding::RoundOff);
+            snapshot_rows(&[r]).unwrap()[0].measured.clone()
+        };
+        assert_ne!(row(1e-14), row(9e-13));
     }
 
     #[test]

@@ -146,7 +146,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
             "each step's final scaled residual bounds its velocity error; the recursion is contractive",
         )
         .with_evidence(t)
-        .with_rounding(Rounding::WithinBound)
+        .with_rounding(Rounding::RoundOff)
         .metric("unconverged_steps", unconverged as f64)
         .require(ok, why),
     ]

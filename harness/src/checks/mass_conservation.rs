@@ -132,7 +132,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 Expected::AtMost { bound: RELATIVE },
                 "issue #3: 1e-12 relative; round-off of the volume sums is ~1e-14",
             )
-            .with_rounding(Rounding::WithinBound)
+            .with_rounding(Rounding::RoundOff)
             .metric("outflow_fraction", final_outflow / v0)
             .require(final_outflow > 0.0, "no ice left the domain: the outflow tally was not exercised"),
             &budget,
@@ -147,7 +147,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 Expected::AtMost { bound: RELATIVE },
                 "issue #3: 1e-12 relative; the particle-to-grid weights sum to one",
             )
-            .with_rounding(Rounding::WithinBound),
+            .with_rounding(Rounding::RoundOff),
             &grid,
         ),
         finish(
@@ -160,7 +160,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 Expected::AtMost { bound: RELATIVE },
                 "issue #3: 1e-12 relative; ridging scales areas only",
             )
-            .with_rounding(Rounding::WithinBound)
+            .with_rounding(Rounding::RoundOff)
             .metric("steps_with_ridging", ridged_steps as f64)
             .require(ridged_steps > 0, "no step ridged: the correction was not exercised"),
             &ridging,
@@ -175,7 +175,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 Expected::AtMost { bound: RELATIVE },
                 "issue #3: ridging never raises area; 1e-12 relative for the round-off of the area sums",
             )
-            .with_rounding(Rounding::WithinBound),
+            .with_rounding(Rounding::RoundOff),
             &area_growth,
         ),
         finish(
@@ -188,7 +188,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
                 Expected::AtMost { bound: 1.0 },
                 "exact: the correction assigns 1.0 to every cell above 1",
             )
-            .with_rounding(Rounding::WithinBound),
+            .with_rounding(Rounding::RoundOff),
             &conc,
         ),
     ]

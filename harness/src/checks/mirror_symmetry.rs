@@ -107,7 +107,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "round-off amplified by the momentum systems' condition (estimate in metrics), with a factor 100 to spare",
     )
     .with_evidence(t)
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .metric("first_step_difference_rel", first)
     .metric("fx_difference_rel", dfx / peak)
     .metric("fy_sum_rel", dfy / peak)

@@ -94,7 +94,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Expected::AtMost { bound: SETTLED },
         "issue #10: until the peak changes by less than 0.5 %",
     )
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
     .require(last.unconverged_steps == 0, "the largest cap still leaves unconverged steps");
 
@@ -145,7 +145,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Expected::AtMost { bound: tol },
         "solver.pseudo_tolerance",
     )
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .with_evidence(th)
     .require(found > 0, "no hard step was found")
     .require(error.is_none(), format!("the run stopped: {}", error.clone().unwrap_or_default()));

@@ -1,29 +1,43 @@
-//! Check 1: the principal-stress ratio of the Mohr-Coulomb rheology.
+//! Check 1: the principal-stress ratio of the Mohr-Coulomb rheology, evaluated on the stress the
+//! solver's momentum equation integrates.
 //!
-//! In a cell that deforms plastically, Eq. 2.4-2.6 give principal stresses -p (1 -+ sin phi), so
-//! sigma_2 / sigma_1 = Kp = (1 + sin phi)/(1 - sin phi) (NOTES.md: 3.00, 3.69, 4.60, 5.83 at 30, 35,
-//! 40, 45 deg). Three claims:
+//! Eq. 2.4-2.6 at a point: sigma = -p I + eta (2 e - tr(e) I) has principal stresses
+//! -p -+ eta |e1 - e2|, and with eta = p sin(phi)/|e1 - e2| they stand in the passive ratio
+//! Kp = (1 + sin phi)/(1 - sin phi) (3.00, 3.69, 4.60, 5.83 at 30, 35, 40, 45 deg).
 //!
-//! - `identity`: with eta evaluated again from the final velocity of each step the ratio is an
-//!   identity of the formulas; this measures that the harness and the solver agree on Delta, eta
-//!   and the stress, to round-off, for phi = 30, 35, 40, 45 deg. The principal stresses are the
-//!   cell's, -p -+ eta Delta with Delta the cell mean of |e1 - e2| (rheology.rs); the evidence
-//!   also lists the deviation of the centre-point stress, which measures the checkerboard part
-//!   of the velocity rather than the rheology.
-//! - `balanced`: the stress in balance with the momentum equation is the one with the viscosity
-//!   the solver last linearised on. We rebuild it as eta from the previous pseudo-iterate
-//!   u^(k-1) (a run capped at k-1 iterations from the same state is the same iteration stopped one
-//!   earlier; the step is a function of the state alone), and the velocity u^(k). The deviation
-//!   of that stress from Kp measures how far the nonlinear iteration is from its fixed point;
-//!   we report it for k = 1, 2, 4, ..., 32.
-//! - `uniaxial`: ice driven against a wall spanning a narrow channel. With full-slip side walls
-//!   and a particle lattice of 2 x 2 particles per cell (uniform across y), the discrete problem
-//!   is one-dimensional: v = 0, e_xy = 0, and the compressing ice is in the passive state,
-//!   sigma_xx / sigma_yy = Kp (not only the principal ratio). The wall is a square structure as
-//!   wide as the channel (allowed: its outline touches both walls), 10 m cells.
+//! The discrete statement. The solver's nodal forces (`solver/src/stress_divergence.rs`) are the
+//! Q1 integral over each cell of that stress with bilinear velocities and one eta per cell:
+//! sigma(x) = -p I + eta (2 e(x) - tr e(x) I), where e(x) varies linearly over the cell. Its
+//! Mohr circle is centred at -p everywhere, with radius r(x) = eta |e1 - e2|(x). The cell's eta
+//! is p sin(phi)/Delta with Delta the root mean square of |e1 - e2| over the cell
+//! (`solver/src/strain.rs`: the centre value plus the hourglass terms hu, hv), so r(x) equals
+//! p sin(phi) only where the local |e1 - e2| equals the cell's Delta: pointwise, and at the
+//! centre (the stress `MohrCoulomb::stress` returns), the ratio is Kp within 1 % in a minority
+//! of the plastic cells wherever the velocity has a checkerboard part. What holds is the yield
+//! condition of the cell-mean formulation: the root-mean-square radius over the cell,
+//! R = sqrt(mean r(x)^2) = eta Delta, equals p sin(phi) in every plastic cell, so that the cell
+//! dissipates p sin(phi) Delta per unit area, as Eq. 2.6 says a plastic point does (this is the
+//! convex potential the momentum solve minimises). The claims therefore evaluate the principal
+//! stresses of the cell's RMS Mohr circle, -p -+ R, and their ratio (p + R)/(p - R) against Kp.
+//!
+//! Everything is evaluated by the harness itself, not by the solver's helpers: the velocity
+//! gradient of the bilinear field at the 2 x 2 Gauss points of each cell (which integrate r^2,
+//! quadratic over the cell, exactly), the stress there with the solver's eta of the cell
+//! (`Simulation::eta`, the viscosity of the final velocity that the step's last residual and
+//! the structure force used), and Kp from the scene's friction angle. A wrong sin(phi) in the
+//! rheology, a wrong hourglass constant in Delta, or an eta not of the final velocity moves R
+//! off p sin(phi) and fails the claim (see `harness/tests/principal_stress_ratio.rs`).
+//!
+//! Claims:
+//! - `yield_surface`: every plastic cell of every step of converged base-case runs at
+//!   phi = 30, 35, 40, 45 deg is on the yield surface to round-off; the evidence also lists the
+//!   fraction of Gauss points and of cell centres whose own ratio is within 1 % of Kp;
+//! - `balanced`: the same census with eta lagged one nonlinear iterate (from u^(m-1), the
+//!   velocity u^(m), m the iterations taken under caps k = 1, 2, 4, ...): how far the iteration
+//!   is from its fixed point;
+//! - `uniaxial`: ice driven against a wall spanning a narrow channel, a one-dimensional problem
+//!   (v = 0, e_xy = 0) in the passive state: sigma_xx / sigma_yy = Kp itself.
 
-use icepic_solver::rheology::MohrCoulomb;
-use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation, State};
 
 use crate::check::runner::{self, quantile, Level};
@@ -31,17 +45,20 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "stress_ratio";
 
-/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor
-/// (issue #3: "Delta above the floor by a margin, e.g. 10x").
+/// A cell counts as plastic when its Delta exceeds the floor max(e0, delta_min) by this factor:
+/// below it eta is (nearly) the floor's and the cell is in the viscous regime of Eq. 2.7.
 pub const PLASTIC_MARGIN: f64 = 10.0;
 
-/// Round-off bound on |ratio / Kp - 1| for eta evaluated from the same velocity: the ratio is
-/// (1 + sin phi (1 + eps)) / (1 - sin phi (1 + eps)) with eps a few ulps from eta * Delta, so its
-/// relative error is about 2 eps / (1 - sin phi) < 1e-14 for phi <= 45 deg; 1e-12 leaves room
-/// for the ~10 operations of the stress and principal values.
-pub const ROUND_OFF: f64 = 1e-12;
+/// The round-off bound of one cell's deviation, in units of the double-precision epsilon times
+/// the relative uncertainty of Delta (see [`roundoff_bound`]). Delta is a root of a sum of squares
+/// of velocity differences; each difference of O(|u|) velocities carries ~eps |u| of round-off,
+/// the harness's and the solver's evaluation order differ, and the ratio amplifies a relative
+/// error of R by 2 sin(phi)/(1 - sin^2 phi) <= 2.9 for phi <= 45 deg. 16 covers the few
+/// roundings of each path with that amplification.
+pub const ROUND_OFF_FACTOR: f64 = 16.0;
 
-/// The accuracy asked of the ratio where it is not an identity (issue #3: "fraction within 1 %").
+/// The accuracy asked of the ratio where it is not a property of the converged state (the
+/// lagged census and the pointwise fractions): 1 %.
 pub const RATIO_TOLERANCE: f64 = 0.01;
 
 pub fn passive_ratio(phi_deg: f64) -> f64 {
@@ -49,64 +66,152 @@ pub fn passive_ratio(phi_deg: f64) -> f64 {
     (1.0 + s) / (1.0 - s)
 }
 
-/// Deviations |ratio/Kp - 1| of the cells of one or more states, and how the ice cells split.
-#[derive(Debug, Clone, Default)]
-pub struct CellCensus {
-    /// Cells with ice (p > 0).
-    pub ice: usize,
-    /// Of those, Delta <= margin * floor (viscous, the threshold regime of Eq. 2.7).
-    pub viscous: usize,
-    /// Plastic cells where the (lagged) eta would make the larger principal stress tensile, so
-    /// the tension cut-off acts and the ratio is not Kp by design.
-    pub cutoff: usize,
-    /// Plastic cells with the cut-off inactive: their deviations.
-    pub deviations: Vec<f64>,
-    /// The same cells' deviations of the centre-point stress (informational, see `census`).
-    pub centre: Vec<f64>,
+/// The local coordinates of the 2 x 2 Gauss rule on [0, 1]: 1/2 -+ 1/(2 sqrt 3).
+const GAUSS: [f64; 2] = [0.5 - 0.288_675_134_594_812_9, 0.5 + 0.288_675_134_594_812_9];
+
+/// A stress tensor (N/m, tension positive).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Tensor {
+    pub xx: f64,
+    pub yy: f64,
+    pub xy: f64,
 }
 
-impl CellCensus {
+impl Tensor {
+    /// Centre and radius of the Mohr circle: the principal stresses are centre -+ radius.
+    pub fn mohr(&self) -> (f64, f64) {
+        (0.5 * (self.xx + self.yy), (0.5 * (self.xx - self.yy)).hypot(self.xy))
+    }
+}
+
+/// The stress over one cell as the momentum equation integrates it, at the Gauss points.
+#[derive(Debug, Clone, Copy)]
+pub struct CellStress {
+    /// The stress at the four Gauss points.
+    pub points: [Tensor; 4],
+    /// The stress at the cell centre (what a one-point rule would use).
+    pub centre: Tensor,
+    /// The cell's Delta: the RMS of |e1 - e2| over the cell (1/s), from the Gauss points.
+    pub delta: f64,
+    /// The RMS Mohr radius sqrt(mean r^2) over the cell (N/m).
+    pub rms_radius: f64,
+    /// Sum of |u| + |v| over the corners (m/s): the size of the velocities whose differences
+    /// the strain rates are, for the round-off bound.
+    pub speed: f64,
+}
+
+/// The velocity gradient (u_x, u_y, v_x, v_y) of the bilinear field of cell (i, j) at local
+/// coordinates (a, b) in [0, 1]^2.
+fn gradient_at(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], a: f64, b: f64) -> [f64; 4] {
+    let [n00, n10, n01, n11] = sim.grid.corners(i, j);
+    let dx = sim.grid.dx;
+    let along = |w: &[f64]| ((w[n10] - w[n00]) * (1.0 - b) + (w[n11] - w[n01]) * b) / dx;
+    let across = |w: &[f64]| ((w[n01] - w[n00]) * (1.0 - a) + (w[n11] - w[n10]) * a) / dx;
+    [along(u), across(u), along(v), across(v)]
+}
+
+/// sigma = -p I + eta (2 e - tr(e) I) from a velocity gradient (Eq. 2.4 with zeta = 0).
+fn stress(p: f64, eta: f64, [ux, uy, vx, vy]: [f64; 4]) -> Tensor {
+    Tensor { xx: -p + eta * (ux - vy), yy: -p + eta * (vy - ux), xy: eta * (uy + vx) }
+}
+
+impl CellStress {
+    pub fn of(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], p: f64, eta: f64) -> CellStress {
+        let mut points = [Tensor::default(); 4];
+        let (mut r2, mut d2) = (0.0, 0.0);
+        for (k, (a, b)) in [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(a, b)| (GAUSS[a], GAUSS[b])).into_iter().enumerate() {
+            let g = gradient_at(sim, i, j, u, v, a, b);
+            points[k] = stress(p, eta, g);
+            r2 += points[k].mohr().1.powi(2);
+            d2 += (g[0] - g[3]).powi(2) + (g[1] + g[2]).powi(2);
+        }
+        let speed = sim.grid.corners(i, j).iter().map(|&n| u[n].abs() + v[n].abs()).sum();
+        CellStress {
+            points,
+            centre: stress(p, eta, gradient_at(sim, i, j, u, v, 0.5, 0.5)),
+            delta: (0.25 * d2).sqrt(),
+            rms_radius: (0.25 * r2).sqrt(),
+            speed,
+        }
+    }
+}
+
+/// |(p + r)/(p - r) / Kp - 1|: the deviation of the ratio of the principal stresses -p -+ r.
+pub fn ratio_deviation(p: f64, radius: f64, kp: f64) -> f64 {
+    ((p + radius) / (p - radius) / kp - 1.0).abs()
+}
+
+/// The round-off bound of a plastic cell's deviation: [`ROUND_OFF_FACTOR`] eps times the
+/// relative uncertainty of its Delta, (|u| + |v| summed over the corners)/(dx Delta), plus one.
+pub fn roundoff_bound(c: &CellStress, dx: f64) -> f64 {
+    ROUND_OFF_FACTOR * f64::EPSILON * (1.0 + c.speed / (dx * c.delta))
+}
+
+/// What a census of plastic cells found.
+#[derive(Debug, Clone, Default)]
+pub struct Census {
+    /// Cells with ice (p > 0) among those looked at.
+    pub ice: usize,
+    /// Of those, Delta <= margin x floor (viscous, the threshold regime of Eq. 2.7).
+    pub viscous: usize,
+    /// Plastic cells: |ratio of the RMS circle / Kp - 1|.
+    pub deviations: Vec<f64>,
+    /// The same divided by the cell's round-off bound.
+    pub in_bounds: Vec<f64>,
+    /// Gauss points of plastic cells whose own ratio is within [`RATIO_TOLERANCE`] of Kp, and
+    /// the number of such points.
+    pub points_within: usize,
+    pub points: usize,
+    /// Plastic cells whose centre stress has its ratio within [`RATIO_TOLERANCE`] of Kp.
+    pub centres_within: usize,
+}
+
+impl Census {
+    pub fn plastic(&self) -> usize {
+        self.deviations.len()
+    }
     pub fn max(&self) -> f64 {
         self.deviations.iter().cloned().fold(f64::NAN, f64::max)
+    }
+    pub fn max_in_bounds(&self) -> f64 {
+        self.in_bounds.iter().cloned().fold(f64::NAN, f64::max)
     }
     pub fn p99(&self) -> f64 {
         quantile(&self.deviations, 0.99)
     }
     pub fn within(&self, tol: f64) -> f64 {
-        if self.deviations.is_empty() {
-            return f64::NAN;
-        }
-        self.deviations.iter().filter(|&&d| d <= tol).count() as f64 / self.deviations.len() as f64
+        fraction(self.deviations.iter().filter(|&&d| d <= tol).count(), self.deviations.len())
     }
-    pub fn plastic(&self) -> usize {
-        self.cutoff + self.deviations.len()
+    pub fn points_fraction(&self) -> f64 {
+        fraction(self.points_within, self.points)
+    }
+    pub fn centres_fraction(&self) -> f64 {
+        fraction(self.centres_within, self.plastic())
     }
 }
 
-/// Which stress ratio a census measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Ratio {
-    /// sigma_2 / sigma_1 (principal).
-    Principal,
-    /// sigma_xx / sigma_yy (passive state of uniaxial compression along x).
-    Axes,
+fn fraction(n: usize, of: usize) -> f64 {
+    if of == 0 {
+        f64::NAN
+    } else {
+        n as f64 / of as f64
+    }
 }
 
-/// Census of the cells of `sim`'s grid at velocities (u, v), with eta from `eta_of(cell, p)`.
-/// `keep(i, j)` selects the cells to look at; for `Ratio::Axes` only compressing cells
-/// (e_xx < 0) are counted as deviations.
+/// Census of the plastic cells of `sim`'s grid at velocities (u, v) with the cell viscosities
+/// `eta` and the friction `sin_phi` (the scene's, not the solver's: that is what is checked).
+/// `keep(i, j)` selects the cells to look at.
 #[allow(clippy::too_many_arguments)]
 pub fn census(
     sim: &Simulation,
-    mc: &MohrCoulomb,
-    kp: f64,
+    sin_phi: f64,
     u: &[f64],
     v: &[f64],
-    eta_of: impl Fn(usize, usize, usize) -> f64,
+    eta: &[f64],
     keep: impl Fn(usize, usize) -> bool,
-    ratio: Ratio,
-    into: &mut CellCensus,
+    into: &mut Census,
 ) {
+    let kp = (1.0 + sin_phi) / (1.0 - sin_phi);
     let g = &sim.grid;
     for i in 0..g.nx {
         for j in 0..g.ny {
@@ -116,43 +221,41 @@ pub fn census(
                 continue;
             }
             into.ice += 1;
-            let grad = Gradients::of_cell(g, i, j, u, v);
-            let delta = grad.delta();
-            if !mc.is_plastic(delta, PLASTIC_MARGIN) {
+            let s = CellStress::of(sim, i, j, u, v, p, eta[c]);
+            if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) {
                 into.viscous += 1;
                 continue;
             }
-            let eta = eta_of(i, j, c);
-            if mc.tension_cutoff && eta * delta > p {
-                into.cutoff += 1;
-                continue;
+            let d = ratio_deviation(p, s.rms_radius, kp);
+            into.deviations.push(d);
+            into.in_bounds.push(d / roundoff_bound(&s, g.dx));
+            for t in &s.points {
+                let (centre, r) = t.mohr();
+                into.points += 1;
+                into.points_within += usize::from(ratio_deviation(-centre, r, kp) <= RATIO_TOLERANCE);
             }
-            let s = mc.stress(p, eta, &grad);
-            let r = match ratio {
-                Ratio::Principal => {
-                    // The cell's principal stresses -p -+ eta Delta, Delta the cell mean
-                    // (rheology.rs): the Q1 stress varies over the cell, and Eq. 2.6 holds for
-                    // its mean. The centre value alone is recorded apart: it differs where the
-                    // velocity has a checkerboard (hourglass) part.
-                    let (c1, c2) = s.principal();
-                    into.centre.push((c2 / c1 / kp - 1.0).abs());
-                    (p + eta * delta) / (p - eta * delta)
-                }
-                Ratio::Axes => {
-                    if grad.ux >= 0.0 {
-                        continue;
-                    }
-                    s.xx / s.yy
-                }
-            };
-            into.deviations.push((r / kp - 1.0).abs());
+            let (centre, r) = s.centre.mohr();
+            into.centres_within += usize::from(ratio_deviation(-centre, r, kp) <= RATIO_TOLERANCE);
         }
     }
 }
 
-/// eta evaluated from (u, v) itself with the simulation's current pressure.
-fn eta_from(sim: &Simulation, mc: &MohrCoulomb, u: &[f64], v: &[f64], i: usize, j: usize, c: usize) -> f64 {
-    mc.eta(sim.pressure[c], Gradients::of_cell(&sim.grid, i, j, u, v).delta())
+/// The cell viscosities eta = p sin(phi)/max(Delta, floor) of velocities (u, v), evaluated by the
+/// harness (Delta from the Gauss points) with the scene's sin(phi).
+fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f64> {
+    let g = &sim.grid;
+    let mut eta = vec![0.0; g.cells()];
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let c = g.cell(i, j);
+            let p = sim.pressure[c];
+            if p > 0.0 {
+                let d = CellStress::of(sim, i, j, u, v, p, 0.0).delta;
+                eta[c] = p * sin_phi / d.max(sim.rheology.delta_floor);
+            }
+        }
+    }
+    eta
 }
 
 /// The step from `state` taken with at most `k` pseudo-iterations, on a copy; returns the new
@@ -166,35 +269,23 @@ fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, Stat
     Ok((sim, s, m.pseudo_iterations, m.converged, m.residual))
 }
 
-/// Balanced census of one step from `state`: velocity u^(k) with eta from u^(k-1).
-fn balanced(
-    scene: &Scene,
-    state: &State,
-    k: u32,
-    kp: f64,
-    ratio: Ratio,
-    keep: &dyn Fn(usize, usize) -> bool,
-) -> Result<(CellCensus, u32, bool, f64), String> {
+/// Lagged census of one step from `state` capped at `k` iterations: the velocity u^(m) of the
+/// m <= k iterations the step took, with eta from u^(m-1) (the same step capped at m - 1: the
+/// step is a function of the state alone, so that is the same iteration stopped one earlier).
+/// Lagging by the iterations actually taken, not by the cap, keeps the census honest when the
+/// step converges before the cap.
+fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f64), String> {
     let (sim, after, iters, converged, residual) = step_capped(scene, state, k)?;
-    let (ul, vl) = if k <= 1 {
+    let (ul, vl) = if iters <= 1 {
         (state.u.clone(), state.v.clone())
     } else {
-        let (_, prev, ..) = step_capped(scene, state, k - 1)?;
+        let (_, prev, ..) = step_capped(scene, state, iters - 1)?;
         (prev.u, prev.v)
     };
-    let mc = sim.rheology;
-    let mut c = CellCensus::default();
-    census(
-        &sim,
-        &mc,
-        kp,
-        &after.u,
-        &after.v,
-        |i, j, cell| eta_from(&sim, &mc, &ul, &vl, i, j, cell),
-        keep,
-        ratio,
-        &mut c,
-    );
+    let sin_phi = scene.rheology.sin_phi();
+    let eta = viscosities_of(&sim, sin_phi, &ul, &vl);
+    let mut c = Census::default();
+    census(&sim, sin_phi, &after.u, &after.v, &eta, |_, _| true, &mut c);
     Ok((c, iters, converged, residual))
 }
 
@@ -208,11 +299,21 @@ fn state_before_last(scene: &Scene) -> Result<State, String> {
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
-    vec![identity(level), balanced_vs_iterations(level), uniaxial(level)]
+    vec![yield_surface(level), balanced_vs_iterations(level), uniaxial(level)]
 }
 
-/// Claim `identity`: every step's final velocity, phi = 30..45.
-pub fn identity(level: Level) -> CheckResult {
+/// The friction angles of `yield_surface` (deg).
+pub const FRICTION_ANGLES: [f64; 4] = [30.0, 35.0, 40.0, 45.0];
+
+/// Claim `yield_surface` on the base case of `level` at [`FRICTION_ANGLES`].
+pub fn yield_surface(level: Level) -> CheckResult {
+    yield_surface_of(level, &FRICTION_ANGLES, 1.0)
+}
+
+/// Claim `yield_surface` with the census's sin(phi) scaled by `sin_phi_scale` (1 for the
+/// claim; a test perturbs it to show that the claim fails when the stress and the solver's
+/// eta disagree on sin(phi)).
+pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> CheckResult {
     let mut t = Table::new(&[
         "phi_deg",
         "Kp",
@@ -220,92 +321,68 @@ pub fn identity(level: Level) -> CheckResult {
         "plastic",
         "viscous",
         "max_dev",
-        "p99_dev",
-        "within_1pc",
-        "centre_within_1pc",
-        "solver_eta_agrees",
+        "max_dev_over_roundoff",
+        "points_within_1pc",
+        "centres_within_1pc",
         "unconverged_steps",
         "status",
     ]);
     let mut worst: f64 = 0.0;
-    let mut all_ok = true;
+    let mut worst_dev: f64 = 0.0;
     let mut notes = Vec::new();
-    let mut any_plastic = true;
-    for phi in [30.0, 35.0, 40.0, 45.0] {
+    let (mut all_completed, mut all_converged, mut any_plastic) = (true, true, true);
+    for &phi in angles {
         let scene = runner::set(&runner::base_case(level), &format!("rheology.friction_angle_deg={phi}"));
-        let kp = passive_ratio(phi);
-        let mut cen = CellCensus::default();
-        let mut eta_mismatch: f64 = 0.0;
+        let sin_phi = scene.rheology.sin_phi() * sin_phi_scale;
+        let mut cen = Census::default();
         let run = runner::run_observed(&scene, |sim, state, _| {
-            let mc = sim.rheology;
-            census(
-                sim,
-                &mc,
-                kp,
-                &state.u,
-                &state.v,
-                |i, j, c| eta_from(sim, &mc, &state.u, &state.v, i, j, c),
-                |_, _| true,
-                Ratio::Principal,
-                &mut cen,
-            );
-            // The solver leaves eta(u^{n+1}) in sim.eta: the harness's evaluation must agree.
-            for i in 0..sim.grid.nx {
-                for j in 0..sim.grid.ny {
-                    let c = sim.grid.cell(i, j);
-                    let e = eta_from(sim, &mc, &state.u, &state.v, i, j, c);
-                    if e > 0.0 {
-                        eta_mismatch = eta_mismatch.max((sim.eta[c] / e - 1.0).abs());
-                    }
-                }
-            }
+            census(sim, sin_phi, &state.u, &state.v, &sim.eta, |_, _| true, &mut cen);
         });
-        let m = cen.max();
-        if m.is_nan() {
-            any_plastic = false;
-        }
+        let m = cen.max_in_bounds();
+        any_plastic &= cen.plastic() > 0;
         worst = worst.max(if m.is_nan() { f64::INFINITY } else { m });
-        all_ok &= run.completed();
+        worst_dev = worst_dev.max(cen.max());
+        all_completed &= run.completed();
+        all_converged &= run.summary.unconverged_solves == 0;
         if !run.completed() {
             notes.push(format!("phi = {phi}: run stopped: {}", run.status()));
         }
         t.push(vec![
             phi.into(),
-            kp.into(),
+            passive_ratio(phi).into(),
             cen.ice.into(),
             cen.plastic().into(),
             cen.viscous.into(),
+            cen.max().into(),
             m.into(),
-            cen.p99().into(),
-            cen.within(RATIO_TOLERANCE).into(),
-            (cen.centre.iter().filter(|&&d| d <= RATIO_TOLERANCE).count() as f64 / cen.centre.len().max(1) as f64)
-                .into(),
-            (eta_mismatch <= ROUND_OFF).into(),
+            cen.points_fraction().into(),
+            cen.centres_fraction().into(),
             run.summary.unconverged_solves.into(),
             run.status().into(),
         ]);
     }
     let mut r = CheckResult::new(
         CHECK,
-        "stress_ratio.identity",
-        "In every plastic cell (Delta > 10 x floor, ice present, cut-off inactive) the principal stresses from each step's final velocity, with eta evaluated again from it, stand in ratio (1+sin phi)/(1-sin phi), phi = 30, 35, 40, 45 deg.",
-        "max over cells, steps and phi of |(sigma_2/sigma_1)/Kp - 1|",
+        "stress_ratio.yield_surface",
+        "In every plastic cell (Delta > 10 x floor, ice present) of every step of the converged reduced base case at phi = 30, 35, 40, 45 deg, the stress the momentum equation integrates (-p I + eta (2e - tr e I) at the Gauss points, with the solver's eta) has the principal stresses -p -+ R of its RMS Mohr circle in the ratio (1 + sin phi)/(1 - sin phi).",
+        "max over cells, steps and phi of |((p + R)/(p - R))/Kp - 1| in units of the cell's round-off bound",
         worst,
-        Expected::AtMost { bound: ROUND_OFF },
-        "round-off: an identity of Eq. 2.4-2.6 once eta is evaluated from the same velocity; a few ulps amplified by 1/(1 - sin phi) <= 3.4",
+        Expected::AtMost { bound: 1.0 },
+        "round-off: R = eta Delta = p sin(phi) exactly in the cell-mean formulation; the bound is 16 eps (1 + sum |u| / (dx Delta)), the uncertainty of Delta from differences of velocities, amplified <= 2.9 by the ratio",
     )
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
-    .require(all_ok, "a run stopped early")
+    .metric("max_deviation", worst_dev)
+    .require(all_completed, "a run stopped early")
+    .require(all_converged, "a step ended above the solver tolerance: its stress is not in balance")
     .require(any_plastic, "no plastic cell was found for some phi");
     r.notes.extend(notes);
     r
 }
 
-/// Claim `balanced`: the deviation with lagged eta, for k = 1, 2, 4, ... pseudo-iterations.
+/// Claim `balanced`: the deviation with eta lagged one iterate, for k = 1, 2, 4, ... iterations.
 pub fn balanced_vs_iterations(level: Level) -> CheckResult {
     let scene = runner::base_case(level);
-    let kp = passive_ratio(scene.rheology.friction_angle_deg);
     let ks: &[u32] = match level {
         Level::Test | Level::Quick => &[1, 2, 4, 8, 16],
         _ => &[1, 2, 4, 8, 16, 32],
@@ -318,25 +395,26 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         "ice_cells",
         "plastic",
         "viscous",
-        "cutoff",
         "max_dev",
         "p99_dev",
         "within_1pc",
     ]);
     let mut last_p99 = f64::NAN;
     let mut first_p99 = f64::NAN;
+    let mut last_converged = false;
     let mut notes = Vec::new();
     match state_before_last(&scene) {
         Err(e) => notes.push(format!("the prefix run stopped: {e}")),
         Ok(state) => {
             for &k in ks {
-                match balanced(&scene, &state, k, kp, Ratio::Principal, &|_, _| true) {
+                match lagged(&scene, &state, k) {
                     Ok((c, iters, conv, res)) => {
                         let p99 = c.p99();
                         if first_p99.is_nan() {
                             first_p99 = p99;
                         }
                         last_p99 = p99;
+                        last_converged = conv;
                         t.push(vec![
                             k.into(),
                             iters.into(),
@@ -345,7 +423,6 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
                             c.ice.into(),
                             c.plastic().into(),
                             c.viscous.into(),
-                            c.cutoff.into(),
                             c.max().into(),
                             p99.into(),
                             c.within(RATIO_TOLERANCE).into(),
@@ -360,28 +437,25 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         }
     }
     let kmax = *ks.last().expect("non-empty");
-    let converged_at: Vec<String> =
-        t.rows.iter().filter(|row| row[2] == crate::check::Cell::Bool(true)).map(|row| row[0].to_string()).collect();
-    notes.push(if converged_at.is_empty() {
-        format!("the step converged for none of k = {ks:?}")
-    } else {
-        format!("the step converged for k = {}", converged_at.join(", "))
-    });
     let mut r = CheckResult::new(
         CHECK,
         "stress_ratio.balanced",
-        "With the viscosity the solver last used (eta from the previous pseudo-iterate) the principal-stress ratio in plastic cells is Kp within 1 % for 99 % of the cells, at the last step of the reduced base case, after the largest k.",
-        &format!("99th percentile of |(sigma_2/sigma_1)/Kp - 1| at k = {kmax}"),
+        "With eta lagged one nonlinear iterate (from u^(m-1), velocity u^(m), m the iterations the step took under a cap k) the RMS principal-stress ratio of the plastic cells is Kp within 1 % for 99 % of the cells at the last step of the reduced base case, at the largest cap, where the step has converged.",
+        &format!("99th percentile of |((p + R)/(p - R))/Kp - 1| at the cap k = {kmax}"),
         last_p99,
         Expected::AtMost { bound: RATIO_TOLERANCE },
-        "issue #3 (ratio within 1 %); a converged step's eta is that of its own velocity, so the deviation vanishes at the fixed point",
+        "1 % on the ratio; near the fixed point the last iterate changes little, so eta lagged by it is nearly that of the final velocity",
     )
     .with_evidence(t)
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .metric("p99_at_k1", first_p99)
     .metric("p99_at_kmax", last_p99)
     .metric("phi_deg", scene.rheology.friction_angle_deg)
-    .note(format!("t = {} s (the last step of the reduced base case), phi = {} deg", scene.time.duration, scene.rheology.friction_angle_deg));
+    .note(format!(
+        "t = {} s (the last step of the reduced base case), phi = {} deg",
+        scene.time.duration, scene.rheology.friction_angle_deg
+    ))
+    .require(last_converged, format!("the step has not converged within k = {kmax}"));
     r.notes.extend(notes);
     r
 }
@@ -392,7 +466,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
 /// cells, so the mapped concentration is uniform across y); 10 m cells.
 pub fn uniaxial_scene(level: Level) -> Scene {
     use icepic_solver::scene::{Shape, Structure, Structures};
-    let s = runner::scene_with(|s| {
+    runner::scene_with(|s| {
         s.domain.length = 600.0;
         s.domain.width = 100.0;
         s.domain.cell_size = 10.0;
@@ -404,11 +478,11 @@ pub fn uniaxial_scene(level: Level) -> Scene {
             Level::Test | Level::Quick => 20.0,
             Level::Standard | Level::Full => 60.0,
         };
-    });
-    s
+    })
 }
 
-/// Claim `uniaxial`: sigma_xx / sigma_yy = Kp in the compressing cells away from the ends.
+/// Claim `uniaxial`: sigma_xx / sigma_yy = Kp in the compressing plastic cells away from the
+/// ends, with the cell-mean stress of the solver's eta.
 pub fn uniaxial(level: Level) -> CheckResult {
     let scene = uniaxial_scene(level);
     let kp = passive_ratio(scene.rheology.friction_angle_deg);
@@ -417,74 +491,56 @@ pub fn uniaxial(level: Level) -> CheckResult {
     // columns (the ice edge recedes there; no ice enters at x = length).
     let (nx, wall_col) = g.map_or((0, 0), |g| (g.nx, (100.0 / g.dx).round() as usize));
     let keep = move |i: usize, _j: usize| i >= wall_col + 2 && i + 4 < nx;
-    let mut reeval = CellCensus::default();
+    let mut deviations = Vec::new();
+    let (mut ice, mut viscous) = (0usize, 0usize);
     let mut max_v: f64 = 0.0;
-    let mut t = Table::new(&["eta", "ice_cells", "plastic", "viscous", "cutoff", "max_dev", "p99_dev", "within_1pc"]);
-    let mut notes = Vec::new();
     let run = runner::run_observed(&scene, |sim, state, _| {
-        let mc = sim.rheology;
-        census(
-            sim,
-            &mc,
-            kp,
-            &state.u,
-            &state.v,
-            |i, j, c| eta_from(sim, &mc, &state.u, &state.v, i, j, c),
-            keep,
-            Ratio::Axes,
-            &mut reeval,
-        );
+        let g = &sim.grid;
+        for i in 0..g.nx {
+            for j in 0..g.ny {
+                let c = g.cell(i, j);
+                let p = sim.pressure[c];
+                if p <= 0.0 || !keep(i, j) {
+                    continue;
+                }
+                ice += 1;
+                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta[c]);
+                let ux = gradient_at(sim, i, j, &state.u, &state.v, 0.5, 0.5)[0];
+                if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) || ux >= 0.0 {
+                    viscous += usize::from(!sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN));
+                    continue;
+                }
+                // The cell mean of the stress (the mean of the Gauss points).
+                let mean = |f: fn(&Tensor) -> f64| s.points.iter().map(f).sum::<f64>() / 4.0;
+                deviations.push((mean(|t| t.xx) / mean(|t| t.yy) / kp - 1.0).abs());
+            }
+        }
         max_v = state.v.iter().fold(max_v, |m, v| m.max(v.abs()));
     });
+    let measured = deviations.iter().cloned().fold(f64::NAN, f64::max);
+    let mut t = Table::new(&["ice_cells", "compressing_plastic", "viscous", "max_dev", "p99_dev", "max_abs_v_m_s"]);
     t.push(vec![
-        "re-evaluated".into(),
-        reeval.ice.into(),
-        reeval.plastic().into(),
-        reeval.viscous.into(),
-        reeval.cutoff.into(),
-        reeval.max().into(),
-        reeval.p99().into(),
-        reeval.within(RATIO_TOLERANCE).into(),
+        ice.into(),
+        deviations.len().into(),
+        viscous.into(),
+        measured.into(),
+        quantile(&deviations, 0.99).into(),
+        max_v.into(),
     ]);
-    let mut lag = None;
-    match state_before_last(&scene) {
-        Ok(state) => match balanced(&scene, &state, scene.solver.max_pseudo_iterations, kp, Ratio::Axes, &keep) {
-            Ok((c, iters, conv, res)) => {
-                t.push(vec![
-                    format!("lagged (k = {iters}, converged {conv}, residual {res:.1e})").into(),
-                    c.ice.into(),
-                    c.plastic().into(),
-                    c.viscous.into(),
-                    c.cutoff.into(),
-                    c.max().into(),
-                    c.p99().into(),
-                    c.within(RATIO_TOLERANCE).into(),
-                ]);
-                lag = Some(c);
-            }
-            Err(e) => notes.push(format!("lagged census failed: {e}")),
-        },
-        Err(e) => notes.push(format!("prefix run failed: {e}")),
-    }
-    let measured = reeval.max();
-    let mut r = CheckResult::new(
+    CheckResult::new(
         CHECK,
         "stress_ratio.uniaxial",
-        "Ice driven against a wall spanning a narrow channel is in the passive state: in every compressing plastic cell away from the ends, sigma_xx/sigma_yy = (1+sin phi)/(1-sin phi) (eta from the final velocity).",
+        "Ice driven against a wall spanning a narrow channel is in the passive state: in every compressing plastic cell away from the ends, the cell-mean stress with the solver's eta has sigma_xx/sigma_yy = (1+sin phi)/(1-sin phi).",
         "max over cells and steps of |(sigma_xx/sigma_yy)/Kp - 1|",
         measured,
         Expected::AtMost { bound: 1e-9 },
         "the set-up is uniform across y, so e_xy and v are round-off; the deviation is quadratic in e_xy/Delta; 1e-9 allows e_xy/Delta up to 3e-5",
     )
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
     .metric("max_abs_v_m_s", max_v)
     .metric("unconverged_steps", run.summary.unconverged_solves as f64)
     .require(run.completed(), format!("run stopped: {}", run.status()))
-    .require(!reeval.deviations.is_empty(), "no compressing plastic cell away from the ends");
-    if let Some(c) = lag {
-        r = r.metric("lagged_p99_dev", c.p99()).metric("lagged_within_1pc", c.within(RATIO_TOLERANCE));
-    }
-    r.notes.extend(notes);
-    r
+    .require(run.summary.unconverged_solves == 0, "a step ended above the solver tolerance")
+    .require(!deviations.is_empty(), "no compressing plastic cell away from the ends")
 }

@@ -174,7 +174,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Expected::AtMost { bound: PEAK_TOLERANCE },
         "issue #3: 0.5 % on the peak",
     )
-    .with_rounding(Rounding::WithinBound)
+    .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
     .require(default.is_some_and(|r| r.run.summary.unconverged_solves == 0), "the default-floor run has unconverged steps")
     .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps");

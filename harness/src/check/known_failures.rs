@@ -1,0 +1,91 @@
+//! The claims known to fail, each with its reason: the one place a failure is accepted, and
+//! only as a failure. Tests assert that every listed claim still fails at its level (so a fix
+//! shows up as a test to update: remove the entry) and that no other claim fails
+//! ([`audit`]); the reviewed snapshot leaves the listed claims out and can hold no failure
+//! ([`crate::check::snapshot_rows`]). `icepic verify` prints the reason beside the verdict.
+
+use crate::check::runner::Level;
+use crate::check::{CheckResult, Verdict};
+
+/// A claim that fails at some levels, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnownFailure {
+    /// The claim's id (`grid_convergence.grid.peak_fx`).
+    pub id: &'static str,
+    /// The levels at which it fails (at the others it passes, or is not run).
+    pub levels: &'static [Level],
+    /// What the failure shows and what would fix it.
+    pub reason: &'static str,
+}
+
+const ALL: &[Level] = &[Level::Test, Level::Quick, Level::Standard, Level::Full];
+
+/// The known failures. Remove an entry when its claim passes (the tests say which).
+pub const KNOWN_FAILURES: &[KnownFailure] = &[];
+
+/// The entry for claim `id` at `level`, if it is a known failure there.
+pub fn known(id: &str, level: Level) -> Option<&'static KnownFailure> {
+    KNOWN_FAILURES.iter().find(|k| k.id == id && k.levels.contains(&level))
+}
+
+/// Compare `results` (run at `level`) with the table: every failing claim must be listed for
+/// the level, and every listed claim among the results must fail. The messages say what to
+/// change.
+pub fn audit(results: &[CheckResult], level: Level) -> Result<(), Vec<String>> {
+    let mut out = Vec::new();
+    for r in results {
+        match (r.verdict == Verdict::Fail, known(&r.id, level)) {
+            (true, None) => out.push(format!(
+                "{} fails at the {} level and is not a known failure: fix it (a failure is a finding), or list it with its reason in KNOWN_FAILURES; notes: {}",
+                r.id,
+                level.name(),
+                r.notes.join("; ")
+            )),
+            (false, Some(_)) => out.push(format!(
+                "{} is listed in KNOWN_FAILURES for the {} level but now gives {}: remove the entry (and update the tests that assert it fails)",
+                r.id,
+                level.name(),
+                r.verdict.label()
+            )),
+            _ => {}
+        }
+    }
+    if out.is_empty() {
+        Ok(())
+    } else {
+        Err(out)
+    }
+}
+
+/// `results` without the known failures of `level` (for the snapshot).
+pub fn without_known(results: &[CheckResult], level: Level) -> Vec<CheckResult> {
+    results.iter().filter(|r| known(&r.id, level).is_none()).cloned().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::Expected;
+
+    #[test]
+    fn every_entry_has_a_reason_a_level_and_a_unique_id() {
+        let _ = ALL;
+        for (k, e) in KNOWN_FAILURES.iter().enumerate() {
+            assert!(!e.reason.trim().is_empty() && !e.levels.is_empty(), "{}", e.id);
+            assert!(KNOWN_FAILURES[..k].iter().all(|o| o.id != e.id), "{} listed twice", e.id);
+        }
+    }
+
+    #[test]
+    fn an_unlisted_failure_and_a_listed_pass_are_both_reported() {
+        let fail = CheckResult::new("c", "c.unlisted", "", "", 2.0, Expected::AtMost { bound: 1.0 }, "");
+        let errors = audit(&[fail], Level::Test).unwrap_err();
+        assert!(errors[0].contains("c.unlisted") && errors[0].contains("not a known failure"));
+        if let Some(k) = KNOWN_FAILURES.first() {
+            let level = k.levels[0];
+            let pass = CheckResult::new("c", k.id, "", "", 0.0, Expected::AtMost { bound: 1.0 }, "");
+            let errors = audit(&[pass], level).unwrap_err();
+            assert!(errors[0].contains("remove the entry"), "{errors:?}");
+        }
+    }
+}

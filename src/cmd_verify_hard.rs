@@ -1,10 +1,12 @@
 //! `icepic verify --hard`: run the hard-case catalogue (`scenes/hard/*.toml`) and print one
-//! outcome per scene. Exit 0 when none failed, 1 when any failed, 2 when the catalogue or an
-//! override is bad.
+//! outcome per scene, judged against what the file must show
+//! (`icepic_harness::regression::hard_expectations`). Exit 0 when none failed, 1 when any failed
+//! (a known failure included: it is a finding), 2 when the catalogue or an override is bad.
 
 use std::path::PathBuf;
 
 use icepic_harness::regression::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
+use icepic_harness::regression::hard_expectations::{judge, References};
 
 /// Run every scene of the catalogue in `catalogue` (default: scenes/hard) with `set` applied.
 pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
@@ -44,9 +46,10 @@ pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
         "scene", "steps", "peak Fx", "vol err", "max A", "wall s"
     );
     let mut failed = 0;
+    let mut refs = References::default();
     for case in &cases {
         let r = run_hard_case(&case.scene);
-        let outcome = r.outcome();
+        let outcome = judge(case, &r, &mut refs).outcome;
         failed += usize::from(outcome.is_failure());
         println!(
             "{:width$}  {:>5}  {:>7.4}MN  {:>9.1e}  {:>6.3}  {:>7.1}  {outcome}",

@@ -1,19 +1,38 @@
 //! End to end: `icepic verify --hard` runs every scene of a catalogue folder and prints one
-//! outcome line per scene; it exits 1 exactly when some scene failed, and never crashes. The
-//! scenes themselves are tested in harness/tests/hard_cases.rs; here a two-scene copy of the
-//! catalogue, reduced to a 20 m grid and 6 particles per cell, keeps the run short.
+//! outcome line per scene, judged against what the file must show
+//! (`icepic_harness::regression::hard_expectations`); it exits 1 exactly when some scene failed
+//! (a known failure included), and never crashes. The scenes themselves are tested in
+//! harness/tests/hard_cases.rs; here a three-scene copy of the catalogue, reduced to a 20 m grid
+//! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, phi-50 is a
+//! known failure (its force does not rise with phi).
 
 use std::process::Command;
 
+use icepic_harness::regression::hard_expectations::expectation;
+
+/// The one outcome label the catalogue documents for `stem` at any size: KNOWN FAILURE where a
+/// claim is known to fail, PASS (or STOPPED, where the file allows a stop) otherwise.
+fn documented(stem: &str) -> &'static [&'static str] {
+    let e = expectation(stem).unwrap_or_else(|| panic!("{stem}: no expectation"));
+    if e.claims.iter().any(|c| c.known_failure.is_some()) {
+        &["KNOWN FAILURE"]
+    } else if e.may_stop {
+        &["PASS", "STOPPED"]
+    } else {
+        &["PASS"]
+    }
+}
+
 #[test]
-fn verify_hard_prints_an_outcome_per_scene_and_exits_1_exactly_when_one_failed() {
+fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_one_failed() {
     let catalogue = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("verify_hard");
     let _ = std::fs::remove_dir_all(&catalogue);
     std::fs::create_dir_all(&catalogue).unwrap();
-    for name in ["no-ice.toml", "thin-ice.toml"] {
+    let names = ["no-ice", "phi-50", "thin-ice"];
+    for name in names {
         std::fs::copy(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(name),
-            catalogue.join(name),
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(format!("{name}.toml")),
+            catalogue.join(format!("{name}.toml")),
         )
         .unwrap();
     }
@@ -24,17 +43,21 @@ fn verify_hard_prints_an_outcome_per_scene_and_exits_1_exactly_when_one_failed()
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    let scenes = 2;
-    let rows: Vec<&str> = stdout.lines().skip(1).take(scenes).collect();
-    assert_eq!(rows.len(), scenes, "{stdout}");
-    assert!(rows[0].starts_with("no-ice ") && rows[1].starts_with("thin-ice "), "{stdout}");
-    for row in &rows {
-        assert!(row.contains("PASS") || row.contains("STOPPED") || row.contains("FAIL"), "{row}");
+    let rows: Vec<&str> = stdout.lines().skip(1).take(names.len()).collect();
+    assert_eq!(rows.len(), names.len(), "{stdout}");
+    let mut failed = 0;
+    for (row, name) in rows.iter().zip(names) {
+        assert!(row.starts_with(&format!("{name} ")), "{stdout}");
+        // Columns: scene, steps, peak Fx, volume error, max A, wall s, then the outcome.
+        let outcome = row.split_whitespace().skip(6).collect::<Vec<_>>().join(" ");
+        let allowed = documented(name);
+        assert!(allowed.iter().any(|l| outcome.starts_with(l)), "{name}: {outcome}, documented {allowed:?}");
         assert!(!row.contains("panicked"), "{row}");
+        failed += usize::from(outcome.starts_with("KNOWN FAILURE") || outcome.starts_with("FAIL"));
     }
-    let failed = rows.iter().filter(|r| r.contains("FAIL")).count();
-    assert!(stdout.contains(&format!("{scenes} scene(s), {failed} failed")), "{stdout}");
-    assert_eq!(out.status.code(), Some(i32::from(failed > 0)), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(failed, 1, "phi-50 alone fails (known): {stdout}");
+    assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

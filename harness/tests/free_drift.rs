@@ -1,5 +1,5 @@
 //! Free drift at test size: with no structure the ice relaxes to the water velocity under
-//! quadratic drag (issue #3).
+//! quadratic drag.
 
 mod common;
 

@@ -1,54 +1,60 @@
-//! The Kulluk validation at test size (20 m cells, 4 particles per cell, 40 s): the mechanics of
-//! the check (every run, every claim with its band and source) and the paper's own Eq. 4.4
-//! numbers. At this size the peaks are not a validation; `icepic validate kulluk` is.
-
-mod common;
+//! The Kulluk validation at test size (the tiny resolution: 20 m cells, 4 particles per cell,
+//! 40 s at dt = 1 s): the mechanics of `icepic validate kulluk`, not a validation. Every run
+//! completes and every claim is made, with its band and source; whether the claims pass is the
+//! validation's finding at its own resolution (README, "Validation: the Kulluk"), and that the
+//! claims can fail is shown on synthetic studies in harness/src/validation/kulluk.rs.
 
 use std::sync::OnceLock;
 
-use common::{assert_pass, assert_reported, claim};
 use icepic_harness::check::runner::Level;
-use icepic_harness::check::{CheckResult, Expected, Verdict};
+use icepic_harness::check::{CheckResult, Expected};
 use icepic_harness::validation::kulluk;
 
-fn results() -> &'static [CheckResult] {
-    static R: OnceLock<Vec<CheckResult>> = OnceLock::new();
-    R.get_or_init(|| kulluk::check(Level::Test))
+fn study() -> &'static (kulluk::KullukStudy, Vec<CheckResult>) {
+    static R: OnceLock<(kulluk::KullukStudy, Vec<CheckResult>)> = OnceLock::new();
+    R.get_or_init(|| {
+        let s = kulluk::run(&kulluk::resolution(Level::Test));
+        let r = kulluk::results(&s, Level::Test);
+        (s, r)
+    })
 }
 
-/// Tolerance 0.005 MN: the paper prints 0.66 and 0.86 MN to two digits.
-#[test]
-fn eq44_with_the_circles_s_reproduces_the_papers_066_to_086_mn() {
-    assert_pass(claim(results(), "kulluk.eq44.v0.25"));
-    assert_pass(claim(results(), "kulluk.eq44.v0.5"));
+fn claim(id: &str) -> &'static CheckResult {
+    study().1.iter().find(|r| r.id == id).unwrap_or_else(|| panic!("no claim {id}"))
 }
 
 #[test]
-fn every_speed_is_compared_with_the_field_upper_bound_of_1_mn() {
-    for v in kulluk::SPEEDS {
-        let r = claim(results(), &format!("kulluk.peak.v{v}"));
-        assert_reported(r, kulluk::cases().len());
-        assert_eq!(r.expected, Expected::AtMost { bound: 1.0 });
-        assert!(r.tolerance_source.contains("Wright 1999"), "{}", r.tolerance_source);
-        assert!(r.measured.is_finite() && r.measured > 0.0, "{}: peak {}", r.id, r.measured);
-        assert!(r.metrics.contains_key("eq44_mn") && r.metrics.contains_key("plateau_mn"));
-        assert!(r.notes.iter().any(|n| n.contains("field range")), "{:?}", r.notes);
+fn every_kulluk_run_completes_at_test_size() {
+    for r in &study().0.runs {
+        assert!(r.error.is_none(), "h = {} V = {} A = {}: {:?}", r.h, r.v, r.a, r.error);
+        assert!(r.peak_mn.is_finite() && r.peak_mn > 0.0, "h = {} V = {} A = {}: peak {}", r.h, r.v, r.a, r.peak_mn);
     }
 }
 
+/// The claims, each two-sided where the field gives a law, with the field as the source.
 #[test]
-fn field_trends_are_measured_with_finite_coefficients() {
-    for t in ["thickness", "speed", "concentration"] {
-        let r = claim(results(), &format!("kulluk.trend.{t}"));
-        assert!(r.measured.is_finite(), "{t}: {}", r.measured);
-        assert!(r.metrics["change_over_range"].is_finite());
+fn the_validation_makes_four_claims_with_the_fields_bands() {
+    let ids: Vec<&str> = study().1.iter().map(|r| r.id.as_str()).collect();
+    assert_eq!(ids, ["kulluk.magnitude", "kulluk.trend.thickness", "kulluk.trend.speed", "kulluk.trend.concentration"]);
+    assert_eq!(claim("kulluk.magnitude").expected, Expected::Within { low: 0.8, high: 1.0 });
+    let (lo, hi) = kulluk::THICKNESS_EXPONENT_BAND;
+    assert_eq!(claim("kulluk.trend.thickness").expected, Expected::Within { low: lo, high: hi });
+    let b = kulluk::SPEED_CHANGE_BAND;
+    assert_eq!(claim("kulluk.trend.speed").expected, Expected::Within { low: -b, high: b });
+    assert_eq!(claim("kulluk.trend.concentration").expected, Expected::AtLeast { bound: 0.0 });
+    for r in &study().1 {
+        assert!(r.measured.is_finite(), "{}: {}", r.id, r.measured);
+        assert!(r.tolerance_source.contains("Wright"), "{}: {}", r.id, r.tolerance_source);
+        assert!(r.notes.iter().any(|n| n.contains("mechanics test")), "{}: {:?}", r.id, r.notes);
     }
-    assert_eq!(claim(results(), "kulluk.trend.thickness").verdict, Verdict::Info);
-    assert_eq!(claim(results(), "kulluk.trend.concentration").expected, Expected::AtLeast { bound: 0.0 });
 }
 
-/// Thicker ice gives more force even at test size (h = 1, 2, 3 m): the exponent is positive.
+/// The magnitude is shown beside Eq. 4.4 as the paper applied it (0.66-0.86 MN) and scaled to
+/// the 70 m width.
 #[test]
-fn force_grows_with_thickness() {
-    assert!(claim(results(), "kulluk.trend.thickness").measured > 0.0);
+fn the_magnitude_is_shown_beside_eq44_and_its_width_scaling() {
+    let r = claim("kulluk.magnitude");
+    assert!((r.metrics["eq44_mn_low"] - 0.66).abs() < 0.005 && (r.metrics["eq44_mn_high"] - 0.86).abs() < 0.005);
+    assert!((r.metrics["eq44_70m_mn_high"] / r.metrics["eq44_mn_high"] - 0.7).abs() < 1e-12);
+    assert_eq!(r.evidence.rows.len(), kulluk::SPEEDS.len());
 }

@@ -1,6 +1,7 @@
-//! The momentum solve converges, at test size (issue #10): every step of the reduced base case
-//! at the paper's e0 = 1e-20 and dt = 1 s, the peak force settling with the iteration budget,
-//! and the hard steps ending below the tolerance.
+//! The momentum solve converges, at test size: every step of the reduced base case at the
+//! paper's e0 = 1e-20 and dt = 1 s, the peak force settled against the iteration count (caps
+//! chosen from the measured iterations, the one short of the most binding), and the hard steps
+//! ending below the tolerance.
 
 mod common;
 
@@ -9,6 +10,7 @@ use std::sync::OnceLock;
 use common::{assert_pass, claim};
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::CheckResult;
+use icepic_harness::checks::solver_convergence::newton_caps;
 
 fn results() -> &'static [CheckResult] {
     static R: OnceLock<Vec<CheckResult>> = OnceLock::new();
@@ -21,10 +23,21 @@ fn every_step_of_the_base_case_converges_at_the_papers_e0() {
     assert_pass(claim(results(), "solver_convergence.every_step"));
 }
 
-/// Tolerance: 0.5 % between the last two iteration caps (issue #10).
+/// Tolerance: 0.5 % between the cap one short of the most iterations a step took (which must
+/// leave a step unconverged) and the cap that converges every step.
 #[test]
-fn peak_force_settles_as_the_iteration_budget_grows() {
-    assert_pass(claim(results(), "solver_convergence.iteration_budget"));
+fn peak_force_is_settled_against_the_iteration_count() {
+    let r = claim(results(), "solver_convergence.iteration_budget");
+    assert_pass(r);
+    let most = r.metrics["most_iterations"];
+    assert!(r.evidence.rows.iter().any(|row| row[1].to_string() == format!("max_pseudo_iterations = {}", most - 1.0)));
+}
+
+#[test]
+fn budget_caps_end_with_the_binding_cap_and_the_measured_most() {
+    assert_eq!(newton_caps(24), [1.0, 2.0, 4.0, 8.0, 16.0, 23.0, 24.0]);
+    assert_eq!(newton_caps(9), [1.0, 2.0, 4.0, 8.0, 9.0]);
+    assert_eq!(newton_caps(1), [1.0]);
 }
 
 #[test]

@@ -20,8 +20,26 @@ pub struct KnownFailure {
 
 const ALL: &[Level] = &[Level::Test, Level::Quick, Level::Standard, Level::Full];
 
-/// The known failures. Remove an entry when its claim passes (the tests say which).
-pub const KNOWN_FAILURES: &[KnownFailure] = &[];
+/// The known failures. Remove an entry when its claim passes (the tests say which). Measured
+/// values are those of `cargo run --release -p icepic-harness --example one_check --
+/// grid_convergence test` (and `standard`).
+pub const KNOWN_FAILURES: &[KnownFailure] = &[
+    KnownFailure {
+        id: "grid_convergence.grid.plateau_mean_fx",
+        levels: ALL,
+        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with every halving of the cell, 0.283, 0.244, 0.201 MN on 40, 20, 10 m cells (test and quick levels) and 0.244, 0.201, 0.169 MN on 20, 10, 5 m (standard), -14 to -18 % a halving, so the differences barely shrink (R = e21/e32 = 1.1 and 0.75) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves it by < 0.2 %, particles by < 6 %); the fix is in the discretisation (e.g. the resolution of the compaction front), not in the check.",
+    },
+    KnownFailure {
+        id: "grid_convergence.grid.loaded_peak_fx",
+        levels: ALL,
+        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.323, 0.264, 0.226 MN on 40, 20, 10 m cells (GCI_fine 36 %) and 0.264, 0.226, 0.197 MN on 20, 10, 5 m (GCI_fine 69 %), far above 5 %.",
+    },
+    KnownFailure {
+        id: "grid_convergence.particles_per_cell.plateau_mean_fx",
+        levels: ALL,
+        reason: "The plateau on 20 m cells (the same runs at every level) rises from 8 to 32 particles per cell (0.244, 0.254, 0.266 MN) and then holds (0.2655 at 64): the finest three (16, 32, 64) span 4.5 %, x 1.25 = 5.6 % > 5 %. 16 particles per cell are not yet converged; the 8 of the study resolution are 8 % low.",
+    },
+];
 
 /// The entry for claim `id` at `level`, if it is a known failure there.
 pub fn known(id: &str, level: Level) -> Option<&'static KnownFailure> {
@@ -69,7 +87,6 @@ mod tests {
 
     #[test]
     fn every_entry_has_a_reason_a_level_and_a_unique_id() {
-        let _ = ALL;
         for (k, e) in KNOWN_FAILURES.iter().enumerate() {
             assert!(!e.reason.trim().is_empty() && !e.levels.is_empty(), "{}", e.id);
             assert!(KNOWN_FAILURES[..k].iter().all(|o| o.id != e.id), "{} listed twice", e.id);

@@ -48,6 +48,8 @@ pub enum Expected {
     AtLeast { bound: f64 },
     /// |measured - value| <= tolerance (absolute).
     Near { value: f64, tolerance: f64 },
+    /// low <= measured <= high (a two-sided band).
+    Within { low: f64, high: f64 },
     /// No bound: the value is reported only.
     Report,
 }
@@ -58,6 +60,7 @@ impl Expected {
             Expected::AtMost { bound } => measured <= bound,
             Expected::AtLeast { bound } => measured >= bound,
             Expected::Near { value, tolerance } => (measured - value).abs() <= tolerance,
+            Expected::Within { low, high } => (low..=high).contains(&measured),
             Expected::Report => true,
         }
     }
@@ -67,6 +70,7 @@ impl Expected {
             Expected::AtMost { bound } => format!("<= {}", num(bound)),
             Expected::AtLeast { bound } => format!(">= {}", num(bound)),
             Expected::Near { value, tolerance } => format!("{} +- {}", num(value), num(tolerance)),
+            Expected::Within { low, high } => format!("in [{}, {}]", num(low), num(high)),
             Expected::Report => "(reported)".into(),
         }
     }
@@ -358,6 +362,7 @@ fn rounded_expected(e: &Expected, d: usize) -> String {
         Expected::AtMost { bound } => format!("<= {}", significant(bound, d)),
         Expected::AtLeast { bound } => format!(">= {}", significant(bound, d)),
         Expected::Near { value, tolerance } => format!("{} +- {}", significant(value, d), significant(tolerance, d)),
+        Expected::Within { low, high } => format!("in [{}, {}]", significant(low, d), significant(high, d)),
         Expected::Report => "(reported)".into(),
     }
 }

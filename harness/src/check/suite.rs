@@ -1,11 +1,11 @@
-//! All verification checks in one list, for `icepic verify` and the snapshot test.
+//! All verification checks in one list, for `icepic verify` and the snapshot test. The Kulluk
+//! is validation against field data, not verification: `icepic validate kulluk` runs it.
 
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
 };
-use crate::validation::kulluk;
 
 /// A check: its name and the function that runs it at a level.
 pub struct Check {
@@ -22,7 +22,6 @@ pub const CHECKS: &[Check] = &[
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
-    Check { name: "kulluk", run: kulluk::check },
 ];
 
 /// Run every check at `level`, calling `progress(name)` before each.

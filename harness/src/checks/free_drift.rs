@@ -1,5 +1,5 @@
 //! Free drift: with no structure and negligible ice pressure, the ice velocity relaxes to the
-//! water velocity under quadratic drag alone (NOTES.md, "Useful exact results"):
+//! water velocity under quadratic drag alone (an exact result of the quadratic drag law):
 //!   rho_i h A du/dt = -c_w rho_w |u - U_w| (u - U_w)
 //! (our mass per unit area is rho_i times the mean thickness h A, and the drag is not scaled by
 //! concentration). With w = u - U_w and k = c_w rho_w / (rho_i h A), the exact solution is
@@ -14,7 +14,8 @@
 //! the ice at the current's velocity; we build the simulation and set u = 0 (w0 = 0.5 m/s) before
 //! stepping. We follow the mean u over the nodes of the middle half in x (the ends lose ice).
 //!
-//! Two claims with derived tolerances:
+//! Two claims with derived tolerances, each requiring every step to have converged (a final
+//! residual bounds the velocity error only of a converged step):
 //! - `relaxation`: |w - w_exact| at every step is within the backward-Euler error bound plus the
 //!   solver's own error. Backward Euler's local error is (dt^2/2)|w''| <= dt^2 k^2 |w0|^3 (w'' =
 //!   2 k^2 w^3); the step is contractive (f' = -2k|w| < 0), so the global error is at most the sum,
@@ -120,6 +121,10 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let be_bound = time * dt * k * k * w0.abs().powi(3);
     let ok = error.is_none();
     let why = format!("run stopped: {}", error.clone().unwrap_or_default());
+    // The bounds add the steps' final residuals, which bound the velocity error only of a step
+    // that converged: an unconverged step's residual is not a bound the claim may lean on.
+    let converged = unconverged == 0;
+    let unconverged_why = format!("{unconverged} step(s) ended above the solver tolerance");
     vec![
         CheckResult::new(
             CHECK,
@@ -135,7 +140,8 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         .metric("backward_euler_bound", be_bound)
         .metric("sum_residuals", sum_res)
         .metric("unconverged_steps", unconverged as f64)
-        .require(ok, why.clone()),
+        .require(ok, why.clone())
+        .require(converged, unconverged_why.clone()),
         CheckResult::new(
             CHECK,
             "free_drift.backward_euler",
@@ -148,6 +154,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         .with_evidence(t)
         .with_rounding(Rounding::RoundOff)
         .metric("unconverged_steps", unconverged as f64)
-        .require(ok, why),
+        .require(ok, why)
+        .require(converged, unconverged_why),
     ]
 }

@@ -4,20 +4,29 @@
 //! The scene is a reduced channel (so that 5 m and 2.5 m cells stay affordable): 600 m x 240 m,
 //! a square structure 80 m wide centred at (160, 120) m, ice (h = 1 m, A = 0.8, V = 0.5 m/s, the
 //! paper's rheology) from the structure's upstream face x = 200 m to the upstream end. A square
-//! whose faces lie on nodes of the coarsest grid has the same discrete outline on every grid, so
-//! refinement changes the discretisation and not the geometry (a circle's staircase would change
-//! with the grid).
+//! whose faces lie on nodes of the coarsest grid (40 m) has the same discrete outline on every
+//! grid, so refinement changes the discretisation and not the geometry (a circle's staircase
+//! would change with the grid).
+//!
+//! The runs last [`DURATION`] = 100 s at every level, so that the quantities are those of the
+//! loaded phase and not of the impact. The ice starts in contact with the structure at full
+//! speed: the first ~20 s are an impact transient whose spike depends on the grid (at 10 m
+//! it peaks at t = 7 s), then the ice packs against the structure and the force holds at
+//! 0.2-0.26 MN until ~110 s, when the pack starts to clear around the structure. The window of
+//! both quantities is that loaded phase, t in [T/2, T] = [50, 100] s: its mean
+//! (`plateau_mean_fx`) and its largest value (`loaded_peak_fx`). Shorter runs measured the
+//! impact (at 8-10 s) or the end of the transient (at 40 s).
 //!
 //! Studies (everything physical fixed in each):
-//! - grid: cells 20, 10, 5 m (2.5 m only at `Level::Full`); dt = 1 s on every grid (the CFL
-//!   number V dt/dx stays <= 0.2, so dt is not refined with dx: the grid study isolates the
-//!   spatial error and the dt study measures the temporal one); 8 particles per cell at
-//!   concentration 1 on every grid (the particle noise per cell stays comparable);
+//! - grid: cells 40, 20, 10 m at `Test`/`Quick` (what `cargo test` affords), 20, 10, 5 m at
+//!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid (the CFL number
+//!   V dt/dx stays <= 0.2, so dt is not refined with dx: the grid study isolates the spatial
+//!   error and the dt study measures the temporal one); 8 particles per cell at concentration 1
+//!   on every grid (the particle noise per cell stays comparable);
 //! - time step: dt = 1, 0.5, 0.25 s (halved twice) on the 20 m grid (10 m at `Standard`/`Full`);
 //! - particles per cell: 8, 16, 32, 64 on the 20 m grid, with h = ppc^(-1/2) (the particle
 //!   spacing in cell sizes); the GCI uses the finest three.
 //!
-//! Quantities: the peak of Fx (mask reaction) and its mean over the plateau, t in [T/2, T].
 //! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 %, or
 //! oscillate within a band whose range (times Celik's 1.25) is <= 5 %, and every run completed
 //! with every step converged. A divergent triple fails. The 5 % is below the 6 % gaps between
@@ -30,12 +39,17 @@ use icepic_solver::Scene;
 use crate::check::gci::{gci, Convergence, Gci, SAFETY_FACTOR};
 use crate::check::runner::{self, Level, Run};
 use crate::check::{CheckResult, Expected, Table};
+use crate::force_metrics;
 
 const CHECK: &str = "grid_convergence";
 pub const GCI_BOUND: f64 = 0.05;
 
-/// The reduced channel at 20 m cells, dt = 1 s, 8 particles per cell.
-pub fn scene(level: Level) -> Scene {
+/// Simulated time of every run of the check (s): the loaded phase [T/2, T] = [50, 100] s (see
+/// the module docs).
+pub const DURATION: f64 = 100.0;
+
+/// The reduced channel at 20 m cells, dt = 1 s, 8 particles per cell, [`DURATION`] at every level.
+pub fn scene(_level: Level) -> Scene {
     let s = runner::scene_with(|s| {
         s.domain.length = 600.0;
         s.domain.width = 240.0;
@@ -44,11 +58,7 @@ pub fn scene(level: Level) -> Scene {
         s.ice.x_min = 200.0;
         s.ice.x_max = 600.0;
         s.ice.particles_per_cell = 8.0;
-        s.time.duration = match level {
-            Level::Test => 8.0,
-            Level::Quick => 10.0,
-            Level::Standard | Level::Full => 40.0,
-        };
+        s.time.duration = DURATION;
     });
     s
 }
@@ -66,8 +76,9 @@ pub struct Study {
 pub fn grid_study(level: Level) -> Study {
     let base = scene(level);
     let cells: &[f64] = match level {
+        Level::Test | Level::Quick => &[10.0, 20.0, 40.0],
+        Level::Standard => &[5.0, 10.0, 20.0],
         Level::Full => &[2.5, 5.0, 10.0, 20.0],
-        _ => &[5.0, 10.0, 20.0],
     };
     let runs = cells.iter().map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}")))).collect();
     Study { name: "grid", step_name: "cell_size_m", h: cells.to_vec(), runs }
@@ -96,10 +107,18 @@ pub fn ppc_study(level: Level) -> Study {
     }
 }
 
+/// The largest Fx of the loaded phase t in [T/2, T] ([`force_metrics::peak_fx`] of those
+/// samples): the peak without the impact transient.
+pub fn loaded_peak(r: &Run) -> f64 {
+    let end = r.scene.steps() as f64 * r.scene.time.dt;
+    let loaded: Vec<_> = r.forces.iter().filter(|f| f.t >= 0.5 * end - 1e-9).copied().collect();
+    force_metrics::peak_fx(&loaded).value
+}
+
 pub fn check(level: Level) -> Vec<CheckResult> {
     let mut out = Vec::new();
     for study in [grid_study(level), dt_study(level), ppc_study(level)] {
-        out.push(claim(&study, "peak_fx", "peak Fx (N)", |r| r.peak_fx()));
+        out.push(claim(&study, "loaded_peak_fx", "largest Fx over t in [T/2, T] (N)", loaded_peak));
         out.push(claim(&study, "plateau_mean_fx", "mean Fx over t in [T/2, T] (N)", |r| r.plateau_mean_fx()));
     }
     out

@@ -1,11 +1,12 @@
-//! Check: the momentum solve converges, shown rather than asserted (NOTES.md pitfalls).
+//! Check: the momentum solve converges, shown rather than asserted.
 //!
 //! Claims, on the reduced base case of the level:
 //! - `every_step`: with the default settings every step's nonlinear loop ends below its
 //!   tolerance (`solver.pseudo_tolerance`, round-off allowance included, momentum.rs);
-//! - `iteration_budget`: the peak force against the cap on nonlinear iterations (1, 2, ..., 32)
-//!   settles: the last two caps agree within 0.5 % and the last converges every step. The
-//!   evidence has the same sweep for the paper's Zhang-Hibler iteration, for comparison;
+//! - `iteration_budget`: the peak force against the cap on Newton iterations, caps chosen from
+//!   the measured iteration counts ([`newton_caps`]): the cap one short of the most a step
+//!   needed binds, and changes the peak by less than 0.5 % from the cap that converges every
+//!   step. The evidence has a sweep of the paper's Zhang-Hibler iteration, for comparison;
 //! - `linear_tolerance` (reported): the Zhang-Hibler iteration with the paper's point SOR, the
 //!   peak force against the SOR tolerance;
 //! - `hard_steps`: the residual histories of the step of the peak force and of the first step
@@ -19,7 +20,7 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 use crate::force_metrics::{peak_fx, Peak};
 
 const CHECK: &str = "solver_convergence";
-/// Issue #10: the peak force "until it changes by less than 0.5 %".
+/// The peak force is settled when one more iteration changes it by less than 0.5 %.
 pub const SETTLED: f64 = 0.005;
 
 fn budget_table(rows: &[BudgetRow], method: &str, setting: &str, t: &mut Table) {
@@ -56,9 +57,27 @@ fn cap(s: &Scene, k: f64) -> Scene {
     runner::set(s, &format!("solver.max_pseudo_iterations={k}"))
 }
 
+/// The Newton caps of the budget sweep: 1, 2, 4, ... below `m - 1`, then `m - 1` and `m`, where
+/// `m` is the most iterations any step of the default run took. Cap `m` repeats the default run
+/// (no step needs more); cap `m - 1` stops the hardest step(s) one iteration short, so it binds.
+/// Fixed caps would compare two identical runs whenever no step needs the smaller one.
+pub fn newton_caps(m: u32) -> Vec<f64> {
+    let mut caps: Vec<f64> = (0..).map(|k| 2f64.powi(k)).take_while(|&c| c < f64::from(m.saturating_sub(1))).collect();
+    if m >= 2 {
+        caps.push(f64::from(m - 1));
+    }
+    caps.push(f64::from(m.max(1)));
+    caps
+}
+
+/// The caps of the Zhang-Hibler sweep of the evidence (comparison only).
+const ZHANG_HIBLER_CAPS: [f64; 6] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
+
 pub fn check(level: Level) -> Vec<CheckResult> {
     let scene = runner::base_case(level);
-    let caps = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
+    let default_run = runner::run(&scene);
+    let most = default_run.summary.max_pseudo_iterations as u32;
+    let caps = newton_caps(most);
     let newton = budget_sweep(&scene, &caps, cap);
     // The paper's iteration beside it, at the standard level and above (cost).
     let thorough = matches!(level, Level::Standard | Level::Full);
@@ -66,10 +85,14 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let mut t = table();
     budget_table(&newton, "newton", "max_pseudo_iterations", &mut t);
     if thorough {
-        budget_table(&budget_sweep(&zh_scene, &caps, cap), "zhang_hibler", "max_pseudo_iterations", &mut t);
+        budget_table(
+            &budget_sweep(&zh_scene, &ZHANG_HIBLER_CAPS, cap),
+            "zhang_hibler",
+            "max_pseudo_iterations",
+            &mut t,
+        );
     }
 
-    let default_run = runner::run(&scene);
     let every = CheckResult::new(
         CHECK,
         "solver_convergence.every_step",
@@ -77,7 +100,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "steps whose loop ended above the tolerance",
         default_run.summary.unconverged_solves as f64,
         Expected::AtMost { bound: 0.0 },
-        "issue #10: every step converged; a step at its limit is counted, never silent",
+        "every step converged; a step at its limit is counted, never silent",
     )
     .metric("max_iterations", default_run.summary.max_pseudo_iterations as f64)
     .metric("mean_iterations", default_run.summary.mean_pseudo_iterations)
@@ -85,24 +108,32 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     .require(default_run.completed(), format!("the run stopped: {}", default_run.status()));
 
     let last = newton.last().expect("caps are not empty");
+    let short = (newton.len() >= 2).then(|| &newton[newton.len() - 2]);
     let budget = CheckResult::new(
         CHECK,
         "solver_convergence.iteration_budget",
-        "The peak force settles as the cap on Newton iterations grows: the last two caps agree within 0.5 % and the last converges every step (the paper's Zhang-Hibler iteration beside it, for comparison).",
-        "relative change of the peak between the last two caps",
+        &format!("Stopping the hardest steps one Newton iteration short of convergence (cap {} against the {most} the default run needed at most) changes the peak force by less than 0.5 %: the iteration count is not what sets the peak. The cap one short must bind (leave unconverged steps) and the full one converge every step (the paper's Zhang-Hibler iteration beside it at the standard level, for comparison).", most.saturating_sub(1)),
+        "relative change of the peak between caps m - 1 and m, m the most iterations of a step",
         last.change,
         Expected::AtMost { bound: SETTLED },
-        "issue #10: until the peak changes by less than 0.5 %",
+        "0.5 % on the peak force",
     )
     .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
-    .require(last.unconverged_steps == 0, "the largest cap still leaves unconverged steps");
+    .metric("most_iterations", f64::from(most))
+    .require(last.unconverged_steps == 0, "the cap m still leaves unconverged steps")
+    .require(
+        short.is_some_and(|r| r.unconverged_steps > 0),
+        "cannot check: the cap m - 1 does not bind (no step ended unconverged), so the two caps give the same run",
+    );
 
     // The paper's solver with its linear solver: 3 steps of 8 pseudo-time iterations (point SOR
     // needs its full 2000 sweeps in stiff ice, ~1e9 node updates a step).
     let sor_scene = runner::set(&zh_scene, "solver.linear=\"sor\"");
     let sor_scene = runner::set(&runner::set(&sor_scene, "time.duration=3"), "solver.max_pseudo_iterations=8");
-    let tols: &[f64] = if thorough { &[1e-2, 1e-3, 1e-4, 1e-5] } else { &[1e-2, 1e-4] };
+    // The quick tiers stop at 1e-3: the 1e-4 sweep alone is ~1e5 SOR sweeps, most of the
+    // check's cost, for a value that is only reported.
+    let tols: &[f64] = if thorough { &[1e-2, 1e-3, 1e-4, 1e-5] } else { &[1e-2, 1e-3] };
     let sor = budget_sweep(&sor_scene, tols, |s, tol| runner::set(s, &format!("solver.linear_tolerance={tol:e}")));
     let mut ts = table();
     budget_table(&sor, "zhang_hibler + sor", "linear_tolerance", &mut ts);

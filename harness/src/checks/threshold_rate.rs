@@ -11,14 +11,15 @@
 //! precision cannot be solved (the tangent is not positive definite in floating point, or the
 //! residual cannot be brought below the tolerance): such runs are listed with their outcome,
 //! never used as a reference. The reference is the run with the smallest floor that completed
-//! with every step converged. We report per run the peak Fx, its relative difference from the
+//! with every step converged; it must lie below the default floor, or there is nothing to
+//! compare the default with and both claims below fail as "cannot check". We report per run the peak Fx, its relative difference from the
 //! reference, the L2 difference of the Fx history, convergence (unconverged steps, largest
 //! final residual) and cost (pseudo-iterations, SOR sweeps, wall time).
 //!
 //! Claims:
 //! - `smallest_solvable_floor` (reported): the reference's floor; the paper's e0 = 1e-20 lies
-//!   below it, which is what "the paper's claim may only be true of a solver that does not
-//!   converge" (NOTES.md) comes to in double precision.
+//!   below it: in double precision the paper's "smaller values made no difference" can only be
+//!   checked down to the smallest floor at which the solve converges.
 //! - `insensitive_below`: the largest floor T such that every run with the reference's floor <=
 //!   f <= T converged at every step and has its peak within 0.5 % of the reference. Passes when
 //!   T is at least the solver's default delta_min: the default sits in the insensitive range.
@@ -29,7 +30,7 @@ use crate::check::{num, Cell, CheckResult, Expected, Rounding, Table};
 use crate::force_metrics::l2_relative_error;
 
 const CHECK: &str = "threshold_rate";
-/// Issue #3: insensitive means within 0.5 % on the peak force.
+/// Insensitive means within 0.5 % on the peak force.
 pub const PEAK_TOLERANCE: f64 = 0.005;
 /// The paper's e0 (section 3).
 pub const PAPER_E0: f64 = 1e-20;
@@ -75,7 +76,11 @@ pub fn sweep(level: Level) -> Vec<SweepRun> {
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
-    let runs = sweep(level);
+    results(&sweep(level))
+}
+
+/// The claims of a finished sweep.
+pub fn results(runs: &[SweepRun]) -> Vec<CheckResult> {
     let default_dm = icepic_solver::SolverSettings::default().delta_min;
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| runs[a].floor().total_cmp(&runs[b].floor()));
@@ -140,6 +145,13 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         threshold = runs[k].floor();
     }
     let ref_floor = reference.map_or(f64::NAN, |k| runs[k].floor());
+    // With no converged run below the default floor the reference would be the default run
+    // (or a larger floor) and both claims would compare the default with itself: they cannot
+    // be checked, and say so by failing.
+    let comparable = ref_floor < default_dm;
+    let cannot = format!(
+        "cannot check: no run with a floor below the default delta_min = {default_dm:e} converged at every step, so there is nothing to compare the default with"
+    );
     let solvable = CheckResult::new(
         CHECK,
         "threshold_rate.smallest_solvable_floor",
@@ -157,11 +169,12 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "largest floor T (1/s) up to which all converged runs agree with the reference within 0.5 %",
         threshold,
         Expected::AtLeast { bound: default_dm },
-        "issue #3: 0.5 % on the peak; the bound is the default floor, so the default is shown to sit in the insensitive range",
+        "0.5 % on the peak; the bound is the default floor, so the default is shown to sit in the insensitive range",
     )
     .with_evidence(t.clone())
     .metric("reference_peak_fx_n", ref_peak)
-    .metric("reference_floor", ref_floor);
+    .metric("reference_floor", ref_floor)
+    .require(comparable, cannot.clone());
     insensitive.notes.extend(notes);
     let default = runs.iter().find(|r| r.e0 == PAPER_E0 && r.delta_min == default_dm);
     let default_rel = default.map_or(f64::NAN, rel);
@@ -172,11 +185,12 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         &format!("|peak(e0 = 1e-20, delta_min = {default_dm:e}) / peak(reference) - 1|"),
         default_rel,
         Expected::AtMost { bound: PEAK_TOLERANCE },
-        "issue #3: 0.5 % on the peak",
+        "0.5 % on the peak",
     )
     .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
     .require(default.is_some_and(|r| r.run.summary.unconverged_solves == 0), "the default-floor run has unconverged steps")
-    .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps");
+    .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps")
+    .require(comparable, cannot);
     vec![solvable, insensitive, default_result]
 }

@@ -1,5 +1,5 @@
-//! The hard-case catalogue (`scenes/hard/*.toml`, issue #7): run one scene step by step and
-//! classify what happened. A run passes when it completes with
+//! The hard-case catalogue (`scenes/hard/*.toml`): run one scene step by step and classify what
+//! happened. A run passes when it completes with
 //! - finite fields after every step (node velocities, pressure, viscosity, particle positions,
 //!   areas and volumes, the force sample),
 //! - ice volume conserved: |particle volume + outflow - initial| / initial <= [`VOLUME_TOLERANCE`]
@@ -7,15 +7,17 @@
 //! - concentration <= 1 after the ridging correction (the correction caps it at exactly 1),
 //! - every pseudo-time loop converged (`Summary::unconverged_solves == 0`).
 //!
-//! Stopping early with a [`RunError`] (which names the stage, step and location) is an
-//! acceptable outcome, reported as such, provided the invariants held up to the stop. A panic is
-//! always a failure: it is caught and reported.
+//! Stopping early with a [`RunError`] (which names the stage, step and location) is classified
+//! as such, provided the invariants held up to the stop; whether a file may stop, and what else
+//! its run must show (its opening comment's claims), is in [`super::hard_expectations`]. A
+//! panic is always a failure: it is caught and reported.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use icepic_solver::{RunError, RunOutput, Scene, SceneError, Simulation, Summary};
+use icepic_solver::grid::Grid;
+use icepic_solver::{ForceSample, RunError, RunOutput, Scene, SceneError, Simulation, Summary};
 
 /// Relative volume error allowed after any step. Particle volumes never change (ridging shrinks
 /// areas only), so the only error is the order of summation over at most ~1e6 particles:
@@ -44,6 +46,18 @@ pub struct HardCaseReport {
     pub max_final_residual: f64,
     /// The peak of Fx over the steps completed ([`crate::force_metrics::peak_fx`]; NaN if none).
     pub peak_fx: f64,
+    /// The force samples of the steps completed.
+    pub forces: Vec<ForceSample>,
+    /// Largest node speed |(u, v)| after any step (m/s).
+    pub max_speed: f64,
+    /// Cells the ridging correction capped, summed over the steps.
+    pub ridged_cells: usize,
+    /// Particles at the start and after the last step completed.
+    pub initial_particles: usize,
+    pub final_particles: usize,
+    /// The fields after the last step completed (for the catalogue's claims on where the ice is
+    /// and how it moves).
+    pub last: Option<LastFields>,
     /// Headline numbers of the steps completed.
     pub summary: Summary,
     /// The run stopped with this error.
@@ -51,6 +65,17 @@ pub struct HardCaseReport {
     /// The run panicked with this message.
     pub panic: Option<String>,
     pub wall_seconds: f64,
+}
+
+/// The fields after a run's last completed step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LastFields {
+    pub grid: Grid,
+    /// Node velocities (m/s).
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Cell concentrations after ridging.
+    pub concentration: Vec<f64>,
 }
 
 /// The classification of a [`HardCaseReport`].
@@ -136,6 +161,12 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         unconverged_solves: 0,
         max_final_residual: 0.0,
         peak_fx: f64::NAN,
+        forces: Vec::new(),
+        max_speed: 0.0,
+        ridged_cells: 0,
+        initial_particles: 0,
+        final_particles: 0,
+        last: None,
         summary: Summary::default(),
         error: None,
         panic: None,
@@ -146,6 +177,8 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
     let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), RunError> {
         let (mut sim, mut state) = Simulation::new(scene)?;
         initial_volume = state.initial_volume;
+        report.initial_particles = state.particles.len();
+        report.final_particles = state.particles.len();
         for _ in 0..report.steps_planned {
             let rec = sim.step(&mut state)?;
             let d = &rec.diagnostics;
@@ -158,6 +191,16 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
                 report.non_finite =
                     first_non_finite(&sim, &state, &rec.force).map(|q| format!("{q} after step {}", state.step));
             }
+            report.ridged_cells += d.ridged_cells;
+            report.final_particles = state.particles.len();
+            let speed = state.u.iter().zip(&state.v).map(|(u, v)| u.hypot(*v)).fold(0.0, f64::max);
+            report.max_speed = report.max_speed.max(speed);
+            report.last = Some(LastFields {
+                grid: sim.grid,
+                u: state.u.clone(),
+                v: state.v.clone(),
+                concentration: sim.fields.concentration.clone(),
+            });
             out.forces.push(rec.force);
             out.diagnostics.push(rec.diagnostics);
         }
@@ -170,6 +213,7 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
     }
     report.wall_seconds = clock.elapsed().as_secs_f64();
     report.peak_fx = crate::force_metrics::peak_fx(&out.forces).value;
+    report.forces = out.forces.clone();
     report.summary = Summary::of(&out, initial_volume, report.wall_seconds);
     report.unconverged_solves = report.summary.unconverged_solves;
     report.max_final_residual = report.summary.max_final_residual;

@@ -5,13 +5,19 @@
 //! 0.66-0.86 MN. Here the scenes themselves are run: the base case's domain and concentration
 //! (0.8) with a 70 m circle, h = 2 m, phi = 30 deg, at V = 0.25, 0.375 and 0.5 m/s.
 //!
-//! Wright's three qualitative observations become measured trends around V = 0.375 m/s (the
-//! middle of the field's range): force against thickness (1, 2, 3 m; field: linear), against
-//! speed (0.1 to 0.5 m/s; field: no clear effect) and against concentration (0.6 to 0.9; field:
-//! increases).
+//! Validation, not verification: `icepic validate kulluk` runs it, `icepic verify` does not,
+//! and a failed claim is a finding about the model against the field, not a CI gate. The claims
+//! are two-sided where the field gives a law:
+//! - `magnitude`: the largest peak over the field's speeds within the field's 0.8-1.0 MN, shown
+//!   beside Eq. 4.4 as the paper applied it and scaled to the 70 m width;
+//! - `trend.thickness`: force linear in thickness (h = 1, 2, 3 m at V = 0.375 m/s): the fitted
+//!   k in F ~ h^k within [`THICKNESS_EXPONENT_BAND`];
+//! - `trend.speed`: no clear speed effect up to 0.5 m/s: the relative change of the peak from
+//!   0.25 to 0.5 m/s within -+ [`SPEED_CHANGE_BAND`];
+//! - `trend.concentration`: force rising with concentration (0.6-0.9): k > 0 in F ~ exp(k A).
 //!
 //! The force is the peak of Fx by the mask reaction (method a); the plateau is the mean of Fx
-//! over t in [T/2, T], the same definition as the grid-convergence check.
+//! over t in [T/2, T] ([`crate::force_metrics`]).
 
 use std::fmt::Write as _;
 
@@ -21,7 +27,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::check::runner::Level;
-use crate::check::{num, CheckResult, Expected, Table, Verdict};
+use crate::check::{num, CheckResult, Expected, Table};
 use crate::force_metrics::{peak_fx, plateau_mean_fx};
 use crate::paper::{self, eq44, table2_shape_coefficient};
 use crate::study::fit::{exp_coefficient, power_exponent};
@@ -334,7 +340,20 @@ pub struct Trend {
     pub failed: usize,
 }
 
-/// The claims of a finished validation.
+/// The band of the thickness exponent k in F ~ h^k that counts as the field's "linear": 1 -+ 0.3.
+/// The paper's own Eq. 4.1 exponent, 1.67, lies outside it, so a pass separates the field's law
+/// from the paper's.
+pub const THICKNESS_EXPONENT_BAND: (f64, f64) = (0.7, 1.3);
+
+/// The band of the relative change of the peak from V = 0.25 to 0.5 m/s (the field's range)
+/// that counts as the field's "no clear effect": -+ 15 %, half the 31 % that Eq. 4.3
+/// (exp(1.07 V)) gives over that range, so a pass separates no clear effect from the paper's
+/// speed law.
+pub const SPEED_CHANGE_BAND: f64 = 0.15;
+
+/// The claims of a finished validation. Validation, not verification: a failed claim is a
+/// finding about the model against the field (shown by `icepic validate kulluk`, the report and
+/// the README), not a defect of the solver that CI gates on.
 pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
     let mut out = Vec::new();
     let small = level == Level::Test;
@@ -350,89 +369,122 @@ pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
             r.error.clone().unwrap_or_else(|| "ok".into()).into(),
         ]);
     }
-    let (v0, v1) = paper::kulluk::SPEED_RANGE;
-    let (e0, e1) = paper::kulluk::EQ44_ESTIMATE_MN;
-    for (v, estimate) in [(v0, e0), (v1, e1)] {
-        let e = eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
-        out.push(CheckResult::new(
-            "kulluk",
-            &format!("kulluk.eq44.v{v}"),
-            &format!("Eq. 4.4 with S = 0.25 (no width term), h = 2 m, phi = 30 deg, V = {v} m/s gives the paper's {estimate} MN"),
-            "Eq. 4.4 (MN)",
-            e,
-            Expected::Near { value: estimate, tolerance: 0.005 },
-            "paper section 4: 'the predicted force ranges from 0.66 MN to 0.86 MN', printed to two digits (half a unit of the last digit)",
-        ));
-    }
+    let mechanics = |c: CheckResult| {
+        if small {
+            c.note(format!("resolution {}: a mechanics test, not a validation", study.resolution.name))
+        } else {
+            c
+        }
+    };
+
+    // The magnitude: the largest peak over the field's speed range against the field's largest
+    // mooring forces, beside Eq. 4.4 as the paper applied it and scaled to the 70 m width.
+    let mut mag =
+        Table::new(&["V (m/s)", "peak (MN)", "plateau (MN)", "Eq. 4.4 (MN)", "Eq. 4.4 x 70/100 (MN)", "status"]);
+    let mut largest = f64::NAN;
+    let mut failed = 0;
+    let mut metrics = Vec::new();
     for &v in &SPEEDS {
-        let Some(r) = study.find(THICKNESS, v, CONCENTRATION) else { continue };
         let e = eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, v);
-        let (_, words) = standing(r.peak_mn);
-        let mut c = CheckResult::new(
-            "kulluk",
-            &format!("kulluk.peak.v{v}"),
-            &format!("the simulated Kulluk peak at V = {v} m/s does not exceed the field's largest mooring force"),
-            "peak Fx, mask reaction (MN)",
-            r.peak_mn,
-            Expected::AtMost { bound: FIELD_HIGH_MN },
-            FIELD_SOURCE,
-        )
-        .note(format!("{words} ({FIELD_LOW_MN}-{FIELD_HIGH_MN} MN); Eq. 4.4 gives {e:.3} MN"))
-        .metric("plateau_mn", r.plateau_mn)
-        .metric("eq44_mn", e)
-        .metric("ratio_to_eq44", r.peak_mn / e)
-        .metric("ratio_to_field_low", r.peak_mn / FIELD_LOW_MN)
-        .with_evidence(evidence.clone())
-        .require(r.error.is_none(), format!("run failed: {}", r.error.as_deref().unwrap_or("")));
-        if r.unconverged_solves > 0 {
-            c = c.note(format!("{} step(s) ended above the solver tolerance", r.unconverged_solves));
-        }
-        if small {
-            c = c.note(format!("resolution {}: a mechanics test, not a validation", study.resolution.name));
-        }
-        out.push(c);
-    }
-    for tr in study.trends() {
-        let expected = if tr.name == "concentration" { Expected::AtLeast { bound: 0.0 } } else { Expected::Report };
-        let claim = match tr.name {
-            "thickness" => "force against thickness (field: linear); the fitted exponent is reported",
-            "speed" => "force against speed 0.1-0.5 m/s (field: no clear effect); the fitted coefficient is reported",
-            _ => "force increases with concentration 0.6-0.9, as observed in the field",
+        let Some(r) = study.find(THICKNESS, v, CONCENTRATION) else {
+            failed += 1;
+            continue;
         };
-        let mut c = CheckResult::new(
-            "kulluk",
-            &format!("kulluk.trend.{}", tr.name),
-            claim,
-            &format!("k in {}", tr.law),
-            tr.coefficient,
-            expected,
-            "Wright (1999) field observations (i)-(iii) as quoted in Sayed et al. (2000) section 4; the field gives a direction, not a number",
-        )
-        .note(format!("field: {}; paper: {}; change over the range {:+.0} %", tr.field, tr.paper, 100.0 * tr.change))
-        .metric("change_over_range", tr.change)
-        .with_evidence(evidence.clone())
-        .require(tr.failed == 0, format!("{} run(s) of the series failed (see the evidence)", tr.failed));
-        if tr.failed > 0 {
-            // A failed run fails the claim even where the value is only reported.
-            c.verdict = Verdict::Fail;
+        failed += usize::from(r.error.is_some());
+        if r.error.is_none() && !(r.peak_mn <= largest) {
+            largest = r.peak_mn;
         }
-        if small {
-            c = c.note(format!("resolution {}: a mechanics test, not a validation", study.resolution.name));
-        }
-        out.push(c);
+        mag.push(vec![
+            v.into(),
+            r.peak_mn.into(),
+            r.plateau_mn.into(),
+            e.into(),
+            (e * WIDTH / 100.0).into(),
+            r.error.clone().unwrap_or_else(|| "ok".into()).into(),
+        ]);
+        metrics.push((format!("peak_mn_v{v}"), r.peak_mn));
+        metrics.push((format!("ratio_to_eq44_70m_v{v}"), r.peak_mn / (e * WIDTH / 100.0)));
+    }
+    let (words, e_low, e_high) = (
+        standing(largest).1,
+        eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, SPEEDS[0]),
+        eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, SPEEDS[2]),
+    );
+    let mut c = CheckResult::new(
+        "kulluk",
+        "kulluk.magnitude",
+        &format!("The largest simulated Kulluk peak over V = {}-{} m/s lies in the field's range of largest mooring forces, {FIELD_LOW_MN}-{FIELD_HIGH_MN} MN.", SPEEDS[0], SPEEDS[2]),
+        "largest peak Fx over the field's speeds, mask reaction (MN)",
+        largest,
+        Expected::Within { low: FIELD_LOW_MN, high: FIELD_HIGH_MN },
+        FIELD_SOURCE,
+    )
+    .note(format!(
+        "{words}; Eq. 4.4 as the paper applied it (S = 0.25 of the 100 m circle): {e_low:.2}-{e_high:.2} MN; scaled to the 70 m width: {:.2}-{:.2} MN",
+        e_low * WIDTH / 100.0,
+        e_high * WIDTH / 100.0
+    ))
+    .metric("eq44_mn_low", e_low)
+    .metric("eq44_mn_high", e_high)
+    .metric("eq44_70m_mn_low", e_low * WIDTH / 100.0)
+    .metric("eq44_70m_mn_high", e_high * WIDTH / 100.0)
+    .with_evidence(mag)
+    .require(failed == 0, format!("{failed} run(s) of the field's speeds failed"));
+    for (k, x) in &metrics {
+        c = c.metric(k, *x);
+    }
+    out.push(mechanics(c));
+
+    for tr in study.trends() {
+        let (id, claim, quantity, measured, expected, source) = match tr.name {
+            "thickness" => (
+                "kulluk.trend.thickness",
+                format!("The force is linear in thickness, as observed in the field: the exponent k of F ~ h^k fitted over h = {:?} m lies in [{}, {}].", TREND_THICKNESSES, THICKNESS_EXPONENT_BAND.0, THICKNESS_EXPONENT_BAND.1),
+                "k in F ~ h^k (least squares in log space)".to_string(),
+                tr.coefficient,
+                Expected::Within { low: THICKNESS_EXPONENT_BAND.0, high: THICKNESS_EXPONENT_BAND.1 },
+                "Wright (1999) via Sayed et al. (2000) section 4: force linear in thickness; the band 1 -+ 0.3 excludes Eq. 4.1's 1.67",
+            ),
+            "speed" => {
+                let f = |v: f64| study.find(THICKNESS, v, CONCENTRATION).filter(|r| r.error.is_none()).map_or(f64::NAN, |r| r.peak_mn);
+                (
+                    "kulluk.trend.speed",
+                    format!("The speed has no clear effect up to 0.5 m/s, as observed in the field: the peak changes by at most {:.0} % from V = {} to {} m/s.", 100.0 * SPEED_CHANGE_BAND, SPEEDS[0], SPEEDS[2]),
+                    format!("peak(V = {}) / peak(V = {}) - 1", SPEEDS[2], SPEEDS[0]),
+                    f(SPEEDS[2]) / f(SPEEDS[0]) - 1.0,
+                    Expected::Within { low: -SPEED_CHANGE_BAND, high: SPEED_CHANGE_BAND },
+                    "Wright (1999) via Sayed et al. (2000) section 4: no clear speed effect up to 0.5 m/s; the band is half the +31 % of Eq. 4.3 over 0.25-0.5 m/s",
+                )
+            }
+            _ => (
+                "kulluk.trend.concentration",
+                format!("The force rises with concentration, as observed in the field: k > 0 in F ~ exp(k A) fitted over A = {:?}.", TREND_CONCENTRATIONS),
+                "k in F ~ exp(k A) (least squares in log space)".to_string(),
+                tr.coefficient,
+                Expected::AtLeast { bound: 0.0 },
+                "Wright (1999) via Sayed et al. (2000) section 4: force increases with concentration; the field gives the direction only",
+            ),
+        };
+        let c = CheckResult::new("kulluk", id, &claim, &quantity, measured, expected, source)
+            .note(format!(
+                "field: {}; paper: {}; change over the series {:+.0} %",
+                tr.field,
+                tr.paper,
+                100.0 * tr.change
+            ))
+            .metric("fitted_coefficient", tr.coefficient)
+            .metric("change_over_series", tr.change)
+            .with_evidence(evidence.clone())
+            .require(tr.failed == 0, format!("{} run(s) of the series failed (see the evidence)", tr.failed));
+        out.push(mechanics(c));
     }
     out
-}
-
-/// The check of `icepic verify`.
-pub fn check(level: Level) -> Vec<CheckResult> {
-    let study = run(&resolution(level));
-    results(&study, level)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::check::Verdict;
 
     #[test]
     fn standing_against_the_field_band() {
@@ -445,5 +497,67 @@ mod tests {
     #[test]
     fn nine_distinct_runs() {
         assert_eq!(cases().len(), 9);
+    }
+
+    /// A study with peaks from `law(h, V, A)` (MN) and no failed run.
+    fn synthetic(law: impl Fn(f64, f64, f64) -> f64) -> KullukStudy {
+        let runs = cases()
+            .into_iter()
+            .map(|(h, v, a)| KullukRun {
+                h,
+                v,
+                a,
+                peak_mn: law(h, v, a),
+                peak_time_seconds: 100.0,
+                plateau_mn: 0.8 * law(h, v, a),
+                unconverged_solves: 0,
+                error: None,
+                wall_seconds: 0.0,
+            })
+            .collect();
+        KullukStudy { resolution: KULLUK_RESOLUTION, runs }
+    }
+
+    fn verdicts(s: &KullukStudy) -> Vec<(String, Verdict)> {
+        results(s, Level::Standard).into_iter().map(|r| (r.id, r.verdict)).collect()
+    }
+
+    fn verdict(s: &KullukStudy, id: &str) -> Verdict {
+        verdicts(s).into_iter().find(|(i, _)| i == id).unwrap_or_else(|| panic!("no claim {id}")).1
+    }
+
+    /// The field's laws (linear in h, no speed effect, rising with A, 0.9 MN at h = 2 m) pass
+    /// every claim.
+    #[test]
+    fn a_model_with_the_fields_laws_passes_every_claim() {
+        let s = synthetic(|h, _, a| 0.45 * h * (4.0 * (a - 0.8)).exp());
+        for (id, v) in verdicts(&s) {
+            assert_eq!(v, Verdict::Pass, "{id}");
+        }
+    }
+
+    /// Each claim fails on the law it excludes: the paper's h^1.67, the paper's exp(1.07 V),
+    /// force falling with concentration, a peak below 0.8 MN and one above 1.0 MN.
+    #[test]
+    fn each_claim_fails_on_the_law_it_excludes() {
+        let paper_h = synthetic(|h, _, _| 0.9 * (h / 2.0).powf(1.67));
+        assert_eq!(verdict(&paper_h, "kulluk.trend.thickness"), Verdict::Fail);
+        let paper_v = synthetic(|h, v, _| 0.6 * h / 2.0 * (1.07 * v).exp());
+        assert_eq!(verdict(&paper_v, "kulluk.trend.speed"), Verdict::Fail);
+        let falling = synthetic(|h, _, a| 0.45 * h * (-a).exp());
+        assert_eq!(verdict(&falling, "kulluk.trend.concentration"), Verdict::Fail);
+        assert_eq!(verdict(&synthetic(|h, _, _| 0.2 * h), "kulluk.magnitude"), Verdict::Fail);
+        assert_eq!(verdict(&synthetic(|h, _, _| 0.6 * h), "kulluk.magnitude"), Verdict::Fail);
+    }
+
+    /// A failed run fails the claims that need it, whatever the other runs show.
+    #[test]
+    fn a_failed_run_fails_its_claims() {
+        let mut s = synthetic(|h, _, a| 0.45 * h * (4.0 * (a - 0.8)).exp());
+        let r = s.runs.iter_mut().find(|r| r.h == 3.0).unwrap();
+        r.error = Some("diverged".into());
+        r.peak_mn = f64::NAN;
+        assert_eq!(verdict(&s, "kulluk.trend.thickness"), Verdict::Fail);
+        assert_eq!(verdict(&s, "kulluk.magnitude"), Verdict::Pass);
     }
 }

@@ -41,3 +41,12 @@ pub fn assert_reported(r: &CheckResult, min_rows: usize) {
         assert_eq!(row.len(), r.evidence.columns.len(), "{}: ragged evidence row", r.id);
     }
 }
+
+/// The claim passes, or it is a known failure at `level` and fails
+/// (`icepic_harness::check::known_failures`): a listed claim that passes, or an unlisted one
+/// that fails, fails the test, with what to change.
+pub fn assert_pass_or_known(r: &CheckResult, level: icepic_harness::check::runner::Level) {
+    if let Err(errors) = icepic_harness::check::known_failures::audit(std::slice::from_ref(r), level) {
+        panic!("{}\n{}", errors.join("\n"), explain(r));
+    }
+}

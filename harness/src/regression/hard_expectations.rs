@@ -1,0 +1,506 @@
+//! What each hard case must show, machine-readable: the claims of each `scenes/hard/*.toml`
+//! file's opening comment as a table keyed by the file's stem ([`EXPECTATIONS`]), and the
+//! judgement of a run against them ([`judge`]). Scene files reject unknown keys, so the claims
+//! live here, each beside the words of the comment it encodes.
+//!
+//! Every file must complete with the invariants of [`super::hard_cases`] and converge; only a
+//! file marked `may_stop` (large-dt) may instead stop with a clear `RunError`. Comparisons
+//! ("a force below the phi = 40 case") run the same scene with the named keys changed, at the
+//! same resolution. A claim known to fail is a finding, listed with its reason and asserted to
+//! fail, so that a fix shows up as a test to update.
+
+use std::fmt;
+
+use icepic_solver::Scene;
+
+use super::hard_cases::{run_hard_case, HardCase, HardCaseReport, Outcome};
+use crate::force_metrics::l2_relative_error;
+
+/// One measurable claim of a file's comment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Test {
+    /// low < peak Fx / peak Fx of the same scene with `reference` set < high.
+    PeakRatio { reference: &'static [&'static str], low: f64, high: f64 },
+    /// The Fx history equals that of the same scene with `reference` set, to `tolerance`
+    /// (relative L2 over the samples).
+    SameForceAs { reference: &'static [&'static str], tolerance: f64 },
+    /// No particle at any time and Fx = Fy = 0 after every step.
+    NoIceNoForce,
+    /// The largest grid concentration over the run reaches at least this (the ice piles up or
+    /// jams).
+    ConcentrationReaches(f64),
+    /// The ridging correction capped some cell (concentration held at 1 by thickening).
+    Ridges,
+    /// Fx >= 0 after every step.
+    FxNeverNegative,
+    /// No node moves faster than `factor` times the drift speed V (no spurious motion).
+    SpeedAtMost { factor: f64 },
+    /// max |Fy| >= `fraction` x peak Fx (one-sided loading).
+    FyAtLeast { fraction: f64 },
+    /// max |Fy| <= `fraction` x peak Fx (symmetric loading).
+    FyAtMost { fraction: f64 },
+    /// At the end the ice has stopped in the given boxes [x0, x1, y0, y1] (m): the mean speed of
+    /// the nodes inside them with ice in an adjacent cell is at most `fraction` x V (a jam).
+    IceStopsIn { boxes: &'static [[f64; 4]], fraction: f64 },
+    /// At the end, the mean across-channel velocity v of the ice nodes in the band of one
+    /// structure width upstream of the first structure's upstream face is >= 0: the ice turns
+    /// toward +y, the open side.
+    TurnsTowardPositiveY,
+}
+
+/// A claim, the words of the comment it encodes, and, if it is known to fail, why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FileClaim {
+    pub words: &'static str,
+    pub test: Test,
+    pub known_failure: Option<&'static str>,
+}
+
+/// What one catalogue file must show.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Expectation {
+    /// The file's stem (`phi-20` for scenes/hard/phi-20.toml).
+    pub file: &'static str,
+    /// Whether stopping with a clear `RunError` is an acceptable outcome.
+    pub may_stop: bool,
+    pub claims: &'static [FileClaim],
+}
+
+const fn claim(words: &'static str, test: Test) -> FileClaim {
+    FileClaim { words, test, known_failure: None }
+}
+
+/// "Well above" and "well below" a reference: a factor 2. "Far above" / "far below": a factor
+/// 4 (thick ice: 8 m against 1 m; thin ice: 0.1 m against 1 m, where Eq. 4.1's h^1.67 gives a
+/// factor 50).
+const WELL: f64 = 2.0;
+const FAR: f64 = 4.0;
+
+/// Mirror symmetry of the forces holds to round-off amplified by the systems' condition: the
+/// mirror-symmetry check's 1e-6 of the peak Fx.
+const SYMMETRIC_FY: f64 = 1e-6;
+
+/// The catalogue's claims, by file.
+pub const EXPECTATIONS: &[Expectation] = &[
+    Expectation {
+        file: "e0-tiny",
+        may_stop: false,
+        claims: &[claim(
+            "matches the e0 = 1e-20 force (solver.delta_min bounds the viscosity)",
+            // Both e0 lie below delta_min = 1e-10, so the floor max(e0, delta_min) and every
+            // operation are the same: identical histories, to the last bit.
+            Test::SameForceAs { reference: &["rheology.e0=1e-20"], tolerance: 0.0 },
+        )],
+    },
+    Expectation {
+        file: "fast-drift",
+        may_stop: false,
+        claims: &[claim(
+            "the ice piles up against the structure within the 20 s",
+            // From the initial 0.8 to the packed state (K = 20 makes the ice stop compacting just
+            // short of 1: 0.98 is the packed threshold of the solver-convergence check).
+            Test::ConcentrationReaches(0.98),
+        )],
+    },
+    Expectation {
+        file: "full-concentration",
+        may_stop: false,
+        claims: &[claim("keeps concentration <= 1 (ridging thickens instead)", Test::Ridges)],
+    },
+    Expectation { file: "large-dt", may_stop: true, claims: &[] },
+    Expectation {
+        file: "no-ice",
+        may_stop: false,
+        claims: &[claim("completes with zero particles, zero volume and zero force on the structure", Test::NoIceNoForce)],
+    },
+    Expectation {
+        file: "opposing-wind",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force below the no-wind case",
+            Test::PeakRatio { reference: &["drift.wind_speed=0"], low: 0.0, high: 1.0 },
+        )],
+    },
+    Expectation {
+        file: "p-star-high",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force well above the P* = 15 kPa case",
+            Test::PeakRatio { reference: &["rheology.p_star=15000"], low: WELL, high: f64::INFINITY },
+        )],
+    },
+    Expectation {
+        file: "p-star-low",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force well below the P* = 15 kPa case",
+            Test::PeakRatio { reference: &["rheology.p_star=15000"], low: 0.0, high: 1.0 / WELL },
+        )],
+    },
+    Expectation {
+        file: "phi-20",
+        may_stop: false,
+        claims: &[FileClaim {
+            words: "gives a force below the phi = 40 case",
+            test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 0.0, high: 1.0 },
+            known_failure: Some(
+                "the 20 s peak falls with phi instead of rising: 97.9, 96.8, 83.0 kN at phi = 20, 40, 50 deg on the file's 10 m grid (31.7, 26.1, 23.2 kN at 20 m); over 60 s the peaks are nearly equal (198.1, 197.6, 197.2 kN at 20 m). In this short, compaction-dominated loading the friction angle barely sets the force, unlike Eq. 4.2's (sin phi)^1.8",
+            ),
+        }],
+    },
+    Expectation {
+        file: "phi-50",
+        may_stop: false,
+        claims: &[FileClaim {
+            words: "gives a force above the phi = 40 case",
+            test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 1.0, high: f64::INFINITY },
+            known_failure: Some("as phi-20: the 20 s peak at phi = 50 deg is 14 % below phi = 40 on the file's 10 m grid (83.0 against 96.8 kN)"),
+        }],
+    },
+    Expectation {
+        file: "slow-drift",
+        may_stop: false,
+        claims: &[
+            claim(
+                "gives a small, non-negative force",
+                // V is 50 times below the base case's 0.5 m/s; "small": a tenth of its force.
+                Test::PeakRatio { reference: &["drift.speed=0.5"], low: 0.0, high: 0.1 },
+            ),
+            claim("gives a small, non-negative force", Test::FxNeverNegative),
+            FileClaim {
+                words: "without spurious motion",
+                // The ice starts at the current's V and the structure can only slow it.
+                test: Test::SpeedAtMost { factor: 1.5 },
+                known_failure: Some(
+                    "the pack spreads at its free edges, pushed by its own pressure (275 N/m at A = 0.8) that the drag at V = 0.01 m/s cannot hold: by 20 s the open upstream end moves out against the current at 0.25 m/s (10 m grid; 0.33 m/s at 20 m) and the downstream edge beside the structure at ~0.15 m/s, 15-33 V. The motion follows from the model's pressure at a free edge (the free-drift check lowers P* to avoid it), not from round-off; whether a pressure-driven spreading counts as spurious is open",
+                ),
+            },
+        ],
+    },
+    Expectation {
+        file: "sparse-ice",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force near zero until the ice compacts",
+            // p ~ 1e-6 P* h at A = 0.3: within the 20 s the ice does not compact, so the force
+            // stays below 1 % of the A = 0.8 case.
+            Test::PeakRatio { reference: &["ice.concentration=0.8"], low: 0.0, high: 0.01 },
+        )],
+    },
+    Expectation {
+        file: "structure-at-ice-edge",
+        may_stop: false,
+        claims: &[claim(
+            "gives a finite, nonzero Fy from the one-sided loading",
+            // The ice covers one half of the structure's face: its Fy is a sizeable part of
+            // Fx, here at least 5 %.
+            Test::FyAtLeast { fraction: 0.05 },
+        )],
+    },
+    Expectation {
+        file: "structure-at-wall",
+        may_stop: false,
+        claims: &[claim("ice flows only past the open side", Test::TurnsTowardPositiveY)],
+    },
+    Expectation {
+        file: "thick-ice",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force far above the 1 m case",
+            Test::PeakRatio { reference: &["ice.thickness=1"], low: FAR, high: f64::INFINITY },
+        )],
+    },
+    Expectation {
+        file: "thin-ice",
+        may_stop: false,
+        claims: &[claim(
+            "gives a force far below the 1 m case",
+            Test::PeakRatio { reference: &["ice.thickness=1"], low: 0.0, high: 1.0 / FAR },
+        )],
+    },
+    Expectation {
+        file: "tight-domain",
+        may_stop: false,
+        claims: &[FileClaim {
+            words: "the ice jams between structure and walls",
+            // The 20 m gaps between the circle (y = 20-80 m, x = 10-70 m) and the walls; "jams":
+            // the ice there has stopped, its mean speed below a tenth of V.
+            test: Test::IceStopsIn { boxes: &[[10.0, 70.0, 0.0, 20.0], [10.0, 70.0, 80.0, 100.0]], fraction: 0.1 },
+            known_failure: Some(
+                "the ice does not jam: it flows through the two 20 m gaps faster than the current (0.65-0.77 m/s against V = 0.5 m/s at 20 s on the file's 10 m grid; concentration stays near 0.8). At A = 0.8 the pressure is 1.8 % of P* h, too weak to arch across the gap in the continuum model",
+            ),
+        }],
+    },
+    Expectation {
+        file: "two-structures",
+        may_stop: false,
+        claims: &[
+            FileClaim {
+                words: "ice jams in the gap rather than leaking through it",
+                // The 10 m gap between the circles' edges (y = 95-105 m) along their length
+                // (x = 90-150 m); "jams": the ice there has stopped, below a tenth of V.
+                test: Test::IceStopsIn { boxes: &[[90.0, 150.0, 95.0, 105.0]], fraction: 0.1 },
+                known_failure: Some(
+                    "the ice does not jam: it flows through the 10 m gap at or above the current's speed (0.52-0.66 m/s against V = 0.5 m/s at 20 s on the file's 10 m grid, one node wide). As in tight-domain, ice at A = 0.8 is too weak in the model to arch across the gap",
+                ),
+            },
+            claim(
+                "both structures feel a force (Fy of the pair near zero by symmetry)",
+                // The scene is mirror-symmetric about y = 100 m: with Fy of the pair at
+                // round-off, a positive Fx of the pair is shared equally.
+                Test::FyAtMost { fraction: SYMMETRIC_FY },
+            ),
+        ],
+    },
+];
+
+/// The expectation of catalogue file `stem`.
+pub fn expectation(stem: &str) -> Option<&'static Expectation> {
+    EXPECTATIONS.iter().find(|e| e.file == stem)
+}
+
+/// What one claim measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClaimResult {
+    pub claim: FileClaim,
+    pub holds: bool,
+    /// The measured value in words ("ratio 0.45 (peak 12 kN against 27 kN)").
+    pub measured: String,
+}
+
+/// The judgement of a file's run: the run's classification under the file's expectation, and
+/// each claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Judgement {
+    pub outcome: Judged,
+    pub claims: Vec<ClaimResult>,
+}
+
+/// A file's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Judged {
+    /// Completed, every invariant and every claim held.
+    Pass,
+    /// Stopped with a clear error where the file allows it.
+    Stopped(String),
+    /// Everything held but claims known to fail, which failed (their reasons).
+    KnownFailure(Vec<String>),
+    /// Anything else: each reason says what failed.
+    Fail(Vec<String>),
+}
+
+impl Judged {
+    /// Whether the outcome is a failure (known failures included: they are findings).
+    pub fn is_failure(&self) -> bool {
+        matches!(self, Judged::Fail(_) | Judged::KnownFailure(_))
+    }
+    /// The short label printed by `icepic verify --hard`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Judged::Pass => "PASS",
+            Judged::Stopped(_) => "STOPPED",
+            Judged::KnownFailure(_) => "KNOWN FAILURE",
+            Judged::Fail(_) => "FAIL",
+        }
+    }
+}
+
+impl fmt::Display for Judged {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            Judged::Pass => f.write_str("PASS"),
+            Judged::Stopped(e) => write!(f, "STOPPED (clean error, allowed for this file): {e}"),
+            Judged::KnownFailure(r) => write!(f, "KNOWN FAILURE: {}", r.join("; ")),
+            Judged::Fail(r) => write!(f, "FAIL: {}", r.join("; ")),
+        }
+    }
+}
+
+/// Reference runs shared between the files of one catalogue run (several files compare with the
+/// same scene).
+#[derive(Default)]
+pub struct References {
+    runs: Vec<(Scene, HardCaseReport)>,
+}
+
+impl References {
+    fn get(&mut self, scene: &Scene) -> &HardCaseReport {
+        if let Some(k) = self.runs.iter().position(|(s, _)| s == scene) {
+            return &self.runs[k].1;
+        }
+        let report = run_hard_case(scene);
+        self.runs.push((scene.clone(), report));
+        &self.runs.last().expect("just pushed").1
+    }
+}
+
+/// Judge `report` (a run of `case`) against the file's expectation, running the references it
+/// compares with through `refs`.
+pub fn judge(case: &HardCase, report: &HardCaseReport, refs: &mut References) -> Judgement {
+    let Some(exp) = expectation(&case.name) else {
+        return Judgement {
+            outcome: Judged::Fail(vec![format!(
+                "{}: no expectation for this file in harness/src/regression/hard_expectations.rs",
+                case.name
+            )]),
+            claims: Vec::new(),
+        };
+    };
+    let mut fails = Vec::new();
+    match report.outcome() {
+        Outcome::Failed(r) => fails.extend(r),
+        Outcome::StoppedCleanly(e) if !exp.may_stop => fails.push(format!(
+            "stopped after {} of {} steps, which this file does not allow: {e}",
+            report.steps, report.steps_planned
+        )),
+        _ => {}
+    }
+    let stopped = report.error.as_ref().map(|e| e.to_string());
+    let mut claims = Vec::new();
+    let mut known = Vec::new();
+    if stopped.is_none() && report.panic.is_none() {
+        for c in exp.claims {
+            let (holds, measured) = evaluate(&c.test, case, report, refs);
+            match (holds, c.known_failure) {
+                (false, None) => fails.push(format!("'{}' does not hold: {measured}", c.words)),
+                (true, Some(_)) => fails.push(format!(
+                    "'{}' is listed as a known failure but now holds ({measured}): remove its known_failure",
+                    c.words
+                )),
+                (false, Some(why)) => known.push(format!("'{}': {measured} ({why})", c.words)),
+                (true, None) => {}
+            }
+            claims.push(ClaimResult { claim: *c, holds, measured });
+        }
+    }
+    let outcome = if !fails.is_empty() {
+        Judged::Fail(fails)
+    } else if let Some(e) = stopped {
+        Judged::Stopped(e)
+    } else if !known.is_empty() {
+        Judged::KnownFailure(known)
+    } else {
+        Judged::Pass
+    };
+    Judgement { outcome, claims }
+}
+
+fn evaluate(test: &Test, case: &HardCase, r: &HardCaseReport, refs: &mut References) -> (bool, String) {
+    let reference = |keys: &[&str]| {
+        case.scene.with_overrides(keys).unwrap_or_else(|e| panic!("{}: reference {keys:?}: {e}", case.name))
+    };
+    match *test {
+        Test::PeakRatio { reference: keys, low, high } => {
+            let other = refs.get(&reference(keys));
+            let ratio = r.peak_fx / other.peak_fx;
+            let ok = other.error.is_none() && low < ratio && ratio < high;
+            (
+                ok,
+                format!(
+                    "peak Fx {:.4e} N against {:.4e} N with {}: ratio {ratio:.4} (needs {low} < ratio < {high}){}",
+                    r.peak_fx,
+                    other.peak_fx,
+                    keys.join(", "),
+                    if other.error.is_some() { "; the reference run stopped" } else { "" }
+                ),
+            )
+        }
+        Test::SameForceAs { reference: keys, tolerance } => {
+            let other = refs.get(&reference(keys));
+            let d = l2_relative_error(&r.forces, &other.forces);
+            let ok = other.error.is_none() && r.forces.len() == other.forces.len() && d <= tolerance;
+            (ok, format!("relative L2 difference of Fx from {}: {d:.3e} (needs <= {tolerance:e})", keys.join(", ")))
+        }
+        Test::NoIceNoForce => {
+            let force = r.forces.iter().map(|f| f.fx.abs().max(f.fy.abs())).fold(0.0, f64::max);
+            let ok = r.initial_particles == 0 && r.final_particles == 0 && force == 0.0;
+            (
+                ok,
+                format!(
+                    "{} particles at the start, {} at the end, largest |F| {force:e} N",
+                    r.initial_particles, r.final_particles
+                ),
+            )
+        }
+        Test::ConcentrationReaches(c) => {
+            (r.max_concentration >= c, format!("largest concentration {:.4} (needs >= {c})", r.max_concentration))
+        }
+        Test::Ridges => (r.ridged_cells > 0, format!("{} cell-steps ridged", r.ridged_cells)),
+        Test::FxNeverNegative => {
+            let min = r.forces.iter().map(|f| f.fx).fold(f64::INFINITY, f64::min);
+            (min >= 0.0, format!("smallest Fx {min:.3e} N"))
+        }
+        Test::SpeedAtMost { factor } => {
+            let v = case.scene.drift.speed;
+            (
+                r.max_speed <= factor * v,
+                format!("largest node speed {:.4e} m/s against V = {v} m/s (needs <= {factor} V)", r.max_speed),
+            )
+        }
+        Test::FyAtLeast { fraction } => {
+            let fy = r.forces.iter().map(|f| f.fy.abs()).fold(0.0, f64::max);
+            (fy >= fraction * r.peak_fx, format!("max |Fy| {fy:.4e} N = {:.3} x peak Fx", fy / r.peak_fx))
+        }
+        Test::FyAtMost { fraction } => {
+            let fy = r.forces.iter().map(|f| f.fy.abs()).fold(0.0, f64::max);
+            (
+                r.peak_fx > 0.0 && fy <= fraction * r.peak_fx,
+                format!("max |Fy| {fy:.3e} N, peak Fx {:.4e} N (needs Fx > 0, |Fy| <= {fraction:e} Fx)", r.peak_fx),
+            )
+        }
+        Test::IceStopsIn { boxes, fraction } => match &r.last {
+            None => (false, "no step completed".into()),
+            Some(l) => {
+                let g = l.grid;
+                let (mut sum, mut n) = (0.0, 0usize);
+                for i in 0..=g.nx {
+                    for j in 0..=g.ny {
+                        let (x, y) = (i as f64 * g.dx, j as f64 * g.dx);
+                        let inside = boxes.iter().any(|b| (b[0]..=b[1]).contains(&x) && (b[2]..=b[3]).contains(&y));
+                        let wet = g.cells_around(i, j).any(|(ci, cj)| l.concentration[g.cell(ci, cj)] > 0.0);
+                        if inside && wet {
+                            let k = g.node(i, j);
+                            sum += l.u[k].hypot(l.v[k]);
+                            n += 1;
+                        }
+                    }
+                }
+                let v = case.scene.drift.speed;
+                let mean = if n > 0 { sum / n as f64 } else { f64::NAN };
+                (
+                    mean <= fraction * v,
+                    format!("mean ice speed {mean:.3} m/s over {n} nodes in the gap(s) at the end (needs <= {fraction} V = {:.3} m/s)", fraction * v),
+                )
+            }
+        },
+        Test::TurnsTowardPositiveY => {
+            let s = &case.scene.structures()[0];
+            let face = s.center[0] + 0.5 * s.width;
+            match &r.last {
+                None => (false, "no step completed".into()),
+                Some(l) => {
+                    let g = l.grid;
+                    let (mut sum, mut n) = (0.0, 0usize);
+                    for i in 0..=g.nx {
+                        let x = i as f64 * g.dx;
+                        if !(x > face && x <= face + s.width) {
+                            continue;
+                        }
+                        for j in 0..=g.ny {
+                            let wet = g.cells_around(i, j).any(|(ci, cj)| l.concentration[g.cell(ci, cj)] > 0.0);
+                            if wet {
+                                sum += l.v[g.node(i, j)];
+                                n += 1;
+                            }
+                        }
+                    }
+                    let mean = if n > 0 { sum / n as f64 } else { f64::NAN };
+                    (
+                        mean >= 0.0,
+                        format!("mean v {mean:.3e} m/s over {n} ice nodes within one width upstream of the face"),
+                    )
+                }
+            }
+        }
+    }
+}

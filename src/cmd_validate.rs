@@ -1,4 +1,6 @@
 //! `icepic validate kulluk`: the Kulluk field comparison (paper section 4), printed as a table.
+//! Validation, not verification: a failed claim is a finding about the model against the field
+//! (exit status 1), and CI does not run it.
 
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::{any_failed, render_summary};

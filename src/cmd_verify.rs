@@ -1,5 +1,6 @@
-//! `icepic verify`: run the harness's analytic checks and print one table (or JSON). Exit code 1
-//! when any claim fails.
+//! `icepic verify`: run the harness's verification checks and print one table (or JSON). Exit
+//! code 1 when any claim fails, a known failure included (its reason is printed beside it: it is
+//! a finding, not a pass).
 
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::{any_failed, render_summary, CheckResult, Verdict};

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use icepic_harness::regression::hard_cases::{catalogue_files, default_catalogue_dir, load_hard_case, run_hard_case};
-use icepic_harness::regression::hard_expectations::{judge, References};
+use icepic_harness::regression::hard_expectations::{judge, Judged, References};
 
 /// Run every scene of the catalogue in `catalogue` (default: scenes/hard) with `set` applied.
 pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
@@ -45,12 +45,13 @@ pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
         "{:width$}  {:>5}  {:>9}  {:>9}  {:>6}  {:>7}  outcome",
         "scene", "steps", "peak Fx", "vol err", "max A", "wall s"
     );
-    let mut failed = 0;
+    let (mut failed, mut known) = (0, 0);
     let mut refs = References::default();
     for case in &cases {
         let r = run_hard_case(&case.scene);
         let outcome = judge(case, &r, &mut refs).outcome;
         failed += usize::from(outcome.is_failure());
+        known += usize::from(matches!(outcome, Judged::KnownFailure(_)));
         println!(
             "{:width$}  {:>5}  {:>7.4}MN  {:>9.1e}  {:>6.3}  {:>7.1}  {outcome}",
             case.name,
@@ -62,5 +63,10 @@ pub fn run(catalogue: Option<PathBuf>, set: &[String]) -> i32 {
         );
     }
     println!("{} scene(s), {} failed", cases.len(), failed);
+    if known > 0 {
+        println!(
+            "{known} known failure(s): findings, each with its reason in harness/src/regression/hard_expectations.rs"
+        );
+    }
     i32::from(failed > 0)
 }

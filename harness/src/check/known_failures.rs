@@ -75,6 +75,16 @@ pub fn audit(results: &[CheckResult], level: Level) -> Result<(), Vec<String>> {
     }
 }
 
+/// Add its reason, as a note, to every failing claim that is a known failure at `level` (for
+/// `icepic verify`, its JSON and the report).
+pub fn annotate(results: &mut [CheckResult], level: Level) {
+    for r in results.iter_mut().filter(|r| r.verdict == Verdict::Fail) {
+        if let Some(k) = known(&r.id, level) {
+            r.notes.push(format!("known failure: {}", k.reason));
+        }
+    }
+}
+
 /// `results` without the known failures of `level` (for the snapshot).
 pub fn without_known(results: &[CheckResult], level: Level) -> Vec<CheckResult> {
     results.iter().filter(|r| known(&r.id, level).is_none()).cloned().collect()

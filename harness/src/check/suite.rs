@@ -24,12 +24,14 @@ pub const CHECKS: &[Check] = &[
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
 
-/// Run every check at `level`, calling `progress(name)` before each.
+/// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
+/// known failure ([`crate::check::known_failures`]) carries its reason as a note.
 pub fn run_all(level: Level, mut progress: impl FnMut(&str)) -> Vec<CheckResult> {
     let mut out = Vec::new();
     for c in CHECKS {
         progress(c.name);
         out.extend((c.run)(level));
     }
+    crate::check::known_failures::annotate(&mut out, level);
     out
 }

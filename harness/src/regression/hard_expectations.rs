@@ -283,7 +283,8 @@ pub enum Judged {
     Pass,
     /// Stopped with a clear error where the file allows it.
     Stopped(String),
-    /// Everything held but claims known to fail, which failed (their reasons).
+    /// Everything held but claims known to fail, which failed (what they measured; the reasons
+    /// are in [`EXPECTATIONS`]).
     KnownFailure(Vec<String>),
     /// Anything else: each reason says what failed.
     Fail(Vec<String>),
@@ -367,7 +368,7 @@ pub fn judge(case: &HardCase, report: &HardCaseReport, refs: &mut References) ->
                     "'{}' is listed as a known failure but now holds ({measured}): remove its known_failure",
                     c.words
                 )),
-                (false, Some(why)) => known.push(format!("'{}': {measured} ({why})", c.words)),
+                (false, Some(_)) => known.push(format!("'{}': {measured}", c.words)),
                 (true, None) => {}
             }
             claims.push(ClaimResult { claim: *c, holds, measured });

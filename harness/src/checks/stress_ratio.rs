@@ -38,6 +38,8 @@
 //! - `uniaxial`: ice driven against a wall spanning a narrow channel, a one-dimensional problem
 //!   (v = 0, e_xy = 0) in the passive state: sigma_xx / sigma_yy = Kp itself.
 
+use std::ops::ControlFlow;
+
 use icepic_solver::{Scene, Simulation, State};
 
 use crate::check::runner::{self, quantile, Level};
@@ -259,7 +261,8 @@ fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f
 }
 
 /// The step from `state` taken with at most `k` pseudo-iterations, on a copy; returns the new
-/// state and the simulation that took it (its pressure is the step's).
+/// state and the simulation that took it (its pressure is the step's). One step from a given
+/// state, not a run: `Simulation::step` itself rather than `run_with`.
 fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, State, u32, bool, f64), String> {
     let scene = runner::set(scene, &format!("solver.max_pseudo_iterations={k}"));
     let (mut sim, _) = Simulation::new(&scene).map_err(|e| e.to_string())?;
@@ -291,11 +294,20 @@ fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f6
 
 /// Run `scene` for all but its last step and return the state before the last step.
 fn state_before_last(scene: &Scene) -> Result<State, String> {
-    let (mut sim, mut state) = Simulation::new(scene).map_err(|e| e.to_string())?;
-    for _ in 1..scene.steps() {
-        sim.step(&mut state).map_err(|e| e.to_string())?;
+    let last = scene.steps().saturating_sub(1);
+    if last == 0 {
+        return Simulation::new(scene).map(|(_, state)| state).map_err(|e| e.to_string());
     }
-    Ok(state)
+    let mut before = None;
+    Simulation::run_with(scene, |_, state, _| {
+        if state.step < last {
+            return ControlFlow::Continue(());
+        }
+        before = Some(state.clone());
+        ControlFlow::Break(())
+    })
+    .map_err(|stopped| stopped.error.to_string())?;
+    before.ok_or_else(|| format!("the run ended before step {last}"))
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {

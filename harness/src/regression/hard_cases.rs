@@ -12,6 +12,7 @@
 //! its run must show (its opening comment's claims), is in [`super::hard_expectations`]. A
 //! panic is always a failure: it is caught and reported.
 
+use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -40,7 +41,8 @@ pub struct HardCaseReport {
     pub max_volume_error: f64,
     /// Largest grid concentration after ridging over the steps completed.
     pub max_concentration: f64,
-    /// Steps whose pseudo-time loop hit its iteration limit.
+    /// Steps whose nonlinear loop ended above `solver.pseudo_tolerance` (at its iteration limit,
+    /// or stalled): `Summary::unconverged_solves`.
     pub unconverged_solves: usize,
     /// Largest final nonlinear residual (m/s).
     pub max_final_residual: f64,
@@ -52,8 +54,8 @@ pub struct HardCaseReport {
     pub max_speed: f64,
     /// Cells the ridging correction capped, summed over the steps.
     pub ridged_cells: usize,
-    /// Particles at the start and after the last step completed.
-    pub initial_particles: usize,
+    /// Ice volume at the start (m^3) and particles after the last step completed.
+    pub initial_volume: f64,
     pub final_particles: usize,
     /// The fields after the last step completed (for the catalogue's claims on where the ice is
     /// and how it moves).
@@ -164,7 +166,7 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         forces: Vec::new(),
         max_speed: 0.0,
         ridged_cells: 0,
-        initial_particles: 0,
+        initial_volume: 0.0,
         final_particles: 0,
         last: None,
         summary: Summary::default(),
@@ -172,15 +174,12 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
         panic: None,
         wall_seconds: 0.0,
     };
+    // The observer keeps the steps too, so that a panic still reports the steps before it.
     let mut out = RunOutput::default();
     let mut initial_volume = 0.0;
-    let result = catch_unwind(AssertUnwindSafe(|| -> Result<(), RunError> {
-        let (mut sim, mut state) = Simulation::new(scene)?;
-        initial_volume = state.initial_volume;
-        report.initial_particles = state.particles.len();
-        report.final_particles = state.particles.len();
-        for _ in 0..report.steps_planned {
-            let rec = sim.step(&mut state)?;
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        Simulation::run_with(scene, |sim, state, rec| {
+            initial_volume = state.initial_volume;
             let d = &rec.diagnostics;
             report.steps = state.step;
             let drift = (d.particle_volume + d.outflow_volume - initial_volume).abs();
@@ -189,7 +188,7 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
             report.max_concentration = report.max_concentration.max(d.max_concentration);
             if report.non_finite.is_none() {
                 report.non_finite =
-                    first_non_finite(&sim, &state, &rec.force).map(|q| format!("{q} after step {}", state.step));
+                    first_non_finite(sim, state, &rec.force).map(|q| format!("{q} after step {}", state.step));
             }
             report.ridged_cells += d.ridged_cells;
             report.final_particles = state.particles.len();
@@ -202,18 +201,19 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
                 concentration: sim.fields.concentration.clone(),
             });
             out.forces.push(rec.force);
-            out.diagnostics.push(rec.diagnostics);
-        }
-        Ok(())
+            out.diagnostics.push(rec.diagnostics.clone());
+            ControlFlow::Continue(())
+        })
     }));
     match result {
-        Ok(Ok(())) => {}
-        Ok(Err(e)) => report.error = Some(e),
+        Ok(Ok(_)) => {}
+        Ok(Err(stopped)) => report.error = Some(stopped.error),
         Err(payload) => report.panic = Some(panic_message(payload.as_ref())),
     }
     report.wall_seconds = clock.elapsed().as_secs_f64();
     report.peak_fx = crate::force_metrics::peak_fx(&out.forces).value;
     report.forces = out.forces.clone();
+    report.initial_volume = initial_volume;
     report.summary = Summary::of(&out, initial_volume, report.wall_seconds);
     report.unconverged_solves = report.summary.unconverged_solves;
     report.max_final_residual = report.summary.max_final_residual;

@@ -414,12 +414,12 @@ fn evaluate(test: &Test, case: &HardCase, r: &HardCaseReport, refs: &mut Referen
         }
         Test::NoIceNoForce => {
             let force = r.forces.iter().map(|f| f.fx.abs().max(f.fy.abs())).fold(0.0, f64::max);
-            let ok = r.initial_particles == 0 && r.final_particles == 0 && force == 0.0;
+            let ok = r.steps > 0 && r.initial_volume == 0.0 && r.final_particles == 0 && force == 0.0;
             (
                 ok,
                 format!(
-                    "{} particles at the start, {} at the end, largest |F| {force:e} N",
-                    r.initial_particles, r.final_particles
+                    "initial volume {:e} m^3, {} particles at the end, largest |F| {force:e} N",
+                    r.initial_volume, r.final_particles
                 ),
             )
         }

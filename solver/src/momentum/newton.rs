@@ -15,6 +15,7 @@ use super::potential::potential_change;
 use super::report::MomentumReport;
 use super::{Momentum, Work};
 use crate::linear::LinearError;
+use crate::shock_viscosity;
 use crate::strain::{norm4, strain_operator, Gradients};
 
 /// Armijo sufficient-decrease factor and the most halvings of a step.
@@ -98,7 +99,12 @@ impl NonlinearIteration for Newton {
                 let corners = g.corners(i, j);
                 h.couple_cell(corners);
                 let dofs: [usize; 8] = std::array::from_fn(|k| 2 * corners[k % 4] + k / 4);
-                let e = Gradients::of_cell(g, i, j, u, v).vector();
+                let grad = Gradients::of_cell(g, i, j, u, v);
+                let e = grad.vector();
+                // Shock viscosity: zeta B_div^T B_div where the cell is compressed.
+                let zq = m.shock_viscosity[c];
+                let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
+                let bdiv = shock_viscosity::divergence_operator(g.dx);
                 let t = tangent(&e, &self.dual[c], floor);
                 let mut tb = [[0.0; 8]; 4];
                 for r in 0..4 {
@@ -115,7 +121,8 @@ impl NonlinearIteration for Newton {
                         if fixed(dofs[bb]) || dofs[bb] > dofs[a] {
                             continue;
                         }
-                        let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>();
+                        let val: f64 =
+                            scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
                         if val != 0.0 {
                             h.add_symmetric(dofs[a], dofs[bb], val);
                         }

@@ -1,9 +1,11 @@
 //! The step's convex potential, whose gradient is the residual of [`super::Momentum::residual`]
 //! and whose minimum is the backward-Euler solution of Eq. 2.1 with p fixed over the step:
 //!   Phi(u) = sum_nodes A_n [ M |u - u^n|^2 / (2 dt) + (M adv^n) . u + (c_w rho_w / 3) |u - U_w|^3
-//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u ],
+//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u + zeta_c min(div u, 0)^2 / 2 ],
 //! with psi(D) = p sin(phi) D^2 / (2 f) for D < f and p sin(phi) (D - f/2) above, f the floor
-//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7.
+//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7; zeta_c is the shock viscosity
+//! ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is zeta B_div^T B_div in
+//! compressed cells).
 
 use super::Momentum;
 use crate::strain::{norm4, Gradients, AX, AY};
@@ -60,7 +62,8 @@ pub fn potential_change(
                 continue;
             }
             let corners = g.corners(i, j);
-            let e = Gradients::of_cell(g, i, j, u, v).vector();
+            let grad = Gradients::of_cell(g, i, j, u, v);
+            let e = grad.vector();
             let mut ed = [0.0; 4];
             let mut div = 0.0;
             for k in 0..8 {
@@ -75,6 +78,11 @@ pub fn potential_change(
             }
             let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
             total += area * (p * sin_phi * (psi(norm4(&e1), floor) - psi(norm4(&e), floor)) - p * div);
+            let zq = m.shock_viscosity[c];
+            if zq > 0.0 {
+                let d0 = crate::shock_viscosity::divergence(&grad);
+                total += area * 0.5 * zq * ((d0 + div).min(0.0).powi(2) - d0.min(0.0).powi(2));
+            }
         }
     }
     total

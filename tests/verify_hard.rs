@@ -3,18 +3,22 @@
 //! (`icepic_harness::regression::hard_expectations`); it exits 1 exactly when some scene failed
 //! (a known failure included), and never crashes. The scenes themselves are tested in
 //! harness/tests/hard_cases.rs; here a three-scene copy of the catalogue, reduced to a 20 m grid
-//! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, phi-50 is a
-//! known failure (its force does not rise with phi).
+//! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, phi-20 is a
+//! known failure on 20 m cells (its force does not fall with phi there).
 
 use std::process::Command;
 
 use icepic_harness::regression::hard_expectations::expectation;
 
-/// The one outcome label the catalogue documents for `stem` at any size: KNOWN FAILURE where a
-/// claim is known to fail, PASS (or STOPPED, where the file allows a stop) otherwise.
-fn documented(stem: &str) -> &'static [&'static str] {
+/// The outcome the catalogue documents for `stem` on cells of `dx` metres: KNOWN FAILURE where a
+/// claim (or convergence) is known to fail at that size, PASS (or STOPPED, where the file allows
+/// a stop) otherwise.
+fn documented(stem: &str, dx: f64) -> &'static [&'static str] {
     let e = expectation(stem).unwrap_or_else(|| panic!("{stem}: no expectation"));
-    if e.claims.iter().any(|c| c.known_failure.is_some()) {
+    let at = |k: &Option<icepic_harness::regression::hard_expectations::Known>| {
+        k.is_some_and(|k| k.cell_sizes.contains(&dx))
+    };
+    if e.claims.iter().any(|c| at(&c.known_failure)) || at(&e.unconverged) {
         &["KNOWN FAILURE"]
     } else if e.may_stop {
         &["PASS", "STOPPED"]
@@ -28,7 +32,7 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
     let catalogue = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("verify_hard");
     let _ = std::fs::remove_dir_all(&catalogue);
     std::fs::create_dir_all(&catalogue).unwrap();
-    let names = ["no-ice", "phi-50", "thin-ice"];
+    let names = ["no-ice", "phi-20", "thin-ice"];
     for name in names {
         std::fs::copy(
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(format!("{name}.toml")),
@@ -50,12 +54,12 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
         assert!(row.starts_with(&format!("{name} ")), "{stdout}");
         // Columns: scene, steps, peak Fx, volume error, max A, wall s, then the outcome.
         let outcome = row.split_whitespace().skip(6).collect::<Vec<_>>().join(" ");
-        let allowed = documented(name);
+        let allowed = documented(name, 20.0);
         assert!(allowed.iter().any(|l| outcome.starts_with(l)), "{name}: {outcome}, documented {allowed:?}");
         assert!(!row.contains("panicked"), "{row}");
         failed += usize::from(outcome.starts_with("KNOWN FAILURE") || outcome.starts_with("FAIL"));
     }
-    assert_eq!(failed, 1, "phi-50 alone fails (known): {stdout}");
+    assert_eq!(failed, 1, "phi-20 alone fails (known): {stdout}");
     assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
 }

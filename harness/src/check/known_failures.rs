@@ -27,17 +27,17 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "grid_convergence.grid.plateau_mean_fx",
         levels: ALL,
-        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with every halving of the cell, 0.283, 0.244, 0.201 MN on 40, 20, 10 m cells (test and quick levels) and 0.244, 0.201, 0.169 MN on 20, 10, 5 m (standard), -14 to -18 % a halving, so the differences barely shrink (R = e21/e32 = 1.1 and 0.75) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves it by < 0.2 %, particles by < 6 %); the fix is in the discretisation (e.g. the resolution of the compaction front), not in the check.",
+        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with the cell, 0.242, 0.239, 0.216 MN on 40, 20, 10 m cells (test and quick levels) and 0.239, 0.216, 0.191 MN on 20, 10, 5 m (standard), -10 to -12 % a halving below 20 m, so the differences do not shrink (R = e21/e32 = 5.9 and 1.1: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves the force by < 0.1 %, particles by < 2 %); the fix is in the discretisation, not in the check.",
     },
     KnownFailure {
         id: "grid_convergence.grid.loaded_peak_fx",
         levels: ALL,
-        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.323, 0.264, 0.226 MN on 40, 20, 10 m cells (GCI_fine 36 %) and 0.264, 0.226, 0.197 MN on 20, 10, 5 m (GCI_fine 69 %), far above 5 %.",
+        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.263, 0.247, 0.225 MN on 40, 20, 10 m cells (divergent, R = 1.4) and 0.247, 0.225, 0.205 MN on 20, 10, 5 m (monotone, R = 0.95, GCI_fine 220 %).",
     },
     KnownFailure {
-        id: "grid_convergence.particles_per_cell.plateau_mean_fx",
+        id: "grid_convergence.particles_per_cell.loaded_peak_fx",
         levels: ALL,
-        reason: "The plateau on 20 m cells (the same runs at every level) rises from 8 to 32 particles per cell (0.244, 0.254, 0.266 MN) and then holds (0.2655 at 64): the finest three (16, 32, 64) span 4.5 %, x 1.25 = 5.6 % > 5 %. 16 particles per cell are not yet converged; the 8 of the study resolution are 8 % low.",
+        reason: "On 20 m cells (the same runs at every level) the largest loaded-phase force is 0.247, 0.267, 0.265, 0.263 MN at 8, 16, 32, 64 particles per cell: the finest three agree within 1.4 %, but their differences (0.5 %, 0.8 %) do not shrink (R = e21/e32 = 1.6), which the check counts as divergent. At this level the differences are the particles' noise, not a trend; the study's 8 particles per cell are 7 % low.",
     },
 ];
 

@@ -20,11 +20,20 @@
 //! convex potential the momentum solve minimises). The claims therefore evaluate the principal
 //! stresses of the cell's RMS Mohr circle, -p -+ R, and their ratio (p + R)/(p - R) against Kp.
 //!
+//! The shock viscosity (`solver/src/shock_viscosity.rs`, on by default) adds an isotropic
+//! q = zeta max(-div u, 0) to the pressure of compressing cells: the full stress there is
+//! -(p + q) I + eta (2 e - tr e I), whose Mohr circle has the same radius and a centre moved to
+//! -(p + q), inside the Mohr-Coulomb cone (ratio (p + q + R)/(p + q - R) < Kp), as a bulk
+//! viscosity is meant to be. The claims check the ratio of the rate-independent part (centre
+//! -p, the full stress less q I) against Kp; the evidence lists how many plastic cells compress
+//! and the ratio of the full stress there.
+//!
 //! Everything is evaluated by the harness itself, not by the solver's helpers: the velocity
 //! gradient of the bilinear field at the 2 x 2 Gauss points of each cell (which integrate r^2,
-//! quadratic over the cell, exactly), the stress there with the solver's eta of the cell
-//! (`Simulation::eta`, the viscosity of the final velocity that the step's last residual and
-//! the structure force used), and Kp from the scene's friction angle. A wrong sin(phi) in the
+//! quadratic over the cell, exactly), the stress there with the solver's eta and zeta of the
+//! cell (`Simulation::eta`, the viscosity of the final velocity that the step's last residual
+//! and the structure force used; `Simulation::shock_viscosity`), and Kp from the scene's
+//! friction angle. A wrong sin(phi) in the
 //! rheology, a wrong hourglass constant in Delta, or an eta not of the final velocity moves R
 //! off p sin(phi) and fails the claim (see `harness/tests/principal_stress_ratio.rs`).
 //!
@@ -86,12 +95,20 @@ impl Tensor {
     }
 }
 
-/// The stress over one cell as the momentum equation integrates it, at the Gauss points.
+/// The stress over one cell as the momentum equation integrates it, at the Gauss points:
+/// sigma(x) = -(p + q) I + s(x), kept as its isotropic part and its deviator s(x) =
+/// eta (2 e(x) - tr e(x) I) (whose Mohr radius is then free of the cancellation against a large
+/// p + q).
 #[derive(Debug, Clone, Copy)]
 pub struct CellStress {
-    /// The stress at the four Gauss points.
+    /// The pressure of Eq. 2.5 (N/m).
+    pub p: f64,
+    /// The shock viscosity's compressive stress q = zeta max(-div u, 0) of the cell (N/m), an
+    /// isotropic part added to the pressure in compressing cells.
+    pub q: f64,
+    /// The deviator at the four Gauss points.
     pub points: [Tensor; 4],
-    /// The stress at the cell centre (what a one-point rule would use).
+    /// The deviator at the cell centre (what a one-point rule would use).
     pub centre: Tensor,
     /// The cell's Delta: the RMS of |e1 - e2| over the cell (1/s), from the Gauss points.
     pub delta: f64,
@@ -112,25 +129,39 @@ fn gradient_at(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], a: f6
     [along(u), across(u), along(v), across(v)]
 }
 
-/// sigma = -p I + eta (2 e - tr(e) I) from a velocity gradient (Eq. 2.4 with zeta = 0).
-fn stress(p: f64, eta: f64, [ux, uy, vx, vy]: [f64; 4]) -> Tensor {
-    Tensor { xx: -p + eta * (ux - vy), yy: -p + eta * (vy - ux), xy: eta * (uy + vx) }
+/// The deviator eta (2 e - tr(e) I) of Eq. 2.4 (zeta = 0) from a velocity gradient.
+fn deviator(eta: f64, [ux, uy, vx, vy]: [f64; 4]) -> Tensor {
+    Tensor { xx: eta * (ux - vy), yy: eta * (vy - ux), xy: eta * (uy + vx) }
 }
 
 impl CellStress {
-    pub fn of(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], p: f64, eta: f64) -> CellStress {
+    /// The full stress at Gauss point `k`.
+    pub fn full(&self, k: usize) -> Tensor {
+        let t = self.points[k];
+        Tensor { xx: t.xx - self.p - self.q, yy: t.yy - self.p - self.q, xy: t.xy }
+    }
+
+    /// The stress of cell (i, j) with pressure p, viscosity eta and shock-viscosity coefficient
+    /// zeta at velocities (u, v).
+    #[allow(clippy::too_many_arguments)]
+    pub fn of(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], p: f64, eta: f64, zeta: f64) -> CellStress {
+        let centre = gradient_at(sim, i, j, u, v, 0.5, 0.5);
+        // q from the divergence at the centre (the cell mean of the bilinear field's).
+        let q = zeta * (-(centre[0] + centre[3])).max(0.0);
         let mut points = [Tensor::default(); 4];
         let (mut r2, mut d2) = (0.0, 0.0);
         for (k, (a, b)) in [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(a, b)| (GAUSS[a], GAUSS[b])).into_iter().enumerate() {
             let g = gradient_at(sim, i, j, u, v, a, b);
-            points[k] = stress(p, eta, g);
+            points[k] = deviator(eta, g);
             r2 += points[k].mohr().1.powi(2);
             d2 += (g[0] - g[3]).powi(2) + (g[1] + g[2]).powi(2);
         }
         let speed = sim.grid.corners(i, j).iter().map(|&n| u[n].abs() + v[n].abs()).sum();
         CellStress {
+            p,
+            q,
             points,
-            centre: stress(p, eta, gradient_at(sim, i, j, u, v, 0.5, 0.5)),
+            centre: deviator(eta, centre),
             delta: (0.25 * d2).sqrt(),
             rms_radius: (0.25 * r2).sqrt(),
             speed,
@@ -156,8 +187,13 @@ pub struct Census {
     pub ice: usize,
     /// Of those, Delta <= margin x floor (viscous, the threshold regime of Eq. 2.7).
     pub viscous: usize,
-    /// Plastic cells: |ratio of the RMS circle / Kp - 1|.
+    /// Plastic cells: |ratio of the RMS circle / Kp - 1|, the circle of the rate-independent
+    /// stress (the stress less the shock viscosity's q).
     pub deviations: Vec<f64>,
+    /// Plastic cells under compression (q > 0), and the deviation of the ratio of their full
+    /// stress's RMS circle (q included: inside the cone, below Kp).
+    pub compressing: usize,
+    pub full_deviations: Vec<f64>,
     /// The same divided by the cell's round-off bound.
     pub in_bounds: Vec<f64>,
     /// Gauss points of plastic cells whose own ratio is within [`RATIO_TOLERANCE`] of Kp, and
@@ -190,6 +226,9 @@ impl Census {
     pub fn centres_fraction(&self) -> f64 {
         fraction(self.centres_within, self.plastic())
     }
+    pub fn full_median(&self) -> f64 {
+        quantile(&self.full_deviations, 0.5)
+    }
 }
 
 fn fraction(n: usize, of: usize) -> f64 {
@@ -201,8 +240,8 @@ fn fraction(n: usize, of: usize) -> f64 {
 }
 
 /// Census of the plastic cells of `sim`'s grid at velocities (u, v) with the cell viscosities
-/// `eta` and the friction `sin_phi` (the scene's, not the solver's: that is what is checked).
-/// `keep(i, j)` selects the cells to look at.
+/// `eta`, the shock-viscosity coefficients `zeta` and the friction `sin_phi` (the scene's, not
+/// the solver's: that is what is checked). `keep(i, j)` selects the cells to look at.
 #[allow(clippy::too_many_arguments)]
 pub fn census(
     sim: &Simulation,
@@ -210,6 +249,7 @@ pub fn census(
     u: &[f64],
     v: &[f64],
     eta: &[f64],
+    zeta: &[f64],
     keep: impl Fn(usize, usize) -> bool,
     into: &mut Census,
 ) {
@@ -223,21 +263,29 @@ pub fn census(
                 continue;
             }
             into.ice += 1;
-            let s = CellStress::of(sim, i, j, u, v, p, eta[c]);
+            let s = CellStress::of(sim, i, j, u, v, p, eta[c], zeta[c]);
             if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) {
                 into.viscous += 1;
                 continue;
             }
+            // The rate-independent part's circle is centred at -p, the full stress's at
+            // -(p + q) (measured on the full stress, for the evidence); the radius R is what is
+            // checked.
+            let mean = (0..4).map(|k| s.full(k).mohr().0).sum::<f64>() / 4.0;
             let d = ratio_deviation(p, s.rms_radius, kp);
             into.deviations.push(d);
             into.in_bounds.push(d / roundoff_bound(&s, g.dx));
-            for t in &s.points {
-                let (centre, r) = t.mohr();
-                into.points += 1;
-                into.points_within += usize::from(ratio_deviation(-centre, r, kp) <= RATIO_TOLERANCE);
+            if s.q > 0.0 {
+                into.compressing += 1;
+                into.full_deviations.push(ratio_deviation(-mean, s.rms_radius, kp));
             }
-            let (centre, r) = s.centre.mohr();
-            into.centres_within += usize::from(ratio_deviation(-centre, r, kp) <= RATIO_TOLERANCE);
+            for t in &s.points {
+                let r = t.mohr().1;
+                into.points += 1;
+                into.points_within += usize::from(ratio_deviation(p, r, kp) <= RATIO_TOLERANCE);
+            }
+            let r = s.centre.mohr().1;
+            into.centres_within += usize::from(ratio_deviation(p, r, kp) <= RATIO_TOLERANCE);
         }
     }
 }
@@ -252,7 +300,7 @@ fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f
             let c = g.cell(i, j);
             let p = sim.pressure[c];
             if p > 0.0 {
-                let d = CellStress::of(sim, i, j, u, v, p, 0.0).delta;
+                let d = CellStress::of(sim, i, j, u, v, p, 0.0, 0.0).delta;
                 eta[c] = p * sin_phi / d.max(sim.rheology.delta_floor);
             }
         }
@@ -288,7 +336,7 @@ fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f6
     let sin_phi = scene.rheology.sin_phi();
     let eta = viscosities_of(&sim, sin_phi, &ul, &vl);
     let mut c = Census::default();
-    census(&sim, sin_phi, &after.u, &after.v, &eta, |_, _| true, &mut c);
+    census(&sim, sin_phi, &after.u, &after.v, &eta, &sim.shock_viscosity, |_, _| true, &mut c);
     Ok((c, iters, converged, residual))
 }
 
@@ -336,6 +384,8 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
         "max_dev_over_roundoff",
         "points_within_1pc",
         "centres_within_1pc",
+        "compressing",
+        "full_stress_median_dev_compressing",
         "unconverged_steps",
         "status",
     ]);
@@ -348,7 +398,7 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
         let sin_phi = scene.rheology.sin_phi() * sin_phi_scale;
         let mut cen = Census::default();
         let run = runner::run_observed(&scene, |sim, state, _| {
-            census(sim, sin_phi, &state.u, &state.v, &sim.eta, |_, _| true, &mut cen);
+            census(sim, sin_phi, &state.u, &state.v, &sim.eta, &sim.shock_viscosity, |_, _| true, &mut cen);
         });
         let m = cen.max_in_bounds();
         any_plastic &= cen.plastic() > 0;
@@ -369,6 +419,8 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
             m.into(),
             cen.points_fraction().into(),
             cen.centres_fraction().into(),
+            cen.compressing.into(),
+            cen.full_median().into(),
             run.summary.unconverged_solves.into(),
             run.status().into(),
         ]);
@@ -376,7 +428,7 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
     let mut r = CheckResult::new(
         CHECK,
         "stress_ratio.yield_surface",
-        "In every plastic cell (Delta > 10 x floor, ice present) of every step of the converged reduced base case at phi = 30, 35, 40, 45 deg, the stress the momentum equation integrates (-p I + eta (2e - tr e I) at the Gauss points, with the solver's eta) has the principal stresses -p -+ R of its RMS Mohr circle in the ratio (1 + sin phi)/(1 - sin phi).",
+        "In every plastic cell (Delta > 10 x floor, ice present) of every step of the converged reduced base case at phi = 30, 35, 40, 45 deg, the stress the momentum equation integrates (-(p + q) I + eta (2e - tr e I) at the Gauss points, with the solver's eta and shock viscosity q), less its shock-viscosity part q I, has the principal stresses -p -+ R of its RMS Mohr circle in the ratio (1 + sin phi)/(1 - sin phi).",
         "max over cells, steps and phi of |((p + R)/(p - R))/Kp - 1| in units of the cell's round-off bound",
         worst,
         Expected::AtMost { bound: 1.0 },
@@ -504,6 +556,7 @@ pub fn uniaxial(level: Level) -> CheckResult {
     let (nx, wall_col) = g.map_or((0, 0), |g| (g.nx, (100.0 / g.dx).round() as usize));
     let keep = move |i: usize, _j: usize| i >= wall_col + 2 && i + 4 < nx;
     let mut deviations = Vec::new();
+    let mut full = Vec::new();
     let (mut ice, mut viscous) = (0usize, 0usize);
     let mut max_v: f64 = 0.0;
     let run = runner::run_observed(&scene, |sim, state, _| {
@@ -516,33 +569,49 @@ pub fn uniaxial(level: Level) -> CheckResult {
                     continue;
                 }
                 ice += 1;
-                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta[c]);
+                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta[c], sim.shock_viscosity[c]);
                 let ux = gradient_at(sim, i, j, &state.u, &state.v, 0.5, 0.5)[0];
                 if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) || ux >= 0.0 {
                     viscous += usize::from(!sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN));
                     continue;
                 }
-                // The cell mean of the stress (the mean of the Gauss points).
+                // The cell mean of the deviator (the mean of the Gauss points) and of the stress:
+                // the rate-independent part -p I + s, the full one -(p + q) I + s.
                 let mean = |f: fn(&Tensor) -> f64| s.points.iter().map(f).sum::<f64>() / 4.0;
-                deviations.push((mean(|t| t.xx) / mean(|t| t.yy) / kp - 1.0).abs());
+                let (sxx, syy) = (mean(|t| t.xx), mean(|t| t.yy));
+                deviations.push(((sxx - p) / (syy - p) / kp - 1.0).abs());
+                if s.q > 0.0 {
+                    full.push(((sxx - p - s.q) / (syy - p - s.q) / kp - 1.0).abs());
+                }
             }
         }
         max_v = state.v.iter().fold(max_v, |m, v| m.max(v.abs()));
     });
     let measured = deviations.iter().cloned().fold(f64::NAN, f64::max);
-    let mut t = Table::new(&["ice_cells", "compressing_plastic", "viscous", "max_dev", "p99_dev", "max_abs_v_m_s"]);
+    let mut t = Table::new(&[
+        "ice_cells",
+        "compressing_plastic",
+        "viscous",
+        "max_dev",
+        "p99_dev",
+        "with_q",
+        "full_stress_median_dev",
+        "max_abs_v_m_s",
+    ]);
     t.push(vec![
         ice.into(),
         deviations.len().into(),
         viscous.into(),
         measured.into(),
         quantile(&deviations, 0.99).into(),
+        full.len().into(),
+        quantile(&full, 0.5).into(),
         max_v.into(),
     ]);
     CheckResult::new(
         CHECK,
         "stress_ratio.uniaxial",
-        "Ice driven against a wall spanning a narrow channel is in the passive state: in every compressing plastic cell away from the ends, the cell-mean stress with the solver's eta has sigma_xx/sigma_yy = (1+sin phi)/(1-sin phi).",
+        "Ice driven against a wall spanning a narrow channel is in the passive state: in every compressing plastic cell away from the ends, the cell-mean rate-independent stress (the stress less the shock viscosity's isotropic q) with the solver's eta has sigma_xx/sigma_yy = (1+sin phi)/(1-sin phi).",
         "max over cells and steps of |(sigma_xx/sigma_yy)/Kp - 1|",
         measured,
         Expected::AtMost { bound: 1e-9 },
@@ -551,6 +620,7 @@ pub fn uniaxial(level: Level) -> CheckResult {
     .with_rounding(Rounding::RoundOff)
     .with_evidence(t)
     .metric("max_abs_v_m_s", max_v)
+    .metric("full_stress_median_dev_with_q", quantile(&full, 0.5))
     .metric("unconverged_steps", run.summary.unconverged_solves as f64)
     .require(run.completed(), format!("run stopped: {}", run.status()))
     .require(run.summary.unconverged_solves == 0, "a step ended above the solver tolerance")

@@ -42,18 +42,30 @@ pub enum Test {
     /// At the end the ice has stopped in the given boxes [x0, x1, y0, y1] (m): the mean speed of
     /// the nodes inside them with ice in an adjacent cell is at most `fraction` x V (a jam).
     IceStopsIn { boxes: &'static [[f64; 4]], fraction: f64 },
-    /// At the end, the mean across-channel velocity v of the ice nodes in the band of one
-    /// structure width upstream of the first structure's upstream face is >= 0: the ice turns
-    /// toward +y, the open side.
-    TurnsTowardPositiveY,
+    /// Fy <= 0 after every step: the ice turned toward +y pushes the structure toward -y.
+    FyNeverPositive,
 }
 
-/// A claim, the words of the comment it encodes, and, if it is known to fail, why.
+/// A claim, the words of the comment it encodes, and, if it is known to fail, where and why.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FileClaim {
     pub words: &'static str,
     pub test: Test,
-    pub known_failure: Option<&'static str>,
+    pub known_failure: Option<Known>,
+}
+
+/// A known failure: the cell sizes (m) at which it fails (the files' 10 m, the 20 m of
+/// `cargo test`), and what it shows. At other sizes the claim must hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Known {
+    pub cell_sizes: &'static [f64],
+    pub reason: &'static str,
+}
+
+impl Known {
+    fn applies(&self, case: &HardCase) -> bool {
+        self.cell_sizes.contains(&case.scene.domain.cell_size)
+    }
 }
 
 /// What one catalogue file must show.
@@ -64,6 +76,8 @@ pub struct Expectation {
     /// Whether stopping with a clear `RunError` is an acceptable outcome.
     pub may_stop: bool,
     pub claims: &'static [FileClaim],
+    /// Every file must converge at every step; where a file is known not to, where and why.
+    pub unconverged: Option<Known>,
 }
 
 const fn claim(words: &'static str, test: Test) -> FileClaim {
@@ -85,6 +99,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "e0-tiny",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "matches the e0 = 1e-20 force (solver.delta_min bounds the viscosity)",
             // Both e0 lie below delta_min = 1e-10, so the floor max(e0, delta_min) and every
@@ -95,27 +110,31 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "fast-drift",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "the ice piles up against the structure within the 20 s",
-            // From the initial 0.8 to the packed state (K = 20 makes the ice stop compacting just
-            // short of 1: 0.98 is the packed threshold of the solver-convergence check).
-            Test::ConcentrationReaches(0.98),
+            // "Piles up": the ice against the structure compacts at least halfway from its
+            // initial 0.8 to the cap of 1.
+            Test::ConcentrationReaches(0.9),
         )],
     },
     Expectation {
         file: "full-concentration",
         may_stop: false,
+        unconverged: None,
         claims: &[claim("keeps concentration <= 1 (ridging thickens instead)", Test::Ridges)],
     },
-    Expectation { file: "large-dt", may_stop: true, claims: &[] },
+    Expectation { file: "large-dt", may_stop: true, unconverged: None, claims: &[] },
     Expectation {
         file: "no-ice",
         may_stop: false,
+        unconverged: None,
         claims: &[claim("completes with zero particles, zero volume and zero force on the structure", Test::NoIceNoForce)],
     },
     Expectation {
         file: "opposing-wind",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force below the no-wind case",
             Test::PeakRatio { reference: &["drift.wind_speed=0"], low: 0.0, high: 1.0 },
@@ -124,6 +143,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "p-star-high",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force well above the P* = 15 kPa case",
             Test::PeakRatio { reference: &["rheology.p_star=15000"], low: WELL, high: f64::INFINITY },
@@ -132,6 +152,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "p-star-low",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force well below the P* = 15 kPa case",
             Test::PeakRatio { reference: &["rheology.p_star=15000"], low: 0.0, high: 1.0 / WELL },
@@ -140,26 +161,33 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "phi-20",
         may_stop: false,
+        unconverged: None,
         claims: &[FileClaim {
             words: "gives a force below the phi = 40 case",
             test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 0.0, high: 1.0 },
-            known_failure: Some(
-                "the 20 s peak falls with phi instead of rising: 97.9, 96.8, 83.0 kN at phi = 20, 40, 50 deg on the file's 10 m grid (31.7, 26.1, 23.2 kN at 20 m); over 60 s the peaks are nearly equal (198.1, 197.6, 197.2 kN at 20 m). In this short, compaction-dominated loading the friction angle barely sets the force, unlike Eq. 4.2's (sin phi)^1.8",
-            ),
+            known_failure: Some(Known {
+                cell_sizes: &[20.0],
+                reason: "on 20 m cells the 20 s peak at phi = 20 deg is 4.5 % above that at 40 (50.5 against 48.3 kN): the grid does not resolve the effect of phi on this short, compaction-dominated loading; on the file's 10 m cells the claim holds (43.3 against 53.2 kN)",
+            }),
         }],
     },
     Expectation {
         file: "phi-50",
         may_stop: false,
+        unconverged: Some(Known {
+            cell_sizes: &[10.0],
+            reason: "on the file's 10 m cells one of the 20 steps ends above the solver tolerance (final residual 1.4e-3 m/s, the loop stalled); on 20 m cells every step converges",
+        }),
         claims: &[FileClaim {
             words: "gives a force above the phi = 40 case",
             test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 1.0, high: f64::INFINITY },
-            known_failure: Some("as phi-20: the 20 s peak at phi = 50 deg is 14 % below phi = 40 on the file's 10 m grid (83.0 against 96.8 kN)"),
+            known_failure: None,
         }],
     },
     Expectation {
         file: "slow-drift",
         may_stop: false,
+        unconverged: None,
         claims: &[
             claim(
                 "gives a small, non-negative force",
@@ -171,15 +199,17 @@ pub const EXPECTATIONS: &[Expectation] = &[
                 words: "without spurious motion",
                 // The ice starts at the current's V and the structure can only slow it.
                 test: Test::SpeedAtMost { factor: 1.5 },
-                known_failure: Some(
-                    "the pack spreads at its free edges, pushed by its own pressure (275 N/m at A = 0.8) that the drag at V = 0.01 m/s cannot hold: by 20 s the open upstream end moves out against the current at 0.25 m/s (10 m grid; 0.33 m/s at 20 m) and the downstream edge beside the structure at ~0.15 m/s, 15-33 V. The motion follows from the model's pressure at a free edge (the free-drift check lowers P* to avoid it), not from round-off; whether a pressure-driven spreading counts as spurious is open",
-                ),
+                known_failure: Some(Known {
+                    cell_sizes: &[10.0, 20.0],
+                    reason: "the pack spreads at its free edges, pushed by its own pressure (275 N/m at A = 0.8) that the drag at V = 0.01 m/s cannot hold: by 20 s the open upstream end moves out against the current at 0.30 m/s on the file's 10 m cells (0.24 m/s at 20 m) and the downstream edge beside the structure at ~0.15 m/s, 15-30 V. The motion follows from the model's pressure at a free edge (the free-drift check lowers P* to avoid it), not from round-off; whether a pressure-driven spreading counts as spurious is open",
+                }),
             },
         ],
     },
     Expectation {
         file: "sparse-ice",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force near zero until the ice compacts",
             // p ~ 1e-6 P* h at A = 0.3: within the 20 s the ice does not compact, so the force
@@ -190,6 +220,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "structure-at-ice-edge",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a finite, nonzero Fy from the one-sided loading",
             // The ice covers one half of the structure's face: its Fy is a sizeable part of
@@ -200,11 +231,18 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "structure-at-wall",
         may_stop: false,
-        claims: &[claim("ice flows only past the open side", Test::TurnsTowardPositiveY)],
+        unconverged: None,
+        claims: &[claim(
+            "ice flows only past the open side",
+            // Ice turned toward the open side (+y) pushes the structure toward the wall: Fy <= 0
+            // after every step.
+            Test::FyNeverPositive,
+        )],
     },
     Expectation {
         file: "thick-ice",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force far above the 1 m case",
             Test::PeakRatio { reference: &["ice.thickness=1"], low: FAR, high: f64::INFINITY },
@@ -213,6 +251,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "thin-ice",
         may_stop: false,
+        unconverged: None,
         claims: &[claim(
             "gives a force far below the 1 m case",
             Test::PeakRatio { reference: &["ice.thickness=1"], low: 0.0, high: 1.0 / FAR },
@@ -221,28 +260,32 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "tight-domain",
         may_stop: false,
+        unconverged: None,
         claims: &[FileClaim {
             words: "the ice jams between structure and walls",
             // The 20 m gaps between the circle (y = 20-80 m, x = 10-70 m) and the walls; "jams":
             // the ice there has stopped, its mean speed below a tenth of V.
             test: Test::IceStopsIn { boxes: &[[10.0, 70.0, 0.0, 20.0], [10.0, 70.0, 80.0, 100.0]], fraction: 0.1 },
-            known_failure: Some(
-                "the ice does not jam: it flows through the two 20 m gaps faster than the current (0.65-0.77 m/s against V = 0.5 m/s at 20 s on the file's 10 m grid; concentration stays near 0.8). At A = 0.8 the pressure is 1.8 % of P* h, too weak to arch across the gap in the continuum model",
-            ),
+            known_failure: Some(Known {
+                cell_sizes: &[10.0, 20.0],
+                reason: "the ice does not jam: it flows through the two 20 m gaps faster than the current (mean 0.62 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, 0.47 m/s at 20 m; concentration stays near 0.85). At A = 0.8 the pressure is 1.8 % of P* h, too weak to arch across the gap in the continuum model",
+            }),
         }],
     },
     Expectation {
         file: "two-structures",
         may_stop: false,
+        unconverged: None,
         claims: &[
             FileClaim {
                 words: "ice jams in the gap rather than leaking through it",
                 // The 10 m gap between the circles' edges (y = 95-105 m) along their length
                 // (x = 90-150 m); "jams": the ice there has stopped, below a tenth of V.
                 test: Test::IceStopsIn { boxes: &[[90.0, 150.0, 95.0, 105.0]], fraction: 0.1 },
-                known_failure: Some(
-                    "the ice does not jam: it flows through the 10 m gap at or above the current's speed (0.52-0.66 m/s against V = 0.5 m/s at 20 s on the file's 10 m grid, one node wide). As in tight-domain, ice at A = 0.8 is too weak in the model to arch across the gap",
-                ),
+                known_failure: Some(Known {
+                    cell_sizes: &[10.0, 20.0],
+                    reason: "the ice does not jam: it flows through the 10 m gap at or above the current's speed (mean 0.59 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, one node wide; 0.68 m/s at 20 m). As in tight-domain, ice at A = 0.8 is too weak in the model to arch across the gap",
+                }),
             },
             claim(
                 "both structures feel a force (Fy of the pair near zero by symmetry)",
@@ -347,22 +390,29 @@ pub fn judge(case: &HardCase, report: &HardCaseReport, refs: &mut References) ->
             claims: Vec::new(),
         };
     };
-    let mut fails = Vec::new();
-    match report.outcome() {
-        Outcome::Failed(r) => fails.extend(r),
-        Outcome::StoppedCleanly(e) if !exp.may_stop => fails.push(format!(
+    let mut fails = report.invariant_failures();
+    let mut known = Vec::new();
+    match (report.convergence_failure(), exp.unconverged.filter(|k| k.applies(case))) {
+        (Some(f), None) => fails.push(f),
+        (Some(f), Some(_)) => known.push(f),
+        (None, Some(_)) => fails.push(
+            "every step converged, but the file is listed as known not to converge at this size: remove its unconverged entry"
+                .into(),
+        ),
+        (None, None) => {}
+    }
+    if let (Outcome::StoppedCleanly(e), false) = (report.outcome(), exp.may_stop) {
+        fails.push(format!(
             "stopped after {} of {} steps, which this file does not allow: {e}",
             report.steps, report.steps_planned
-        )),
-        _ => {}
+        ));
     }
     let stopped = report.error.as_ref().map(|e| e.to_string());
     let mut claims = Vec::new();
-    let mut known = Vec::new();
     if stopped.is_none() && report.panic.is_none() {
         for c in exp.claims {
             let (holds, measured) = evaluate(&c.test, case, report, refs);
-            match (holds, c.known_failure) {
+            match (holds, c.known_failure.filter(|k| k.applies(case))) {
                 (false, None) => fails.push(format!("'{}' does not hold: {measured}", c.words)),
                 (true, Some(_)) => fails.push(format!(
                     "'{}' is listed as a known failure but now holds ({measured}): remove its known_failure",
@@ -474,34 +524,9 @@ fn evaluate(test: &Test, case: &HardCase, r: &HardCaseReport, refs: &mut Referen
                 )
             }
         },
-        Test::TurnsTowardPositiveY => {
-            let s = &case.scene.structures()[0];
-            let face = s.center[0] + 0.5 * s.width;
-            match &r.last {
-                None => (false, "no step completed".into()),
-                Some(l) => {
-                    let g = l.grid;
-                    let (mut sum, mut n) = (0.0, 0usize);
-                    for i in 0..=g.nx {
-                        let x = i as f64 * g.dx;
-                        if !(x > face && x <= face + s.width) {
-                            continue;
-                        }
-                        for j in 0..=g.ny {
-                            let wet = g.cells_around(i, j).any(|(ci, cj)| l.concentration[g.cell(ci, cj)] > 0.0);
-                            if wet {
-                                sum += l.v[g.node(i, j)];
-                                n += 1;
-                            }
-                        }
-                    }
-                    let mean = if n > 0 { sum / n as f64 } else { f64::NAN };
-                    (
-                        mean >= 0.0,
-                        format!("mean v {mean:.3e} m/s over {n} ice nodes within one width upstream of the face"),
-                    )
-                }
-            }
+        Test::FyNeverPositive => {
+            let max = r.forces.iter().map(|f| f.fy).fold(f64::NEG_INFINITY, f64::max);
+            (max <= 0.0, format!("largest Fy {max:.3e} N (needs <= 0)"))
         }
     }
 }

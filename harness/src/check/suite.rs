@@ -1,11 +1,11 @@
-//! All verification checks in one list, for `icepic verify` and the snapshot test.
+//! All verification checks in one list, for `icepic verify` and the snapshot test. The Kulluk
+//! is validation against field data, not verification: `icepic validate kulluk` runs it.
 
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
 };
-use crate::validation::kulluk;
 
 /// A check: its name and the function that runs it at a level.
 pub struct Check {
@@ -22,15 +22,16 @@ pub const CHECKS: &[Check] = &[
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
-    Check { name: "kulluk", run: kulluk::check },
 ];
 
-/// Run every check at `level`, calling `progress(name)` before each.
+/// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
+/// known failure ([`crate::check::known_failures`]) carries its reason as a note.
 pub fn run_all(level: Level, mut progress: impl FnMut(&str)) -> Vec<CheckResult> {
     let mut out = Vec::new();
     for c in CHECKS {
         progress(c.name);
         out.extend((c.run)(level));
     }
+    crate::check::known_failures::annotate(&mut out, level);
     out
 }

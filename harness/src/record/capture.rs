@@ -40,6 +40,7 @@ pub fn run_capturing(
             best = rec.force.fx;
             cap.peak = Some(FieldSnapshot::capture(sim, state));
         }
+        // For an adaptive run, the simulated time in units of time.dt, so that it ends at `steps`.
         progress(StepControl::progress(scene, state), steps);
         ControlFlow::Continue(())
     })
@@ -47,14 +48,17 @@ pub fn run_capturing(
     Ok((out, cap))
 }
 
-/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's; for an
-/// adaptive run, the first step whose time reaches the nearest multiple of `time.dt`) and
+/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
 /// capture its fields.
 pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
     let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
     let mut fields = None;
-    Simulation::run_with(scene, |sim, state, _| {
-        if StepControl::progress(scene, state) < steps {
+    // An adaptive scene reruns through its step control (the same steps as the run, which is
+    // deterministic) up to the first step ending within half a step of `t`.
+    let adaptive = scene.time.adaptive;
+    Simulation::run_with(scene, |sim, state, rec| {
+        let reached = if adaptive { state.time >= t - 0.5 * rec.diagnostics.dt } else { state.step >= steps };
+        if !reached {
             return ControlFlow::Continue(());
         }
         fields = Some(FieldSnapshot::capture(sim, state));

@@ -5,6 +5,7 @@
 
 use std::ops::ControlFlow;
 
+use icepic_solver::step_control::StepControl;
 use icepic_solver::{RunError, RunOutput, Scene, Simulation};
 
 use super::fields::FieldSnapshot;
@@ -39,14 +40,15 @@ pub fn run_capturing(
             best = rec.force.fx;
             cap.peak = Some(FieldSnapshot::capture(sim, state));
         }
-        progress(state.step, steps);
+        progress(StepControl::progress(scene, state), steps);
         ControlFlow::Continue(())
     })
     .map_err(|stopped| stopped.error)?;
     Ok((out, cap))
 }
 
-/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
+/// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's; for an
+/// adaptive run, the first step whose time reaches the nearest multiple of `time.dt`) and
 /// capture its fields.
 pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
     let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());

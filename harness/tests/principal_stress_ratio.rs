@@ -22,7 +22,8 @@ fn balanced() -> &'static CheckResult {
 
 #[test]
 fn passive_ratio_matches_the_printed_values() {
-    // Kp = 3.00, 3.69, 4.60, 5.83 at 30, 35, 40, 45 deg (printed to 0.005).
+    // Rankine's passive coefficient Kp = (1 + sin phi)/(1 - sin phi) = 3.00, 3.69, 4.60, 5.83 at
+    // 30, 35, 40, 45 deg, tabulated to two decimals (0.005).
     for (phi, kp) in [(30.0, 3.00), (35.0, 3.69), (40.0, 4.60), (45.0, 5.83)] {
         assert!((stress_ratio::passive_ratio(phi) - kp).abs() <= 0.005, "phi = {phi}");
     }

@@ -3,7 +3,8 @@
 //!
 //! Eq. 2.4-2.6 at a point: sigma = -p I + eta (2 e - tr(e) I) has principal stresses
 //! -p -+ eta |e1 - e2|, and with eta = p sin(phi)/|e1 - e2| they stand in the passive ratio
-//! Kp = (1 + sin phi)/(1 - sin phi) (3.00, 3.69, 4.60, 5.83 at 30, 35, 40, 45 deg).
+//! Kp = (1 + sin phi)/(1 - sin phi), Rankine's passive coefficient (3.00, 3.69, 4.60, 5.83 at
+//! 30, 35, 40, 45 deg).
 //!
 //! The discrete statement. The solver's nodal forces (`solver/src/stress_divergence.rs`) are the
 //! Q1 integral over each cell of that stress with bilinear velocities and one eta per cell:
@@ -56,8 +57,9 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 
 const CHECK: &str = "stress_ratio";
 
-/// A cell counts as plastic when its Delta exceeds the floor max(e0, delta_min) by this factor:
-/// below it eta is (nearly) the floor's and the cell is in the viscous regime of Eq. 2.7.
+/// A cell counts as plastic when Delta exceeds the floor max(e0, delta_min) by this factor: a
+/// decade above the floor, the cell's viscosity is eta = p sin(phi)/Delta of Eq. 2.6, not the
+/// floor's cap.
 pub const PLASTIC_MARGIN: f64 = 10.0;
 
 /// The round-off bound of one cell's deviation, in units of the double-precision epsilon times
@@ -69,7 +71,8 @@ pub const PLASTIC_MARGIN: f64 = 10.0;
 pub const ROUND_OFF_FACTOR: f64 = 16.0;
 
 /// The accuracy asked of the ratio where it is not a property of the converged state (the
-/// lagged census and the pointwise fractions): 1 %.
+/// lagged census and the pointwise fractions): 1 %, the ratio's difference between phi = 40
+/// and 41 deg being 5 %.
 pub const RATIO_TOLERANCE: f64 = 0.01;
 
 pub fn passive_ratio(phi_deg: f64) -> f64 {
@@ -508,7 +511,7 @@ pub fn balanced_vs_iterations(level: Level) -> CheckResult {
         &format!("99th percentile of |((p + R)/(p - R))/Kp - 1| at the cap k = {kmax}"),
         last_p99,
         Expected::AtMost { bound: RATIO_TOLERANCE },
-        "1 % on the ratio; near the fixed point the last iterate changes little, so eta lagged by it is nearly that of the final velocity",
+        "ratio within 1 % (a fifth of the change of Kp per degree of phi); near the fixed point the last iterate changes little, so eta lagged by it is nearly that of the final velocity",
     )
     .with_evidence(t)
     .with_rounding(Rounding::RoundOff)

@@ -111,7 +111,16 @@ pub fn decode(buf: &[u8]) -> Result<Recording, String> {
     if force.is_empty() {
         return Err(format!("no {FORCE_TOPIC} messages"));
     }
-    if force.len() != scene.steps() {
+    if scene.time.adaptive {
+        // An adaptive run's step count is known only at its end: it must reach the duration.
+        let last = force.last().and_then(|f| f["t"].as_f64()).unwrap_or(0.0);
+        if (last - scene.time.duration).abs() > 1e-9 * scene.time.duration {
+            return Err(format!(
+                "{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {} s (truncated?)",
+                scene.time.duration
+            ));
+        }
+    } else if force.len() != scene.steps() {
         return Err(format!(
             "{} {FORCE_TOPIC} messages, but the stored scene has {} steps (truncated?)",
             force.len(),

@@ -27,7 +27,19 @@ macro_rules! golden_tests {
     };
 }
 
-golden_tests!(circle, circle_10m, dense_fast, diamond, kulluk, octagon, rotated_square, square, two_structures, wind, zhang_hibler);
+golden_tests!(
+    circle,
+    circle_10m,
+    dense_fast,
+    diamond,
+    kulluk,
+    octagon,
+    rotated_square,
+    square,
+    two_structures,
+    wind,
+    zhang_hibler
+);
 
 #[test]
 fn every_golden_scene_has_a_test_and_a_readable_file() {

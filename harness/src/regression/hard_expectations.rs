@@ -165,10 +165,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
         claims: &[FileClaim {
             words: "gives a force below the phi = 40 case",
             test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 0.0, high: 1.0 },
-            known_failure: Some(Known {
-                cell_sizes: &[20.0],
-                reason: "on 20 m cells the 20 s peak at phi = 20 deg is 4.5 % above that at 40 (50.5 against 48.3 kN): the grid does not resolve the effect of phi on this short, compaction-dominated loading; on the file's 10 m cells the claim holds (43.3 against 53.2 kN)",
-            }),
+            known_failure: None,
         }],
     },
     Expectation {

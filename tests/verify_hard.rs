@@ -59,9 +59,10 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
         assert!(!row.contains("panicked"), "{row}");
         failed += usize::from(outcome.starts_with("KNOWN FAILURE") || outcome.starts_with("FAIL"));
     }
-    assert_eq!(failed, 1, "phi-20 alone fails (known): {stdout}");
+    // phi-20's known failure on 20 m cells holds since the shock viscosity: none fails.
+    assert_eq!(failed, 0, "every scene meets its documented outcome: {stdout}");
     assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(i32::from(failed > 0)), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Every way a scene file or a `--set` override can be wrong gets an error that names the key,
-//! the value given and what is allowed (issue #7). Scenes here are partial files: keys left out
+//! the value given and what is allowed. Scenes here are partial files: keys left out
 //! take the base-case defaults.
 
 use icepic_solver::scene::{MAX_NODES, MAX_PARTICLES};

@@ -3,8 +3,8 @@
 //! (`icepic_harness::regression::hard_expectations`); it exits 1 exactly when some scene failed
 //! (a known failure included), and never crashes. The scenes themselves are tested in
 //! harness/tests/hard_cases.rs; here a three-scene copy of the catalogue, reduced to a 20 m grid
-//! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, phi-20 is a
-//! known failure on 20 m cells (its force does not fall with phi there).
+//! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, slow-drift is a
+//! known failure (its pack spreads at the free edges faster than the drift).
 
 use std::process::Command;
 
@@ -32,7 +32,7 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
     let catalogue = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("verify_hard");
     let _ = std::fs::remove_dir_all(&catalogue);
     std::fs::create_dir_all(&catalogue).unwrap();
-    let names = ["no-ice", "phi-20", "thin-ice"];
+    let names = ["no-ice", "slow-drift", "thin-ice"];
     for name in names {
         std::fs::copy(
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hard").join(format!("{name}.toml")),
@@ -59,7 +59,7 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
         assert!(!row.contains("panicked"), "{row}");
         failed += usize::from(outcome.starts_with("KNOWN FAILURE") || outcome.starts_with("FAIL"));
     }
-    assert_eq!(failed, 1, "phi-20 alone fails (known): {stdout}");
+    assert_eq!(failed, 1, "slow-drift alone fails (known): {stdout}");
     assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
 }

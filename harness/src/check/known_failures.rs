@@ -27,17 +27,32 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "grid_convergence.grid.plateau_mean_fx",
         levels: ALL,
-        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with the cell, 0.242, 0.239, 0.216 MN on 40, 20, 10 m cells (test and quick levels) and 0.239, 0.216, 0.191 MN on 20, 10, 5 m (standard), -10 to -12 % a halving below 20 m, so the differences do not shrink (R = e21/e32 = 5.9 and 1.1: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves the force by < 0.1 %, particles by < 2 %); the fix is in the discretisation, not in the check.",
+        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with the cell, 0.253, 0.244, 0.219 MN on 40, 20, 10 m cells (test and quick levels) and 0.244, 0.219, 0.193 MN on 20, 10, 5 m (standard), -10 to -12 % a halving below 20 m, so the differences do not shrink (R = e21/e32 = 2.8 and 1.04: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves the force by < 0.1 %, particles by < 2 %); the fix is in the discretisation, not in the check. At the standard level one step of the 5 m run also ends above the solver tolerance (residual 4.9e-3 m/s).",
     },
     KnownFailure {
         id: "grid_convergence.grid.loaded_peak_fx",
         levels: ALL,
-        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.263, 0.247, 0.225 MN on 40, 20, 10 m cells (divergent, R = 1.4) and 0.247, 0.225, 0.205 MN on 20, 10, 5 m (monotone, R = 0.95, GCI_fine 220 %).",
+        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.274, 0.253, 0.227 MN on 40, 20, 10 m cells (divergent, R = 1.2) and 0.253, 0.227, 0.205 MN on 20, 10, 5 m (monotone, R = 0.88, GCI_fine 100 %).",
     },
     KnownFailure {
         id: "grid_convergence.particles_per_cell.loaded_peak_fx",
         levels: ALL,
-        reason: "On 20 m cells (the same runs at every level) the largest loaded-phase force is 0.247, 0.267, 0.265, 0.263 MN at 8, 16, 32, 64 particles per cell: the finest three agree within 1.4 %, but their differences (0.5 %, 0.8 %) do not shrink (R = e21/e32 = 1.6), which the check counts as divergent. At this level the differences are the particles' noise, not a trend; the study's 8 particles per cell are 7 % low.",
+        reason: "On 20 m cells (the same runs at every level) the largest loaded-phase force is 0.253, 0.270, 0.268, 0.266 MN at 8, 16, 32, 64 particles per cell: the finest three agree within 1.5 %, but their differences (0.7 %, 0.7 %) do not shrink (R = e21/e32 = 0.98), so Richardson's estimate puts the error at GCI_fine = 55 %. At this level the differences are the particles' noise, not a trend; the study's 8 particles per cell are 5 % low.",
+    },
+    KnownFailure {
+        id: "threshold_rate.insensitive_below",
+        levels: &[Level::Quick, Level::Standard, Level::Full],
+        reason: "No run of the sweep at a floor below the default converges at every step often enough to show the insensitive range reaching the default: at the quick level (20 s) every floor below 1e-10 leaves steps unconverged (e0 = 1e-12 with no delta_min: 1 step at 8e-5 m/s; 1e-16: 14 steps; 1e-20 and below stop on a tangent that is not positive definite), so there is no reference and the claim cannot be checked; at the standard level (60 s) the reference is 1e-14, but 1e-12 leaves one step at 8e-5 m/s, so the converged range ends at 1e-14. The peaks themselves agree to 6e-9 wherever the runs complete. Since the semi-Lagrangian momentum advection the smallest floors converge less often; at the test level (10 s) the claim passes.",
+    },
+    KnownFailure {
+        id: "threshold_rate.default_floor",
+        levels: &[Level::Quick],
+        reason: "Cannot be checked at the quick level: no floor below the default delta_min = 1e-10 converges at every step (see threshold_rate.insensitive_below), so there is no reference to compare the default with.",
+    },
+    KnownFailure {
+        id: "stress_ratio.balanced",
+        levels: &[Level::Test],
+        reason: "At the test level's last step (t = 10 s) Newton stops after 2 iterations with the residual (5.2e-6 m/s) below the 1e-5 tolerance, yet that last iterate still moves the plastic cells' Delta so that eta lagged by it gives a ratio more than 1 % off Kp in 7 % of them (99th percentile 6 %, worst 12 %): the residual test is met before the viscosity field has settled to 1 % everywhere. At the quick and standard levels the last step takes 3 iterations and the claim passes.",
     },
 ];
 

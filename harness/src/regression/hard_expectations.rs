@@ -165,19 +165,13 @@ pub const EXPECTATIONS: &[Expectation] = &[
         claims: &[FileClaim {
             words: "gives a force below the phi = 40 case",
             test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 0.0, high: 1.0 },
-            known_failure: Some(Known {
-                cell_sizes: &[20.0],
-                reason: "on 20 m cells the 20 s peak at phi = 20 deg is 4.5 % above that at 40 (50.5 against 48.3 kN): the grid does not resolve the effect of phi on this short, compaction-dominated loading; on the file's 10 m cells the claim holds (43.3 against 53.2 kN)",
-            }),
+            known_failure: None,
         }],
     },
     Expectation {
         file: "phi-50",
         may_stop: false,
-        unconverged: Some(Known {
-            cell_sizes: &[10.0],
-            reason: "on the file's 10 m cells one of the 20 steps ends above the solver tolerance (final residual 1.4e-3 m/s, the loop stalled); on 20 m cells every step converges",
-        }),
+        unconverged: None,
         claims: &[FileClaim {
             words: "gives a force above the phi = 40 case",
             test: Test::PeakRatio { reference: &["rheology.friction_angle_deg=40"], low: 1.0, high: f64::INFINITY },
@@ -187,7 +181,10 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "slow-drift",
         may_stop: false,
-        unconverged: None,
+        unconverged: Some(Known {
+            cell_sizes: &[10.0],
+            reason: "on the file's 10 m cells 2 of the 20 steps end above the solver tolerance (largest final residual 2.5e-2 m/s) since the semi-Lagrangian momentum advection; on 20 m cells every step converges",
+        }),
         claims: &[
             claim(
                 "gives a small, non-negative force",
@@ -231,7 +228,10 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "structure-at-wall",
         may_stop: false,
-        unconverged: None,
+        unconverged: Some(Known {
+            cell_sizes: &[10.0],
+            reason: "on the file's 10 m cells 1 of the 20 steps ends above the solver tolerance (final residual 1.8e-3 m/s) since the semi-Lagrangian momentum advection; on 20 m cells every step converges",
+        }),
         claims: &[claim(
             "ice flows only past the open side",
             // Ice turned toward the open side (+y) pushes the structure toward the wall: Fy <= 0

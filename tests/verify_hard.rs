@@ -61,7 +61,7 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
     }
     assert_eq!(failed, 1, "slow-drift alone fails (known): {stdout}");
     assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(i32::from(failed > 0)), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

@@ -1,7 +1,4 @@
-//! Check: the momentum solve converges, shown rather than asserted: viscous-plastic solvers are
-//! known to stop short of convergence where velocity gradients are sharp (Lemieux et al. 2010,
-//! J. Comput. Phys. 229), and a stopping test on the size of the last update can pass while
-//! rigid zones never move (`solver/src/linear/sor.rs`).
+//! Check: the momentum solve converges, shown rather than asserted.
 //!
 //! Claims, on the reduced base case of the level:
 //! - `every_step`: with the default settings every step's nonlinear loop ends below its
@@ -25,9 +22,7 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 use crate::force_metrics::{peak_fx, Peak};
 
 const CHECK: &str = "solver_convergence";
-/// The peak force has settled when stopping the hardest steps one iteration short changes it by
-/// less than 0.5 %: a tenth of the 5 % asked of the discretisation (checks/grid_convergence.rs,
-/// `GCI_BOUND`), so that the nonlinear iteration is not what limits the answer.
+/// The peak force is settled when one more iteration changes it by less than 0.5 %.
 pub const SETTLED: f64 = 0.005;
 
 fn budget_table(rows: &[BudgetRow], method: &str, setting: &str, t: &mut Table) {
@@ -107,7 +102,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "steps whose loop ended above the tolerance",
         default_run.summary.unconverged_solves as f64,
         Expected::AtMost { bound: 0.0 },
-        "every step must converge; a step that ends above its tolerance is counted (Summary::unconverged_solves), never silent",
+        "every step converged; a step at its limit is counted, never silent",
     )
     .metric("max_iterations", default_run.summary.max_pseudo_iterations as f64)
     .metric("mean_iterations", default_run.summary.mean_pseudo_iterations)
@@ -123,7 +118,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         "relative change of the peak between caps m - 1 and m, m the most iterations of a step",
         last.change,
         Expected::AtMost { bound: SETTLED },
-        "settled: less than 0.5 % between the caps m - 1 and m, a tenth of the 5 % asked of the discretisation",
+        "0.5 % on the peak force",
     )
     .with_rounding(Rounding::RoundOff)
     .with_evidence(t)

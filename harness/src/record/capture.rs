@@ -53,8 +53,12 @@ pub fn run_capturing(
 pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
     let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
     let mut fields = None;
-    Simulation::run_with(scene, |sim, state, _| {
-        if StepControl::progress(scene, state) < steps {
+    // An adaptive scene reruns through its step control (the same steps as the run, which is
+    // deterministic) up to the first step ending within half a step of `t`.
+    let adaptive = scene.time.adaptive;
+    Simulation::run_with(scene, |sim, state, rec| {
+        let reached = if adaptive { state.time >= t - 0.5 * rec.diagnostics.dt } else { state.step >= steps };
+        if !reached {
             return ControlFlow::Continue(());
         }
         fields = Some(FieldSnapshot::capture(sim, state));

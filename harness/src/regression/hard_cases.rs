@@ -1,5 +1,5 @@
-//! The hard-case catalogue (`scenes/hard/*.toml`, README "Hard cases"): run one scene step by
-//! step and classify what happened. A run passes when it completes with
+//! The hard-case catalogue (`scenes/hard/*.toml`): run one scene step by step and classify what
+//! happened. A run passes when it completes with
 //! - finite fields after every step (node velocities, pressure, viscosity, particle positions,
 //!   areas and volumes, the force sample),
 //! - ice volume conserved: |particle volume + outflow - initial| / initial <= [`VOLUME_TOLERANCE`]

@@ -2,7 +2,13 @@
 //!
 //! The rule is that of MOOSE's gold-file comparison (exodiff / CSVDiff): a value whose magnitude is below the
 //! field's `abs_zero` counts as zero; two zeros agree; otherwise the relative difference
-//! |a - b| / max(|a|, |b|) must not exceed `rel_err`. Beside pass/fail we report, as MITgcm's
+//! |a - b| / max(|a|, |b|) must not exceed `rel_err`. A field with a `relative_to` list is
+//! compared on its scale instead (exodiff's "combined" tolerance with the field's range as the
+//! absolute part): |a - b| / S, S = the largest magnitude of the listed fields over the golden
+//! history. The transverse force Fy uses this with S = max(|Fx|, |Fy|): in a symmetric scene Fy is
+//! round-off (1e-9 N) whose sample-relative difference means nothing, yet in a one-sided one
+//! (wind, structures off the centre line) it is a result that must be held to the force's
+//! accuracy. Beside pass/fail we report, as MITgcm's
 //! testreport does, the digits of agreement -log10(|a - b| / (0.5 (|a| + |b|))), the smallest over
 //! the history (16 when every sample is bit-identical).
 //!
@@ -16,12 +22,17 @@ use crate::record::Recording;
 
 /// Per-field tolerance, stored with every golden file (metadata `icepic.golden`, key
 /// `tolerances`).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tolerance {
     /// Values of smaller magnitude count as zero (in the field's unit).
     pub abs_zero: f64,
-    /// Largest allowed |a - b| / max(|a|, |b|).
+    /// Largest allowed |a - b| / max(|a|, |b|), or |a - b| / S with `relative_to`.
     pub rel_err: f64,
+    /// Fields whose largest magnitude over the golden history is the scale S of the relative
+    /// difference; empty: each sample's own magnitude. (Absent in goldens made before the field
+    /// existed, which compare sample by sample.)
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub relative_to: Vec<String>,
 }
 
 /// MOOSE's default relative tolerance for gold files (its `rel_err`, 5.5e-6).
@@ -42,7 +53,8 @@ pub const DEFAULT_REL_ERR: f64 = 5.5e-6;
 
 /// The fields compared, with their tolerances; `abs_zero` is one millionth or less of any
 /// physically meaningful value of the field:
-/// - forces (N): 1e-3 N, against structure forces of 1e4-1e6 N;
+/// - forces (N): 1e-3 N, against structure forces of 1e4-1e6 N; the transverse forces are
+///   compared on the scale of the force (module docs), so nothing is flushed;
 /// - stress next to the structure (N/m): 1e-6 N/m, against 1e3-1e4 N/m;
 /// - ice volume (m^3) and area (m^2): 1e-6, against 1e4-1e6;
 /// - concentration: 1e-12.
@@ -51,12 +63,17 @@ pub const DEFAULT_REL_ERR: f64 = 5.5e-6;
 /// the file (for plotting and for solver work) but are not results: the counts change whenever
 /// the solver's stopping rule does, which the forces already reveal when it matters.
 pub fn default_tolerances() -> BTreeMap<String, Tolerance> {
-    let tol = |abs_zero| Tolerance { abs_zero, rel_err: DEFAULT_REL_ERR };
+    let tol = |abs_zero| Tolerance { abs_zero, rel_err: DEFAULT_REL_ERR, relative_to: Vec::new() };
+    let on_scale_of = |fields: [&str; 2]| Tolerance {
+        abs_zero: 0.0,
+        rel_err: DEFAULT_REL_ERR,
+        relative_to: fields.map(String::from).to_vec(),
+    };
     [
         ("force.fx", tol(1e-3)),
-        ("force.fy", tol(1e-3)),
+        ("force.fy", on_scale_of(["force.fx", "force.fy"])),
         ("force.fx_line", tol(1e-3)),
-        ("force.fy_line", tol(1e-3)),
+        ("force.fy_line", on_scale_of(["force.fx_line", "force.fy_line"])),
         ("force.max_stress", tol(1e-6)),
         ("diagnostics.particle_volume", tol(1e-6)),
         ("diagnostics.particle_area", tol(1e-6)),
@@ -100,14 +117,15 @@ pub fn digits_of_agreement(a: f64, b: f64) -> f64 {
     (-((a - b).abs() / scale).log10()).clamp(-99.0, EXACT_DIGITS)
 }
 
-/// The MOOSE relative difference after flushing values below `abs_zero` to zero.
-pub fn relative_difference(a: f64, b: f64, abs_zero: f64) -> f64 {
+/// The MOOSE relative difference after flushing values below `abs_zero` to zero: over
+/// max(|a|, |b|), or over `scale` when one is given (a field with `relative_to`).
+pub fn relative_difference(a: f64, b: f64, abs_zero: f64, scale: Option<f64>) -> f64 {
     let flush = |x: f64| if x.abs() < abs_zero { 0.0 } else { x };
     let (a, b) = (flush(a), flush(b));
     if a == b {
         0.0
     } else {
-        (a - b).abs() / a.abs().max(b.abs())
+        (a - b).abs() / scale.unwrap_or(a.abs().max(b.abs()))
     }
 }
 
@@ -221,28 +239,59 @@ pub fn compare_with(
         return c;
     }
     for (field, tol) in tolerances {
-        c.fields.push(compare_field(field, *tol, &gt, golden.series(field), fresh.series(field)));
+        let scale = match scale_of(golden, &tol.relative_to) {
+            Ok(scale) => scale,
+            Err(e) => {
+                c.fields.push(FieldReport::not_compared(field, tol, format!("golden: {e}")));
+                continue;
+            }
+        };
+        c.fields.push(compare_field(field, tol, scale, &gt, golden.series(field), fresh.series(field)));
     }
     c
 }
 
+/// The scale S of a `relative_to` list: the largest magnitude of those fields over the golden
+/// history (`None` for an empty list). A scale of zero (no force at any time) compares exactly.
+fn scale_of(golden: &Recording, fields: &[String]) -> Result<Option<f64>, String> {
+    if fields.is_empty() {
+        return Ok(None);
+    }
+    let mut scale = 0.0_f64;
+    for field in fields {
+        scale = golden.series(field)?.iter().fold(scale, |m, x| m.max(x.abs()));
+    }
+    Ok(Some(scale))
+}
+
+impl FieldReport {
+    fn new(field: &str, tolerance: &Tolerance) -> Self {
+        FieldReport {
+            field: field.to_string(),
+            tolerance: tolerance.clone(),
+            failures: 0,
+            first_failure: None,
+            worst: None,
+            min_digits: EXACT_DIGITS,
+            identical: true,
+            error: None,
+        }
+    }
+
+    fn not_compared(field: &str, tolerance: &Tolerance, error: String) -> Self {
+        FieldReport { error: Some(error), ..FieldReport::new(field, tolerance) }
+    }
+}
+
 fn compare_field(
     field: &str,
-    tolerance: Tolerance,
+    tolerance: &Tolerance,
+    scale: Option<f64>,
     t: &[f64],
     golden: Result<Vec<f64>, String>,
     fresh: Result<Vec<f64>, String>,
 ) -> FieldReport {
-    let mut r = FieldReport {
-        field: field.to_string(),
-        tolerance,
-        failures: 0,
-        first_failure: None,
-        worst: None,
-        min_digits: EXACT_DIGITS,
-        identical: true,
-        error: None,
-    };
+    let mut r = FieldReport::new(field, tolerance);
     let (golden, fresh) = match (golden, fresh) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) => {
@@ -256,7 +305,7 @@ fn compare_field(
     };
     for ((&t, &a), &b) in t.iter().zip(&golden).zip(&fresh) {
         r.identical &= a.to_bits() == b.to_bits();
-        let rel = relative_difference(a, b, tolerance.abs_zero);
+        let rel = relative_difference(a, b, tolerance.abs_zero, scale);
         let digits = if rel == 0.0 { EXACT_DIGITS } else { digits_of_agreement(a, b) };
         r.min_digits = r.min_digits.min(digits);
         let sample = Sample { t, golden: a, fresh: b, rel };
@@ -353,10 +402,12 @@ impl fmt::Display for Comparison {
                 Some(w) => (format!("{:.2e}", w.rel), g(w.golden), g(w.fresh), format!("{}", w.t)),
                 None => ("-".into(), "-".into(), "-".into(), "-".into()),
             };
+            let name =
+                if r.tolerance.relative_to.is_empty() { r.field.clone() } else { format!("{} (force scale)", r.field) };
             writeln!(
                 f,
                 "  {:<30} {:<4} {:>9.1e} {:>10} {:>9} {:>14} {:>14} {:>9} {:>7.1}",
-                r.field, status, r.tolerance.rel_err, first, rel, gv, fv, at, r.min_digits
+                name, status, r.tolerance.rel_err, first, rel, gv, fv, at, r.min_digits
             )?;
         }
         if !self.passed() {
@@ -378,14 +429,38 @@ mod tests {
 
     #[test]
     fn values_below_abs_zero_count_as_zero() {
-        assert_eq!(relative_difference(1e-12, -3e-11, 1e-10), 0.0);
-        assert_eq!(relative_difference(0.0, 2e-10, 1e-10), 1.0);
+        assert_eq!(relative_difference(1e-12, -3e-11, 1e-10, None), 0.0);
+        assert_eq!(relative_difference(0.0, 2e-10, 1e-10, None), 1.0);
     }
 
     #[test]
     fn relative_difference_is_against_the_larger_magnitude() {
-        assert_eq!(relative_difference(100.0, 99.0, 0.0), 0.01);
-        assert_eq!(relative_difference(-99.0, -100.0, 0.0), 0.01);
+        assert_eq!(relative_difference(100.0, 99.0, 0.0, None), 0.01);
+        assert_eq!(relative_difference(-99.0, -100.0, 0.0, None), 0.01);
+    }
+
+    #[test]
+    fn a_field_on_the_force_scale_is_compared_against_that_scale() {
+        // Round-off in a symmetric scene's Fy passes against a 1e5 N force...
+        assert!(relative_difference(1e-9, -2e-9, 0.0, Some(1e5)) < 1e-13);
+        // ...while a 1 N change of a 100 N Fy fails on a 1e5 N scale only above 1e-5.
+        assert_eq!(relative_difference(100.0, 101.0, 0.0, Some(1e5)), 1e-5);
+        assert!(relative_difference(100.0, 101.0, 0.0, Some(1e5)) > DEFAULT_REL_ERR);
+    }
+
+    #[test]
+    fn the_transverse_forces_are_compared_on_the_force_scale_and_nothing_else_is() {
+        let t = default_tolerances();
+        assert_eq!(t["force.fy"].relative_to, ["force.fx", "force.fy"]);
+        assert_eq!(t["force.fy_line"].relative_to, ["force.fx_line", "force.fy_line"]);
+        assert_eq!(t["force.fy"].abs_zero, 0.0, "nothing is flushed to zero");
+        assert!(t.iter().filter(|(k, _)| !k.starts_with("force.fy")).all(|(_, v)| v.relative_to.is_empty()));
+    }
+
+    #[test]
+    fn tolerances_stored_before_the_force_scale_still_parse_as_sample_relative() {
+        let old: Tolerance = serde_json::from_str(r#"{"abs_zero": 0.001, "rel_err": 5.5e-6}"#).unwrap();
+        assert!(old.relative_to.is_empty());
     }
 
     #[test]

@@ -13,6 +13,11 @@ pub struct VerifyArgs {
     /// Add the 2.5 m grid to the grid-convergence study (slow).
     #[arg(long)]
     pub full: bool,
+    /// Run only this check (repeatable), by the names `icepic verify` prints: mass_conservation,
+    /// free_drift, stress_ratio, mirror_symmetry, solver_convergence, threshold_rate, jam,
+    /// grid_convergence.
+    #[arg(long = "check", value_name = "NAME", value_parser = check_name, conflicts_with = "hard")]
+    pub check: Vec<String>,
     /// Print one JSON object with every result and its evidence to stdout.
     #[arg(long)]
     pub json: bool,
@@ -28,6 +33,15 @@ pub struct VerifyArgs {
     /// With --hard: override a key in every scene, e.g. --set domain.cell_size=20 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", requires = "hard")]
     pub set: Vec<String>,
+}
+
+fn check_name(name: &str) -> Result<String, String> {
+    let names: Vec<&str> = icepic_harness::check::suite::CHECKS.iter().map(|c| c.name).collect();
+    if names.contains(&name) {
+        Ok(name.to_string())
+    } else {
+        Err(format!("no check '{name}'; the checks are {}", names.join(", ")))
+    }
 }
 
 #[derive(serde::Serialize)]
@@ -50,7 +64,7 @@ pub fn run(args: VerifyArgs) -> i32 {
         Level::Standard
     };
     let clock = std::time::Instant::now();
-    let results = icepic_harness::check::suite::run_all(level, |name| {
+    let results = icepic_harness::check::suite::run_selected(level, &args.check, |name| {
         eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs())
     });
     let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();

@@ -1,4 +1,4 @@
-//! The one-dimensional jam against its exact solution (harness/src/jam.rs): the run at 20 m
+//! The one-dimensional jam against its exact solution (harness/src/checks/jam.rs): the run at 20 m
 //! cells, 20 particles per cell, dt = 1 s, 50 s, compared over 10-50 s.
 
 use icepic_harness::checks::jam::{compare, JamComparison, JamParameters, JamResolution};
@@ -38,4 +38,17 @@ fn jam_without_shock_viscosity_over_compacts_and_falls_short() {
     assert!(c.jam_concentration - c.model_jam_concentration >= 0.015, "A {:.4}", c.jam_concentration);
     assert!(c.force_error() <= -0.05, "force error {:.3}", c.force_error());
     assert!(c.ringing >= 0.10, "ringing {:.3}", c.ringing);
+}
+
+#[test]
+fn jam_claims_of_icepic_verify_pass_at_the_test_level_and_fail_only_where_known() {
+    use icepic_harness::check::known_failures::audit;
+    use icepic_harness::check::runner::Level;
+    use icepic_harness::checks::jam_verification;
+    let results = jam_verification::check(Level::Test);
+    // The paper's set on 20 m cells: wall force, arrested concentration, front speed.
+    assert_eq!(results.len(), 3, "{results:?}");
+    if let Err(problems) = audit(&results, Level::Test) {
+        panic!("{}", problems.join("\n"));
+    }
 }

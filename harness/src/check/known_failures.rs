@@ -25,6 +25,46 @@ const ALL: &[Level] = &[Level::Test, Level::Quick, Level::Standard, Level::Full]
 /// grid_convergence test` (and `standard`).
 pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
+        id: "jam.fast.wall_force",
+        levels: &[Level::Quick, Level::Standard, Level::Full],
+        reason: "At V = 1 m/s the jam's wall force is 4.7, 3.7, 4.2 % below the model's exact jam on 20, 10, 5 m cells (grid-converged: GCI_fine 0.4 %), so the gap is the scheme's, not the grid's. The arrested ice is 0.005-0.010 denser than A1, so by the area balance U_s = A0 w / (A1 - A0) the front runs 5 % slower (5.72 against 6.03 m/s) and the momentum flux rho_i h A0 w (w + U_s) it destroys, most of the front stress at this speed, is 4 % smaller. The over-compaction at the front that the shock viscosity reduced (from +0.04) is not gone; its cause is open.",
+    },
+    KnownFailure {
+        id: "jam.fast.jam_concentration",
+        levels: &[Level::Standard, Level::Full],
+        reason: "At V = 1 m/s on 5 m cells the arrested ice is 0.0100 denser than the model's A1 (0.9298 against 0.9198; 0.0049 at 20 m, 0.0072 at 10 m): the over-compaction behind jam.fast.wall_force, growing with refinement as the front sharpens.",
+    },
+    KnownFailure {
+        id: "jam.loose.wall_force",
+        levels: &[Level::Quick, Level::Standard, Level::Full],
+        reason: "At A0 = 0.7 the jam's wall force is 13.6, 5.2, 4.1 % below the model's exact jam on 20, 10, 5 m cells (monotone, GCI_fine 0.2 %: converging to about 4 % low), while the arrested concentration (+0.003) and the front speed (-2 %) are close: the deficit is in the stress carried to the wall by arrested ice at rest, which in this rheology may sit anywhere between (1 - sin phi) p and (1 + sin phi) p; not yet explained.",
+    },
+    KnownFailure {
+        id: "jam.slow.wall_force",
+        levels: &[Level::Full],
+        reason: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.2 % above the model's exact jam on 20, 10, 5 m cells (oscillatory; GCI_fine 0.5 %): the shock viscosity's stress at the front is a larger share of the small front stress at this speed; without it the over-compaction and the force error nearly cancel here.",
+    },
+    KnownFailure {
+        id: "jam.dense.wall_force",
+        levels: &[Level::Full],
+        reason: "At A0 = 0.85 the incoming ice's yield stress (1 + sin phi) p(A0) is 45 % of the front stress, so the strip decelerates strongly and the jam is far from the textbook one; the force is 9.6, 6.4, 3.8 % above the model's jam on 20, 10, 5 m cells (monotone but not in the asymptotic range, GCI_fine 6.7 %), the arrested ice 0.019 denser and the front 28 % slower than the model's: the rigid-block model of the incoming strip (jam.rs, ModelJam) does not hold when the strip itself yields.",
+    },
+    KnownFailure {
+        id: "jam.dense.jam_concentration",
+        levels: &[Level::Full],
+        reason: "See jam.dense.wall_force: at A0 = 0.85 the arrested ice is 0.019 denser than the model's A1 on 5 m cells.",
+    },
+    KnownFailure {
+        id: "jam.dense.wall_force_gci",
+        levels: &[Level::Full],
+        reason: "See jam.dense.wall_force: 9.6, 6.4, 3.8 % above on 20, 10, 5 m cells, monotone but not yet asymptotic (GCI_fine 6.7 %).",
+    },
+    KnownFailure {
+        id: "jam.paper.steady_force",
+        levels: &[Level::Standard, Level::Full],
+        reason: "After the whole strip is arrested (t* = 72 s) the wall force passes the relaxed steady value (0.1175 MN) at 240 s and goes on falling: 0.113-0.115 MN over 260-300 s (mean 3.3 % low), so the ice at rest holds less than the least stress the rheology allows it at rest, (1 - sin phi) p, integrated over the relaxed length. Either the ice is not at rest (drifting back under the pressure at the free upstream end) or the relaxed profile of jam.rs is not the model's; not yet measured.",
+    },
+    KnownFailure {
         id: "grid_convergence.grid.plateau_mean_fx",
         levels: ALL,
         reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with the cell, 0.253, 0.244, 0.219 MN on 40, 20, 10 m cells (test and quick levels) and 0.244, 0.219, 0.193 MN on 20, 10, 5 m (standard), -10 to -12 % a halving below 20 m, so the differences do not shrink (R = e21/e32 = 2.8 and 1.04: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves the force by < 0.1 %, particles by < 2 %); the fix is in the discretisation, not in the check. At the standard level one step of the 5 m run also ends above the solver tolerance (residual 4.9e-3 m/s).",

@@ -4,7 +4,7 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
+    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -21,14 +21,20 @@ pub const CHECKS: &[Check] = &[
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
+    Check { name: "jam", run: jam_verification::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
 
 /// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
 /// known failure ([`crate::check::known_failures`]) carries its reason as a note.
-pub fn run_all(level: Level, mut progress: impl FnMut(&str)) -> Vec<CheckResult> {
+pub fn run_all(level: Level, progress: impl FnMut(&str)) -> Vec<CheckResult> {
+    run_selected(level, &[], progress)
+}
+
+/// As [`run_all`], for the checks named in `only` (all of them when it is empty).
+pub fn run_selected(level: Level, only: &[String], mut progress: impl FnMut(&str)) -> Vec<CheckResult> {
     let mut out = Vec::new();
-    for c in CHECKS {
+    for c in CHECKS.iter().filter(|c| only.is_empty() || only.iter().any(|o| o == c.name)) {
         progress(c.name);
         out.extend((c.run)(level));
     }

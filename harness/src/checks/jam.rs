@@ -568,9 +568,15 @@ pub fn compare(
         ControlFlow::Continue(())
     });
     let error = run.err().map(|stopped| stopped.error.to_string());
-    let inside: Vec<&JamSample> = samples.iter().filter(|q| q.t >= window.0 && q.t <= window.1).collect();
-    let count = inside.len().max(1) as f64;
-    let mean = |f: &dyn Fn(&JamSample) -> f64| inside.iter().map(|q| f(q)).sum::<f64>() / count;
+    // Means over the window weighted by each step's length (steps differ with time.adaptive):
+    // sample k stands for the step that ended at its time.
+    let step_ends: Vec<(f64, &JamSample)> =
+        samples.iter().scan(0.0, |start, q| Some((q.t - std::mem::replace(start, q.t), q))).collect();
+    let inside: Vec<(f64, &JamSample)> =
+        step_ends.into_iter().filter(|(_, q)| q.t >= window.0 && q.t <= window.1).collect();
+    let total = inside.iter().map(|(w, _)| w).sum::<f64>();
+    let mean = |f: &dyn Fn(&JamSample) -> f64| inside.iter().map(|(w, q)| w * f(q)).sum::<f64>() / total;
+    let inside: Vec<&JamSample> = inside.iter().map(|(_, q)| *q).collect();
     let mean_force = mean(&|q| q.fx);
     let mean_exact_force = mean(&|q| exact.wall_force(q.t));
     let mean_model_force = mean(&|q| model.wall_force(q.t));

@@ -1,10 +1,11 @@
 //! The verification checks, one file each; [`crate::check::suite`] lists them in the order
-//! `icepic verify` runs them. Beside them, [`jam`]: the one-dimensional ice jam, an exact
-//! solution of the model compared with a run (`harness/tests/jam.rs`).
+//! `icepic verify` runs them. [`jam`] is the one-dimensional ice jam, an exact solution of the
+//! model and its comparison with a run; [`jam_verification`] makes the claims of it.
 
 pub mod free_drift;
 pub mod grid_convergence;
 pub mod jam;
+pub mod jam_verification;
 pub mod mass_conservation;
 pub mod mirror_symmetry;
 pub mod solver_convergence;

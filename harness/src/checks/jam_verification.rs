@@ -1,0 +1,250 @@
+//! The one-dimensional jam as verification claims: runs of [`super::jam::scene`] compared with
+//! the model's exact jam ([`super::jam::ModelJam`]) for several parameter sets, on up to three
+//! grids with the GCI (Roache's three-grid procedure, [`crate::check::gci`]).
+//!
+//! Claims per parameter set, on the finest grid of the level:
+//! - `jam.<set>.wall_force`: the mean wall force over the window (10-50 s: the front is running,
+//!   before it meets the strip's upstream end in every set) within 2 % of the model's jam. 2 %
+//!   is the accuracy a design force needs and is four to eight times what the exact solution
+//!   leaves out (the consolidation behind the front and the drag on the masked half cell, each
+//!   under 0.5 % of F: module docs of [`super::jam`]).
+//! - `jam.<set>.jam_concentration`: the arrested concentration within 0.01 of the model's A1:
+//!   the consolidation behind the front, left out of the exact solution, raises A toward the
+//!   wall by up to ln(1 + tau L / sigma_1) / K = 0.010 for the paper's values.
+//! - `jam.<set>.front_speed`: the front's speed (least-squares over the window) against the
+//!   model's. The area balance U_s = A0 w / (A1 - A0) makes the speed as sensitive to the
+//!   arrested concentration as 1 / (A1 - A0) (13 for the paper's values), so the consolidation
+//!   that the concentration's tolerance admits, 0.01, admits a relative error of
+//!   0.01 / (A1 - A0) in the speed (13 % for the paper's values, 7 % for the loose ice): that
+//!   is the bound, per set.
+//! - `jam.<set>.wall_force_gci` (three grids only): GCI_fine of the mean wall force <= 5 %, the
+//!   bound the project asks of the base case.
+//!
+//! And for the paper's set, `jam.paper.steady_force`: after the front has met the upstream end
+//! (t* = 72 s) the ice comes to rest and the wall force tends to the drag on all the ice at rest
+//! in its relaxed state (0.1175 MN); the mean over the last 40 s of a 300 s run within 3 % of it
+//! (the relaxation is drag-limited and still running at 300 s: measured 1.3 % above at 250 s).
+//!
+//! The runs use the adaptive step (`time.adaptive = true`, dt = 1 s at most): on 5 m cells the
+//! paper's set stops at t = 14 s with a fixed 1 s step (momentum solve diverged in the arrested
+//! ice); adaptive it runs through (+0.1 % against +0.7 % with a fixed 0.5 s step). Means over
+//! the window are weighted by each step's length.
+//!
+//! Sizes (20 particles per cell, dt = 1 s): test, the paper's set on 20 m cells; quick, the
+//! three sets on 20 m; standard, the three sets on 20, 10 and 5 m (with the GCI) and the steady
+//! run on 20 m; full, as standard plus three more sets (thin, slow, dense).
+
+use crate::check::gci::gci;
+use crate::check::runner::Level;
+use crate::check::{Cell, CheckResult, Expected, Table};
+use crate::checks::jam::{compare, JamComparison, JamParameters, JamResolution};
+
+const CHECK: &str = "jam";
+
+/// The window of the running front (s).
+const WINDOW: (f64, f64) = (10.0, 50.0);
+/// Length of a window run (s).
+const DURATION: f64 = 50.0;
+/// The steady-state run: its length and the window at its end (s).
+const STEADY_DURATION: f64 = 300.0;
+const STEADY_WINDOW: (f64, f64) = (260.0, 300.0);
+
+const FORCE_TOLERANCE: f64 = 0.02;
+const CONCENTRATION_TOLERANCE: f64 = 0.01;
+const GCI_BOUND: f64 = 0.05;
+const STEADY_TOLERANCE: f64 = 0.03;
+
+/// A named parameter set: the paper's values with one changed.
+pub struct ParameterSet {
+    pub name: &'static str,
+    pub words: &'static str,
+    pub parameters: JamParameters,
+}
+
+/// The parameter sets of a level: the paper's, thick (h = 2 m), fast (V = 1 m/s) and loose
+/// (A0 = 0.7); at the full level also thin (h = 0.5 m), slow (V = 0.25 m/s) and dense
+/// (A0 = 0.85).
+pub fn parameter_sets(level: Level) -> Vec<ParameterSet> {
+    let paper = JamParameters::paper();
+    let set = |name, words, parameters| ParameterSet { name, words, parameters };
+    let mut sets = vec![set("paper", "the paper's ice (h 1 m, V 0.5 m/s, A0 0.8)", paper)];
+    if level == Level::Test {
+        return sets;
+    }
+    sets.push(set("thick", "thick ice (h 2 m)", JamParameters { thickness: 2.0, ..paper }));
+    sets.push(set("fast", "a fast current (V 1 m/s)", JamParameters { speed: 1.0, ..paper }));
+    sets.push(set("loose", "loose ice (A0 0.7)", JamParameters { concentration: 0.7, ..paper }));
+    if level == Level::Full {
+        sets.push(set("thin", "thin ice (h 0.5 m)", JamParameters { thickness: 0.5, ..paper }));
+        sets.push(set("slow", "a slow current (V 0.25 m/s)", JamParameters { speed: 0.25, ..paper }));
+        sets.push(set("dense", "dense ice (A0 0.85)", JamParameters { concentration: 0.85, ..paper }));
+    }
+    sets
+}
+
+/// The cell sizes of a level, finest last (m).
+pub fn cell_sizes(level: Level) -> &'static [f64] {
+    match level {
+        Level::Test | Level::Quick => &[20.0],
+        Level::Standard | Level::Full => &[20.0, 10.0, 5.0],
+    }
+}
+
+fn resolution(cell_size: f64, duration: f64) -> JamResolution {
+    JamResolution { cell_size, particles_per_cell: 20.0, dt: 1.0, duration }
+}
+
+fn run(p: &JamParameters, cell_size: f64, duration: f64, window: (f64, f64)) -> Result<JamComparison, String> {
+    compare(p, &resolution(cell_size, duration), &["time.adaptive=true"], window).map_err(|e| e.to_string())
+}
+
+pub fn check(level: Level) -> Vec<CheckResult> {
+    let mut out = Vec::new();
+    for set in parameter_sets(level) {
+        out.extend(check_set(&set, cell_sizes(level)));
+    }
+    if matches!(level, Level::Standard | Level::Full) {
+        out.push(steady_claim());
+    }
+    out
+}
+
+fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
+    let id = |claim: &str| format!("{CHECK}.{}.{claim}", set.name);
+    let runs: Vec<(f64, Result<JamComparison, String>)> =
+        cells.iter().map(|&dx| (dx, run(&set.parameters, dx, DURATION, WINDOW))).collect();
+    let mut table = Table::new(&[
+        "cell_m",
+        "mean_fx_mn",
+        "model_mn",
+        "force_error",
+        "jam_a",
+        "model_a1",
+        "front_m_s",
+        "model_front_m_s",
+        "ringing",
+        "stopped",
+    ]);
+    for (dx, r) in &runs {
+        match r {
+            Ok(c) => table.push(vec![
+                (*dx).into(),
+                (c.mean_force / 1e6).into(),
+                (c.mean_model_force / 1e6).into(),
+                c.force_error().into(),
+                c.jam_concentration.into(),
+                c.model_jam_concentration.into(),
+                c.front_speed.into(),
+                c.model_front_speed.into(),
+                c.ringing.into(),
+                c.error.clone().unwrap_or_default().into(),
+            ]),
+            Err(e) => {
+                let mut row: Vec<Cell> = vec![(*dx).into()];
+                row.extend(std::iter::repeat_with(|| f64::NAN.into()).take(8));
+                row.push(e.clone().into());
+                table.push(row);
+            }
+        }
+    }
+    let (dx, finest) = runs.last().expect("a level has a cell size");
+    let (ok, why, c) = match finest {
+        Ok(c) => (c.error.is_none(), format!("the {dx} m run stopped: {}", c.error.clone().unwrap_or_default()), Some(c)),
+        Err(e) => (false, format!("no exact jam: {e}"), None),
+    };
+    let value = |f: &dyn Fn(&JamComparison) -> f64| c.map_or(f64::NAN, f);
+    let front_tolerance = value(&|c| CONCENTRATION_TOLERANCE / (c.model_jam_concentration - set.parameters.concentration));
+    let on = format!("{dx} m cells, 20 particles per cell, dt 1 s, mean over {}-{} s", WINDOW.0, WINDOW.1);
+    let mut out = vec![
+        CheckResult::new(
+            CHECK,
+            &id("wall_force"),
+            &format!("For {}, the wall force of the jam matches the model's exact jam.", set.words),
+            &format!("|mean Fx / exact - 1| ({on})"),
+            value(&|c| c.force_error().abs()),
+            Expected::AtMost { bound: FORCE_TOLERANCE },
+            "2 %: four to eight times what the exact solution leaves out (consolidation, masked half cell)",
+        )
+        .with_evidence(table.clone())
+        .metric("mean_fx_n", value(&|c| c.mean_force))
+        .metric("model_fx_n", value(&|c| c.mean_model_force))
+        .metric("ringing", value(&|c| c.ringing))
+        .require(ok, why.clone()),
+        CheckResult::new(
+            CHECK,
+            &id("jam_concentration"),
+            &format!("For {}, the ice arrested behind the front has the model's jam concentration A1.", set.words),
+            &format!("|A arrested - A1| ({on})"),
+            value(&|c| (c.jam_concentration - c.model_jam_concentration).abs()),
+            Expected::AtMost { bound: CONCENTRATION_TOLERANCE },
+            "0.01: the consolidation behind the front (left out of the exact solution) adds up to ln(1 + tau L / sigma_1) / K",
+        )
+        .with_evidence(table.clone())
+        .require(ok, why.clone()),
+        CheckResult::new(
+            CHECK,
+            &id("front_speed"),
+            &format!("For {}, the compaction front runs up the strip at the model's speed U_s.", set.words),
+            &format!("|U front / U_s - 1| ({on})"),
+            value(&|c| (c.front_speed / c.model_front_speed - 1.0).abs()),
+            Expected::AtMost { bound: front_tolerance },
+            "0.01 / (A1 - A0): the concentration's tolerance carried through the area balance U_s = A0 w / (A1 - A0)",
+        )
+        .with_evidence(table.clone())
+        .require(ok, why),
+    ];
+    if runs.len() == 3 {
+        let forces: Vec<f64> =
+            runs.iter().map(|(_, r)| r.as_ref().ok().filter(|c| c.error.is_none()).map_or(f64::NAN, |c| c.mean_force)).collect();
+        let all = forces.iter().all(|f| f.is_finite());
+        // Finest first, as gci() takes them.
+        let g = gci([cells[2], cells[1], cells[0]], [forces[2], forces[1], forces[0]]);
+        out.push(
+            CheckResult::new(
+                CHECK,
+                &id("wall_force_gci"),
+                &format!("For {}, the jam's wall force is grid-converged.", set.words),
+                &format!("GCI_fine of the mean Fx over {}-{} s on {:?} m cells", WINDOW.0, WINDOW.1, cells),
+                g.gci_fine,
+                Expected::AtMost { bound: GCI_BOUND },
+                "5 %, the bound asked of the base case",
+            )
+            .with_evidence(table)
+            .metric("observed_order", g.order)
+            .metric("extrapolated_fx_n", g.extrapolated)
+            .note(format!("convergence: {}", g.convergence.name()))
+            .require(all, "a run of the three stopped"),
+        );
+    }
+    out
+}
+
+fn steady_claim() -> CheckResult {
+    let p = JamParameters::paper();
+    let dx = 20.0;
+    let r = run(&p, dx, STEADY_DURATION, STEADY_WINDOW);
+    let mut table = Table::new(&["t_s", "fx_mn", "model_mn"]);
+    let (measured, ok, why) = match &r {
+        Ok(c) => {
+            for q in c.samples.iter().filter(|q| (q.t as usize) % 20 == 0) {
+                table.push(vec![q.t.into(), (q.fx / 1e6).into(), (c.model.wall_force(q.t) / 1e6).into()]);
+            }
+            (c.force_error().abs(), c.error.is_none(), format!("the run stopped: {}", c.error.clone().unwrap_or_default()))
+        }
+        Err(e) => (f64::NAN, false, format!("no exact jam: {e}")),
+    };
+    CheckResult::new(
+        CHECK,
+        "jam.paper.steady_force",
+        "Once the whole strip is arrested, the wall force is the drag on all the ice at rest in its relaxed steady state.",
+        &format!(
+            "|mean Fx / exact - 1| over {}-{} s ({dx} m cells, {} s run)",
+            STEADY_WINDOW.0, STEADY_WINDOW.1, STEADY_DURATION
+        ),
+        measured,
+        Expected::AtMost { bound: STEADY_TOLERANCE },
+        "3 %: the relaxation toward the steady state is drag-limited and not over at 300 s",
+    )
+    .with_evidence(table)
+    .require(ok, why)
+}

@@ -238,3 +238,11 @@ fn unknown_command_line_flag_exits_2() {
     let r = Command::new(env!("CARGO_BIN_EXE_icepic")).args(["run", "--no-such-flag"]).output().unwrap();
     assert_eq!(r.status.code(), Some(2));
 }
+
+#[test]
+fn verify_with_an_unknown_check_name_lists_the_checks_and_exits_2() {
+    let r = Command::new(env!("CARGO_BIN_EXE_icepic")).args(["verify", "--check", "jamm"]).output().unwrap();
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(stderr.contains("no check 'jamm'") && stderr.contains("jam, grid_convergence"), "{stderr}");
+}

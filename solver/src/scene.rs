@@ -177,9 +177,11 @@ pub struct Time {
     pub duration: f64,
     /// Adaptive time step ([`crate::step_control`]): a step whose momentum solve fails is
     /// retried from the saved state with dt halved, and dt grows back by 1.5 after 5 accepted
-    /// steps, bounded by `cfl` and `dt_max`. Default false: every step is `dt`. Written to a
-    /// scene file only when true, so fixed-step scenes keep their text (and settings hash).
-    #[serde(skip_serializing_if = "is_false")]
+    /// steps, bounded by `cfl` and `dt_max`. Default true: a run does not stop where a smaller
+    /// step would have converged (the 160 m strip against a wall at 5 m cells stops at t = 57 s
+    /// with a fixed 1 s step and at 45.5 s with 0.5 s; the 1-D jam at 5 m at 14 s). A run in
+    /// which no step fails and the CFL bound never binds is bit-identical to the fixed-step
+    /// run. false: every step is `dt`.
     pub adaptive: bool,
     /// With `adaptive`: the largest Courant number max |u| dt / dx of a step, |u| the largest
     /// node speed at its start (the speed the particles are advected with). Unset: 1, a
@@ -190,18 +192,15 @@ pub struct Time {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt_max: Option<f64>,
     /// With `adaptive`: the smallest step (s), 0 < dt_min <= dt; a step that fails at it stops
-    /// the run. Unset: dt / 1024 (ten halvings).
+    /// the run. Unset: dt / 1024 (ten halvings), raised to duration / 1e6 where that is larger,
+    /// so that an unset dt_min never exceeds the step limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt_min: Option<f64>,
 }
 
-fn is_false(b: &bool) -> bool {
-    !*b
-}
-
 impl Default for Time {
     fn default() -> Self {
-        Time { dt: 1.0, duration: 300.0, adaptive: false, cfl: None, dt_max: None, dt_min: None }
+        Time { dt: 1.0, duration: 300.0, adaptive: true, cfl: None, dt_max: None, dt_min: None }
     }
 }
 
@@ -221,7 +220,7 @@ impl Time {
     }
     /// The smallest step of an adaptive run (s).
     pub fn dt_min(&self) -> f64 {
-        self.dt_min.unwrap_or(self.dt * DEFAULT_DT_MIN_FRACTION)
+        self.dt_min.unwrap_or_else(|| (self.dt * DEFAULT_DT_MIN_FRACTION).max(self.duration / MAX_STEPS).min(self.dt))
     }
 }
 
@@ -424,8 +423,9 @@ impl Scene {
                 return Err(SceneError::range("time.dt_min", m, format!("(0, time.dt = {}]", t.dt)));
             }
         }
-        if t.adaptive {
-            // The most steps an adaptive run can take, every one at dt_min.
+        if t.adaptive && t.dt_min.is_some() {
+            // The most steps an adaptive run can take, every one at dt_min (the default dt_min
+            // is chosen within the limit).
             let worst = (t.duration / t.dt_min()).ceil();
             if !(worst <= MAX_STEPS) {
                 return Err(SceneError::TooLarge {

@@ -344,18 +344,30 @@ fn adaptive_time_step_keys_are_range_checked() {
 fn adaptive_time_step_keys_without_adaptive_are_rejected() {
     for key in ["cfl = 0.5", "dt_max = 2.0", "dt_min = 0.1"] {
         let name = format!("time.{}", key.split(' ').next().unwrap());
-        assert_range_error(&format!("[time]\n{key}\n"), &name, "only with time.adaptive = true");
+        assert_range_error(&format!("[time]\nadaptive = false\n{key}\n"), &name, "only with time.adaptive = true");
     }
 }
 
 #[test]
-fn a_fixed_step_scene_keeps_its_text() {
-    // The adaptive keys are written only when used, so fixed-step scenes (and their settings
-    // hash in recordings) are what they were before the keys existed.
+fn the_time_step_is_adaptive_unless_a_scene_says_otherwise_and_the_choice_is_written() {
+    assert!(Scene::default().time.adaptive);
     let text = Scene::default().to_toml();
-    for key in ["adaptive", "cfl", "dt_max", "dt_min"] {
+    assert!(text.contains("adaptive = true"), "{text}");
+    // The controller's bounds are written only when set.
+    for key in ["cfl", "dt_max", "dt_min"] {
         assert!(!text.contains(key), "{key} in\n{text}");
     }
-    let adaptive = Scene::from_toml("[time]\nadaptive = true\ncfl = 0.5\n").unwrap();
-    assert_eq!(Scene::from_toml(&adaptive.to_toml()).unwrap(), adaptive);
+    for scene in ["[time]\nadaptive = false\n", "[time]\ncfl = 0.5\n"] {
+        let s = Scene::from_toml(scene).unwrap();
+        assert_eq!(Scene::from_toml(&s.to_toml()).unwrap(), s);
+    }
+}
+
+#[test]
+fn an_unset_dt_min_stays_within_the_step_limit_for_long_runs() {
+    // ten halvings of 1 s over 2000 s would be 2e6 steps: the default is raised to 2e-3 s.
+    let s = Scene::from_toml("[time]\nduration = 2000.0\n").unwrap();
+    assert_eq!(s.time.dt_min(), 2000.0 / 1e6);
+    let short = Scene::default();
+    assert_eq!(short.time.dt_min(), 1.0 / 1024.0);
 }

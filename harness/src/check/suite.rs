@@ -4,7 +4,8 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, solver_convergence, stress_ratio, threshold_rate,
+    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, solver_convergence,
+    stress_ratio, threshold_rate,
 };
 
 /// A check: its name and the function that runs it at a level.

@@ -149,11 +149,14 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
     }
     let (dx, finest) = runs.last().expect("a level has a cell size");
     let (ok, why, c) = match finest {
-        Ok(c) => (c.error.is_none(), format!("the {dx} m run stopped: {}", c.error.clone().unwrap_or_default()), Some(c)),
+        Ok(c) => {
+            (c.error.is_none(), format!("the {dx} m run stopped: {}", c.error.clone().unwrap_or_default()), Some(c))
+        }
         Err(e) => (false, format!("no exact jam: {e}"), None),
     };
     let value = |f: &dyn Fn(&JamComparison) -> f64| c.map_or(f64::NAN, f);
-    let front_tolerance = value(&|c| CONCENTRATION_TOLERANCE / (c.model_jam_concentration - set.parameters.concentration));
+    let front_tolerance =
+        value(&|c| CONCENTRATION_TOLERANCE / (c.model_jam_concentration - set.parameters.concentration));
     let on = format!("{dx} m cells, 20 particles per cell, dt 1 s, mean over {}-{} s", WINDOW.0, WINDOW.1);
     let mut out = vec![
         CheckResult::new(
@@ -194,8 +197,10 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
         .require(ok, why),
     ];
     if runs.len() == 3 {
-        let forces: Vec<f64> =
-            runs.iter().map(|(_, r)| r.as_ref().ok().filter(|c| c.error.is_none()).map_or(f64::NAN, |c| c.mean_force)).collect();
+        let forces: Vec<f64> = runs
+            .iter()
+            .map(|(_, r)| r.as_ref().ok().filter(|c| c.error.is_none()).map_or(f64::NAN, |c| c.mean_force))
+            .collect();
         let all = forces.iter().all(|f| f.is_finite());
         // Finest first, as gci() takes them.
         let g = gci([cells[2], cells[1], cells[0]], [forces[2], forces[1], forces[0]]);
@@ -229,7 +234,11 @@ fn steady_claim() -> CheckResult {
             for q in c.samples.iter().filter(|q| (q.t as usize) % 20 == 0) {
                 table.push(vec![q.t.into(), (q.fx / 1e6).into(), (c.model.wall_force(q.t) / 1e6).into()]);
             }
-            (c.force_error().abs(), c.error.is_none(), format!("the run stopped: {}", c.error.clone().unwrap_or_default()))
+            (
+                c.force_error().abs(),
+                c.error.is_none(),
+                format!("the run stopped: {}", c.error.clone().unwrap_or_default()),
+            )
         }
         Err(e) => (f64::NAN, false, format!("no exact jam: {e}")),
     };

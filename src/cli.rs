@@ -34,6 +34,8 @@ enum Command {
     Validate(crate::cmd_validate::ValidateArgs),
     /// Benchmarks: `speed-error`, the work-precision report.
     Bench(crate::cmd_bench::BenchArgs),
+    /// The robustness sweep: scenes over the parameter space, each must run through converged.
+    Sweep(crate::cmd_sweep::SweepArgs),
 }
 
 pub fn main() -> i32 {
@@ -54,5 +56,6 @@ pub fn main() -> i32 {
         Command::Study(args) => crate::cmd_study::main(args),
         Command::Validate(args) => crate::cmd_validate::run(args),
         Command::Bench(args) => crate::cmd_bench::main(args),
+        Command::Sweep(args) => crate::cmd_sweep::run(args),
     }
 }

@@ -8,6 +8,7 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_scene;
 mod cmd_study;
+mod cmd_sweep;
 mod cmd_validate;
 mod cmd_verify;
 mod cmd_verify_hard;

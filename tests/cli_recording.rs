@@ -23,6 +23,7 @@ particles_per_cell = 4.0
 [time]
 dt = 1.0
 duration = 4.0
+adaptive = false  # two iterations a step never converge: a fixed step keeps it at 4 steps
 
 [solver]
 max_pseudo_iterations = 2

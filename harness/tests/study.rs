@@ -95,8 +95,14 @@ fn a_failed_scene_is_kept_and_skipped_on_resume() {
         shapes: vec![Shape::Circle],
         axes: vec![Axis::V],
         resolution: Resolution::TINY,
-        // 20 s steps with two nonlinear iterations diverge at the first step.
-        overrides: vec!["time.dt=20".into(), "time.duration=20".into(), "solver.max_pseudo_iterations=2".into()],
+        // 20 s steps with two nonlinear iterations diverge at the first step (at a fixed step:
+        // the adaptive one would halve it until it converges).
+        overrides: vec![
+            "time.dt=20".into(),
+            "time.duration=20".into(),
+            "solver.max_pseudo_iterations=2".into(),
+            "time.adaptive=false".into(),
+        ],
         ..StudySpec::default()
     };
     let p = plan(&spec).unwrap();

@@ -181,10 +181,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "slow-drift",
         may_stop: false,
-        unconverged: Some(Known {
-            cell_sizes: &[10.0],
-            reason: "on the file's 10 m cells 2 of the 20 steps end above the solver tolerance (largest final residual 2.5e-2 m/s) since the semi-Lagrangian momentum advection; on 20 m cells every step converges",
-        }),
+        unconverged: None,
         claims: &[
             claim(
                 "gives a small, non-negative force",
@@ -228,10 +225,7 @@ pub const EXPECTATIONS: &[Expectation] = &[
     Expectation {
         file: "structure-at-wall",
         may_stop: false,
-        unconverged: Some(Known {
-            cell_sizes: &[10.0],
-            reason: "on the file's 10 m cells 1 of the 20 steps ends above the solver tolerance (final residual 1.8e-3 m/s) since the semi-Lagrangian momentum advection; on 20 m cells every step converges",
-        }),
+        unconverged: None,
         claims: &[claim(
             "ice flows only past the open side",
             // Ice turned toward the open side (+y) pushes the structure toward the wall: Fy <= 0

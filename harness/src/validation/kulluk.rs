@@ -51,16 +51,19 @@ pub const TREND_THICKNESSES: [f64; 3] = [1.0, 2.0, 3.0];
 pub const TREND_SPEEDS: [f64; 4] = [0.1, 0.25, 0.375, 0.5];
 pub const TREND_CONCENTRATIONS: [f64; 4] = [0.6, 0.7, 0.8, 0.9];
 
-/// The resolution of `icepic validate kulluk` and of the standard check: the study's 20 m cells
-/// and 8 particles per cell, but dt = 1 s: at dt = 2 s the dense case (A = 0.9) diverges
-/// (step 127, residual 0.6 m/s), at 1 s it runs.
-pub const KULLUK_RESOLUTION: Resolution = Resolution { name: "kulluk", dt: 1.0, ..Resolution::STUDY };
+/// The resolution of `icepic validate kulluk` and of the standard check: the paper's (10 m cells,
+/// 30 particles per cell, dt = 1 s, 300 s), at which every Kulluk scene runs through with the
+/// adaptive step (the h = 2 m, V = 0.25 m/s scene used to stop at t = 163 s at the upstream edge
+/// of the ice with a fixed step before the semi-Lagrangian momentum advection).
+pub const KULLUK_RESOLUTION: Resolution = Resolution { name: "kulluk", ..Resolution::PAPER };
 
 /// The resolution of the Kulluk runs at each level.
 pub fn resolution(level: Level) -> Resolution {
     match level {
         Level::Test => Resolution { dt: 1.0, ..Resolution::TINY },
-        Level::Quick => Resolution { name: "quick", particles_per_cell: 4.0, duration: 100.0, ..KULLUK_RESOLUTION },
+        Level::Quick => {
+            Resolution { name: "quick", cell_size: 20.0, particles_per_cell: 4.0, dt: 1.0, duration: 100.0 }
+        }
         Level::Standard | Level::Full => KULLUK_RESOLUTION,
     }
 }

@@ -169,8 +169,9 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper; 1 s (at 5 s the base case runs but peaks at 0.60 MN
-    /// against 0.38 MN at 1 s; README, "Convergence").
+    /// Time step (s). Not in the paper; 1 s: 0.5 s moves the base case's peak by 0.08 %, while
+    /// at 5 s every step converges but the peak comes 22 s early and the late force is 8-17 %
+    /// low (README, "Convergence").
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.

@@ -80,3 +80,29 @@ fn ridging_leaves_unpacked_ice_alone() {
     assert_eq!(report.cells, 0);
     assert_eq!((p, f), before);
 }
+
+/// The correction's bookkeeping: the area it reports removed is the grid's excess over
+/// concentration 1, sum over cells of (c - 1)+ times the cell area, and the particles lose
+/// exactly that area. The second follows from the deposit: sum_c (c - 1) A_cell = sum_c sum_n
+/// w_nc a_n (1 - 1/c) = sum_n a_n (1 - f_n), f_n the particle's weighted factor (all f_n <= 1,
+/// so the cap at 1 never acts). Tolerance: round-off of sums of ~3000 terms of O(1e2).
+#[test]
+fn ridging_removes_from_the_particles_exactly_the_area_it_reports_removed_from_the_grid() {
+    let grid = Grid::new(13, 5, 10.0);
+    // Ridging in some cells only: half the particles crowd the first three columns.
+    let mut p = scattered(&grid, 3000, 11);
+    for n in 0..p.len() / 2 {
+        p.x[n] *= 3.0 / 13.0;
+    }
+    let mut f = IceFields::zeros(&grid);
+    particles_to_grid(&grid, &p, &mut f);
+    let excess: f64 = f.concentration.iter().map(|&c| (c - 1.0).max(0.0)).sum::<f64>() * grid.cell_area();
+    let capped = f.concentration.iter().filter(|&&c| c > 1.0).count();
+    assert!(capped > 0 && capped < grid.cells(), "some cells ridge, not all: {capped}");
+    let area = p.total_area();
+    let report = ridging::correct(&grid, &mut f, &mut p);
+    assert_eq!(report.cells, capped);
+    assert!((report.area_removed - excess).abs() <= ROUND_OFF * area, "{} vs {excess}", report.area_removed);
+    let lost = area - p.total_area();
+    assert!((lost - excess).abs() <= ROUND_OFF * area, "particles lost {lost} m^2, the grid {excess} m^2");
+}

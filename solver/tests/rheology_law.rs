@@ -47,3 +47,18 @@ fn viscosity_is_capped_by_the_threshold_rate() {
     assert_eq!(mc.eta(100.0, 0.0), 100.0 * r.sin_phi() / 1e-12);
     assert_eq!(mc.eta(100.0, 1e-3), 100.0 * r.sin_phi() / 1e-3);
 }
+
+/// A cell is plastic when Delta exceeds the floor max(e0, delta_min) times the margin, and only
+/// then (the stress-ratio check classifies cells by it). Delta one part in 1e9 either side of
+/// the bound decides it; the floor is delta_min = 1e-10 here, above e0 = 1e-20.
+#[test]
+fn a_cell_is_plastic_exactly_when_delta_exceeds_the_floor_times_the_margin() {
+    let mc = MohrCoulomb::new(&Rheology::default(), 1e-10);
+    assert_eq!(mc.delta_floor, 1e-10);
+    let margin = 10.0;
+    let bound = margin * mc.delta_floor;
+    assert!(mc.is_plastic(bound * (1.0 + 1e-9), margin));
+    assert!(!mc.is_plastic(bound, margin), "at the bound the cell is not plastic");
+    assert!(!mc.is_plastic(bound * (1.0 - 1e-9), margin));
+    assert!(mc.is_plastic(1e-3, margin) && !mc.is_plastic(0.0, margin));
+}

@@ -5,9 +5,9 @@
 //! Claims per parameter set, on the finest grid of the level:
 //! - `jam.<set>.wall_force`: the mean wall force over the window (10-50 s: the front is running,
 //!   before it meets the strip's upstream end in every set) within 2 % of the model's jam. 2 %
-//!   is the accuracy a design force needs and is four to eight times what the exact solution
-//!   leaves out (the consolidation behind the front and the drag on the masked half cell, each
-//!   under 0.5 % of F: module docs of [`super::jam`]).
+//!   is the accuracy a design force needs and well above what the exact solution leaves out
+//!   (module docs of [`super::jam`]: the consolidation shortens the arrested length by well
+//!   under 1 %, the drag on the masked half cell is 0.3 % of F at 10 m).
 //! - `jam.<set>.jam_concentration`: the arrested concentration within 0.01 of the model's A1:
 //!   the consolidation behind the front, left out of the exact solution, raises A toward the
 //!   wall by up to ln(1 + tau L / sigma_1) / K = 0.010 for the paper's values.
@@ -23,7 +23,8 @@
 //! And for the paper's set, `jam.paper.steady_force`: after the front has met the upstream end
 //! (t* = 72 s) the ice comes to rest and the wall force tends to the drag on all the ice at rest
 //! in its relaxed state (0.1175 MN); the mean over the last 40 s of a 300 s run within 3 % of it
-//! (the relaxation is drag-limited and still running at 300 s: measured 1.3 % above at 250 s).
+//! (the relaxation is drag-limited and still running at 300 s; measured on 20 m cells: 0.128 MN
+//! at 180 s, 0.117 at 240 s, 0.113-0.115 over 260-300 s).
 //!
 //! The runs use the adaptive step (`time.adaptive = true`, dt = 1 s at most): on 5 m cells the
 //! paper's set stops at t = 14 s with a fixed 1 s step (momentum solve diverged in the arrested
@@ -166,7 +167,7 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
             &format!("|mean Fx / exact - 1| ({on})"),
             value(&|c| c.force_error().abs()),
             Expected::AtMost { bound: FORCE_TOLERANCE },
-            "2 %: four to eight times what the exact solution leaves out (consolidation, masked half cell)",
+            "2 %: well above what the exact solution leaves out (consolidation, masked half cell)",
         )
         .with_evidence(table.clone())
         .metric("mean_fx_n", value(&|c| c.mean_force))

@@ -10,8 +10,8 @@
 //! cells of 5, 10 or 20 m, 8-30 particles per cell. The channel is 600 m x 300 m with a 60 m
 //! structure at x = 200 m (a pair: two 40 m squares off the centre line), covered by the ice
 //! from x = 100 m to the upstream end as in the base case; the duration is the time the ice takes
-//! to drift 1.5 structure widths, 90 m / V, within 60-600 s: long enough for the force to rise to
-//! its plateau at every speed.
+//! to drift 1.5 structure widths, 90 m / V, within 60-600 s (chosen so that every speed builds
+//! up the ice in front of the structure; that a plateau is reached is not checked).
 //!
 //! Each result is one JSON file in the output folder, written atomically and named by the point's
 //! index, so an interrupted sweep resumes by skipping the files already there, and shards

@@ -1,15 +1,26 @@
-//! The README's headline numbers for the base case ("On a fresh machine") are read from the
-//! README and checked against a fresh run of the built-in default scene (the paper's base case
-//! at full size: 130 x 50 cells of 10 m, 30 particles per cell, 300 steps of 1 s; about 80 s of
-//! CPU in the optimised test profile). A change of the solver that moves them fails here until
-//! the README is re-measured.
+//! The README's headline numbers are read from the README and checked against fresh runs at full
+//! size (130 x 50 cells of 10 m, 30 particles per cell, 300 s): the base case of "On a fresh
+//! machine", the five rows of "Results at the paper's resolution" (the paper's Table 1) and the
+//! time-step rows of "Convergence" that carry the claim "2 s is as good as 1 s, 5 s is not". A
+//! change of the solver that moves any of them fails here until the README is re-measured.
+//! About 80 s of CPU a run in the optimised test profile, eight runs, two at a time.
 //!
-//! Bands: the README quotes the peak to three digits (MN) and its time to the second, so the
-//! fresh peak must round to the quoted digits (half a unit of the last digit: 0.0005 MN, 0.5 s);
-//! the mean Newton count is quoted as a whole number (half an iteration). Every step must
-//! converge, as the README says.
+//! Bands: half a unit of the last digit the README quotes (0.0005 MN for three digits, 0.00005
+//! for four, 0.5 s for a whole second, 0.05 s for a tenth); the mean Newton count is quoted as a
+//! whole number (half an iteration). Every step must converge, as the README says. The
+//! time-step claim is also asserted as a relation between runs, so that it holds whatever digits
+//! the table shows: 2 s within 0.1 % of 1 s in the peak (measured 0.03 %) and within 0.5 % in
+//! both late means (measured 0.12 % and 0.30 %: the late force, a flow past the structure, is
+//! more sensitive than the peak), 5 s at least 5 % low in both late means (measured 8 % and
+//! 17 %).
 
-use icepic_solver::{Scene, Simulation};
+use icepic_solver::{ForceSample, RunOutput, Scene, Simulation};
+use std::sync::OnceLock;
+
+fn readme() -> String {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
 
 /// The number that follows `before` in `text` (digits and one decimal point).
 fn number_after(text: &str, before: &str) -> f64 {
@@ -18,23 +29,82 @@ fn number_after(text: &str, before: &str) -> f64 {
     digits.parse().unwrap_or_else(|e| panic!("README: {before:?} is followed by {digits:?}: {e}"))
 }
 
+/// The cells of the README table row that starts with `| {label} |`, label cell left out.
+fn table_row(label: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("README has no table row {label:?}"));
+    line.trim_matches('|').split('|').skip(1).map(|c| c.trim().to_string()).collect()
+}
+
+/// The leading number of a table cell ("154 (1 rejected)" -> 154, "0.3707" -> 0.3707).
+fn leading(cell: &str) -> f64 {
+    let digits: String = cell.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+    digits.parse().unwrap_or_else(|e| panic!("README cell {cell:?}: {e}"))
+}
+
+/// Half a unit of the last digit of a quoted decimal ("0.371" -> 0.0005, "172" -> 0.5).
+fn half_unit(cell: &str) -> f64 {
+    let digits: String = cell.chars().take_while(|c| c.is_ascii_digit() || *c == '.').collect();
+    let decimals = digits.split_once('.').map_or(0, |(_, d)| d.len());
+    0.5 * 10f64.powi(-(decimals as i32))
+}
+
+fn assert_quoted(what: &str, fresh: f64, cell: &str) {
+    let (quoted, band) = (leading(cell), half_unit(cell));
+    assert!(
+        (fresh - quoted).abs() <= band + 1e-12,
+        "{what}: fresh {fresh:.6}, README says {cell} (band {band}): re-measure the README"
+    );
+}
+
+/// Mean Fx (MN) of the samples with `from <= t <= to`: how the README's late means are taken.
+fn sample_mean_mn(forces: &[ForceSample], from: f64, to: f64) -> f64 {
+    let inside: Vec<f64> = forces.iter().filter(|f| f.t >= from && f.t <= to).map(|f| f.fx).collect();
+    assert!(!inside.is_empty(), "no sample in {from}-{to} s");
+    inside.iter().sum::<f64>() / inside.len() as f64 / 1e6
+}
+
+fn run(scene: &Scene) -> RunOutput {
+    let out = Simulation::run(scene, |_, _| {}).expect("the run reaches its end");
+    assert_eq!(out.summary.unconverged_solves, 0, "README: every step's momentum solve converges");
+    assert!((out.summary.final_time_seconds - scene.time.duration).abs() < 1e-9);
+    out
+}
+
+fn scene_file(name: &str) -> Scene {
+    let path = format!("{}/scenes/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    Scene::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The built-in default scene (the base case), run once for the tests that compare with it.
+fn base_case() -> &'static RunOutput {
+    static RUN: OnceLock<RunOutput> = OnceLock::new();
+    RUN.get_or_init(|| run(&Scene::default()))
+}
+
+fn with_dt(dt: f64) -> Scene {
+    let mut scene = Scene::default();
+    scene.time.dt = dt;
+    scene
+}
+
 #[test]
 fn base_case_peak_force_time_and_newton_count_are_those_the_readme_quotes() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let flat = readme();
     // "... prints, among others, a peak force of 0.371 MN at t = 172 s"; the text may wrap.
-    let flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
     let peak_mn = number_after(&flat, "a peak force of ");
     let peak_s = number_after(&flat, &format!("a peak force of {peak_mn} MN at t = "));
     let newton = number_after(&flat, "(Newton, ");
 
-    let out = Simulation::run(&Scene::default(), |_, _| {}).expect("the base case runs to its end");
-    let s = out.summary;
-    assert_eq!(s.unconverged_solves, 0, "README: every step's momentum solve converges");
+    let s = &base_case().summary;
     assert_eq!(s.steps, 300);
-    let fresh_mn = s.peak_fx_newtons / 1e6;
     assert!(
-        (fresh_mn - peak_mn).abs() <= 0.0005,
-        "peak Fx {fresh_mn:.4} MN, README says {peak_mn} MN: re-measure the README"
+        (s.peak_fx_newtons / 1e6 - peak_mn).abs() <= 0.0005,
+        "peak Fx {} MN, README says {peak_mn} MN",
+        s.peak_fx_newtons / 1e6
     );
     assert!(
         (s.peak_time_seconds - peak_s).abs() <= 0.5,
@@ -46,4 +116,81 @@ fn base_case_peak_force_time_and_newton_count_are_those_the_readme_quotes() {
         "mean Newton iterations {:.2}, README says {newton}",
         s.mean_pseudo_iterations
     );
+}
+
+/// A row of the Table 1 comparison: mask-reaction peak (MN), its time (s), face-line peak (MN).
+fn assert_table1_row(label: &str, out: &RunOutput) {
+    let row = table_row(label);
+    let s = &out.summary;
+    assert_quoted(&format!("{label}: peak Fx"), s.peak_fx_newtons / 1e6, &row[0]);
+    assert_quoted(&format!("{label}: peak time"), s.peak_time_seconds, &row[1]);
+    assert_quoted(&format!("{label}: face-line peak"), s.peak_fx_line_newtons / 1e6, &row[2]);
+}
+
+#[test]
+fn table_1_circle_is_the_base_case_and_matches_the_readme() {
+    assert_eq!(scene_file("base"), Scene::default(), "scenes/base.toml is the built-in default");
+    assert_table1_row("circle (`scenes/base.toml`)", base_case());
+}
+
+#[test]
+fn table_1_square_matches_the_readme() {
+    assert_table1_row("square", &run(&scene_file("square")));
+}
+
+#[test]
+fn table_1_octagon_matches_the_readme() {
+    assert_table1_row("octagon", &run(&scene_file("octagon")));
+}
+
+#[test]
+fn table_1_diamond_matches_the_readme() {
+    assert_table1_row("diamond", &run(&scene_file("diamond")));
+}
+
+#[test]
+fn table_1_rotated_square_matches_the_readme() {
+    assert_table1_row("rotated square (141 m)", &run(&scene_file("rotated_square")));
+}
+
+/// A row of the time-step table: steps, peak (MN), its time, means over 150-200 and 200-250 s.
+fn assert_time_step_row(label: &str, out: &RunOutput) {
+    let row = table_row(label);
+    let s = &out.summary;
+    assert_eq!(s.steps as f64, leading(&row[0]), "{label}: steps (README {:?})", row[0]);
+    let rejected = row[0].split_once('(').map_or(0.0, |(_, r)| leading(r));
+    assert_eq!(s.rejected_steps as f64, rejected, "{label}: rejected attempts (README {:?})", row[0]);
+    assert_quoted(&format!("{label}: peak Fx"), s.peak_fx_newtons / 1e6, &row[1]);
+    assert_quoted(&format!("{label}: peak time"), s.peak_time_seconds, &row[2]);
+    assert_quoted(&format!("{label}: mean 150-200 s"), sample_mean_mn(&out.forces, 150.0, 200.0), &row[3]);
+    assert_quoted(&format!("{label}: mean 200-250 s"), sample_mean_mn(&out.forces, 200.0, 250.0), &row[4]);
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn a_two_second_step_reproduces_the_one_second_force_as_the_readme_says() {
+    let reference = base_case();
+    assert_time_step_row("10 m, dt 1 s (default)", reference);
+    let two = run(&with_dt(2.0));
+    assert_time_step_row("10 m, dt 2 s", &two);
+    let peak = relative(two.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);
+    assert!(peak <= 1e-3, "dt 2 s moves the peak by {:.3} %", 100.0 * peak);
+    for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
+        let mean = relative(sample_mean_mn(&two.forces, from, to), sample_mean_mn(&reference.forces, from, to));
+        assert!(mean <= 5e-3, "dt 2 s moves the mean over {from}-{to} s by {:.3} %", 100.0 * mean);
+    }
+}
+
+#[test]
+fn a_five_second_step_converges_but_gives_a_low_late_force_as_the_readme_says() {
+    let reference = base_case();
+    let five = run(&with_dt(5.0));
+    assert_time_step_row("10 m, dt 5 s", &five);
+    for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
+        let (coarse, fine) = (sample_mean_mn(&five.forces, from, to), sample_mean_mn(&reference.forces, from, to));
+        assert!(coarse <= 0.95 * fine, "dt 5 s: mean over {from}-{to} s {coarse:.4} MN against {fine:.4} MN at 1 s");
+    }
 }

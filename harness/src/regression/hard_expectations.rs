@@ -55,7 +55,7 @@ pub struct FileClaim {
 }
 
 /// A known failure: the cell sizes (m) at which it fails (the files' 10 m, the 20 m of
-/// `cargo test`), and what it shows. At other sizes the claim must hold.
+/// `cargo test`, the 5 m of `icepic verify --hard --set domain.cell_size=5`), and what it shows. At other sizes the claim must hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Known {
     pub cell_sizes: &'static [f64],
@@ -194,8 +194,8 @@ pub const EXPECTATIONS: &[Expectation] = &[
                 // The ice starts at the current's V and the structure can only slow it.
                 test: Test::SpeedAtMost { factor: 1.5 },
                 known_failure: Some(Known {
-                    cell_sizes: &[10.0, 20.0],
-                    reason: "the pack spreads at its free edges, pushed by its own pressure (275 N/m at A = 0.8) that the drag at V = 0.01 m/s cannot hold: by 20 s the open upstream end moves out against the current at 0.30 m/s on the file's 10 m cells (0.24 m/s at 20 m) and the downstream edge beside the structure at ~0.15 m/s, 15-30 V. The motion follows from the model's pressure at a free edge (the free-drift check lowers P* to avoid it), not from round-off; whether a pressure-driven spreading counts as spurious is open",
+                    cell_sizes: &[5.0, 10.0, 20.0],
+                    reason: "the pack spreads at its free edges, pushed by its own pressure (275 N/m at A = 0.8) that the drag at V = 0.01 m/s cannot hold: by 20 s the open upstream end moves out against the current at 0.30 m/s on the file's 10 m cells (0.24 m/s at 20 m, 0.28 m/s at 5 m) and the downstream edge beside the structure at ~0.15 m/s, 15-30 V. The motion follows from the model's pressure at a free edge (the free-drift check lowers P* to avoid it), not from round-off; whether a pressure-driven spreading counts as spurious is open",
                 }),
             },
         ],
@@ -261,8 +261,8 @@ pub const EXPECTATIONS: &[Expectation] = &[
             // the ice there has stopped, its mean speed below a tenth of V.
             test: Test::IceStopsIn { boxes: &[[10.0, 70.0, 0.0, 20.0], [10.0, 70.0, 80.0, 100.0]], fraction: 0.1 },
             known_failure: Some(Known {
-                cell_sizes: &[10.0, 20.0],
-                reason: "the ice does not jam: it flows through the two 20 m gaps faster than the current (mean 0.62 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, 0.47 m/s at 20 m; concentration stays near 0.85). At A = 0.8 the pressure is 1.8 % of P* h, too weak to arch across the gap in the continuum model",
+                cell_sizes: &[5.0, 10.0, 20.0],
+                reason: "the ice does not jam: it flows through the two 20 m gaps faster than the current (mean 0.62 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, 0.47 m/s at 20 m, 0.60 m/s at 5 m; concentration stays near 0.85). At A = 0.8 the pressure is 1.8 % of P* h, too weak to arch across the gap in the continuum model",
             }),
         }],
     },
@@ -277,8 +277,8 @@ pub const EXPECTATIONS: &[Expectation] = &[
                 // (x = 90-150 m); "jams": the ice there has stopped, below a tenth of V.
                 test: Test::IceStopsIn { boxes: &[[90.0, 150.0, 95.0, 105.0]], fraction: 0.1 },
                 known_failure: Some(Known {
-                    cell_sizes: &[10.0, 20.0],
-                    reason: "the ice does not jam: it flows through the 10 m gap at or above the current's speed (mean 0.59 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, one node wide; 0.68 m/s at 20 m). As in tight-domain, ice at A = 0.8 is too weak in the model to arch across the gap",
+                    cell_sizes: &[5.0, 10.0, 20.0],
+                    reason: "the ice does not jam: it flows through the 10 m gap at or above the current's speed (mean 0.59 m/s against V = 0.5 m/s at 20 s on the file's 10 m cells, one node wide; 0.68 m/s at 20 m, 0.60 m/s at 5 m). As in tight-domain, ice at A = 0.8 is too weak in the model to arch across the gap",
                 }),
             },
             claim(

@@ -422,6 +422,12 @@ pub struct Summary {
 impl Summary {
     pub fn of(out: &RunOutput, initial_volume: f64, wall_seconds: f64) -> Summary {
         let mut s = Summary { wall_seconds, steps: out.forces.len(), ..Default::default() };
+        // The peaks are the largest samples, also when every sample is negative (ice drawn
+        // away from the structure); a run without samples keeps 0.
+        if !out.forces.is_empty() {
+            s.peak_fx_newtons = f64::NEG_INFINITY;
+            s.peak_fx_line_newtons = f64::NEG_INFINITY;
+        }
         for f in &out.forces {
             if f.fx > s.peak_fx_newtons {
                 s.peak_fx_newtons = f.fx;
@@ -458,5 +464,27 @@ impl Summary {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t: f64, fx: f64) -> ForceSample {
+        ForceSample { t, fx, fy: 0.0, fx_line: 2.0 * fx, fy_line: 0.0, max_stress: 0.0 }
+    }
+
+    #[test]
+    fn the_peak_is_the_largest_sample_even_when_every_sample_is_negative() {
+        let out = RunOutput {
+            forces: vec![sample(1.0, -3.0), sample(2.0, -1.0), sample(3.0, -2.0)],
+            diagnostics: Vec::new(),
+            summary: Summary::default(),
+        };
+        let s = Summary::of(&out, 0.0, 0.0);
+        assert_eq!((s.peak_fx_newtons, s.peak_time_seconds, s.peak_fx_line_newtons), (-1.0, 2.0, -2.0));
+        let empty = RunOutput { forces: Vec::new(), diagnostics: Vec::new(), summary: Summary::default() };
+        assert_eq!(Summary::of(&empty, 0.0, 0.0).peak_fx_newtons, 0.0);
     }
 }

@@ -91,6 +91,15 @@ fn fields() -> Fields {
     Fields { grid, structure, mask, p, eta: vec![ETA; grid.cells()], zeta: vec![ZETA; grid.cells()], u, v }
 }
 
+impl Fields {
+    /// Method (b) and the largest stress, (Fx, Fy, max -sigma_xx), for the paper's rheology.
+    fn method_b(&self) -> (f64, f64, f64) {
+        let mc = MohrCoulomb::new(&Rheology::default(), 1e-10);
+        let s = std::slice::from_ref(&self.structure);
+        line_force_and_max_stress(&self.grid, &mc, s, &self.mask, &self.p, &self.eta, &self.zeta, &self.u, &self.v)
+    }
+}
+
 /// -sigma_xx (N/m) of a cell of column i, q included (compressive positive).
 fn compression_at_column(i: usize) -> f64 {
     pressure_at_column(i) - ETA * (A - D) + ZETA * (-(A + D)).max(0.0)
@@ -99,19 +108,8 @@ fn compression_at_column(i: usize) -> f64 {
 #[test]
 fn the_face_line_force_is_the_compression_times_the_presented_width_and_the_shear_gives_fy() {
     let f = fields();
-    let mc = MohrCoulomb::new(&Rheology::default(), 1e-10);
     // No cell is tensile: eta Delta = 2e6 * 1e-4 < p, so the cut-off does not act.
-    let (fx, fy, _) = line_force_and_max_stress(
-        &f.grid,
-        &mc,
-        std::slice::from_ref(&f.structure),
-        &f.mask,
-        &f.p,
-        &f.eta,
-        &f.zeta,
-        &f.u,
-        &f.v,
-    );
+    let (fx, fy, _) = f.method_b();
     let (col, _) = face_line(&f.grid, &f.structure);
     assert_eq!(col, 18, "face at x = 180 m");
     let width = 60.0;
@@ -122,7 +120,6 @@ fn the_face_line_force_is_the_compression_times_the_presented_width_and_the_shea
 #[test]
 fn the_largest_stress_is_taken_over_the_stressed_cells_that_touch_the_structure() {
     let mut f = fields();
-    let mc = MohrCoulomb::new(&Rheology::default(), 1e-10);
     // The circle of 60 m at x = 150 m covers nodes 12..18; the touching cells run from column
     // 11 to 18, and the most compressed of them is column 18 (pressure rises with x).
     let touching_max = (0..f.grid.nx)
@@ -130,33 +127,13 @@ fn the_largest_stress_is_taken_over_the_stressed_cells_that_touch_the_structure(
         .max()
         .unwrap();
     assert_eq!(touching_max, 18);
-    let (_, _, max_stress) = line_force_and_max_stress(
-        &f.grid,
-        &mc,
-        std::slice::from_ref(&f.structure),
-        &f.mask,
-        &f.p,
-        &f.eta,
-        &f.zeta,
-        &f.u,
-        &f.v,
-    );
+    let (_, _, max_stress) = f.method_b();
     assert_relative_eq!(max_stress, compression_at_column(18), max_relative = 1e-12);
 
     // Cells without pressure (open water) do not count, whatever their viscous stress.
     for j in 0..f.grid.ny {
         f.p[f.grid.cell(18, j)] = 0.0;
     }
-    let (_, _, max_stress) = line_force_and_max_stress(
-        &f.grid,
-        &mc,
-        std::slice::from_ref(&f.structure),
-        &f.mask,
-        &f.p,
-        &f.eta,
-        &f.zeta,
-        &f.u,
-        &f.v,
-    );
+    let (_, _, max_stress) = f.method_b();
     assert_relative_eq!(max_stress, compression_at_column(17), max_relative = 1e-12);
 }

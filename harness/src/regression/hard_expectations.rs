@@ -55,7 +55,8 @@ pub struct FileClaim {
 }
 
 /// A known failure: the cell sizes (m) at which it fails (the files' 10 m, the 20 m of
-/// `cargo test`, the 5 m of `icepic verify --hard --set domain.cell_size=5`), and what it shows. At other sizes the claim must hold.
+/// `cargo test`, the 5 m of `icepic verify --hard --set domain.cell_size=5`), and what it
+/// shows. At other sizes the claim must hold.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Known {
     pub cell_sizes: &'static [f64],

@@ -197,11 +197,28 @@ pub struct Time {
     /// so that an unset dt_min never exceeds the step limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dt_min: Option<f64>,
+    /// With `adaptive`: the largest splitting error a step may make, measured as the relative
+    /// change of the pressure that its momentum solve holds fixed
+    /// ([`crate::pressure::relative_change`], dimensionless). A step above it is retried with
+    /// dt halved, and the next step is sized to `PRESSURE_CHANGE_TARGET` of it from the rate
+    /// just measured, so with a `dt_max` above `dt` the step grows only as far as the
+    /// pressure's rate of change allows. Unset: no such bound (the step is then limited by
+    /// `dt_max` and `cfl` alone, and grows only where no solve fails).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_pressure_change: Option<f64>,
 }
 
 impl Default for Time {
     fn default() -> Self {
-        Time { dt: 1.0, duration: 300.0, adaptive: true, cfl: None, dt_max: None, dt_min: None }
+        Time {
+            dt: 1.0,
+            duration: 300.0,
+            adaptive: true,
+            cfl: None,
+            dt_max: None,
+            dt_min: None,
+            max_pressure_change: None,
+        }
     }
 }
 
@@ -405,7 +422,12 @@ impl Scene {
             });
         }
         if !t.adaptive {
-            for (key, value) in [("time.cfl", t.cfl), ("time.dt_max", t.dt_max), ("time.dt_min", t.dt_min)] {
+            for (key, value) in [
+                ("time.cfl", t.cfl),
+                ("time.dt_max", t.dt_max),
+                ("time.dt_min", t.dt_min),
+                ("time.max_pressure_change", t.max_pressure_change),
+            ] {
                 if let Some(x) = value {
                     return Err(SceneError::range(key, x, "only with time.adaptive = true (unset otherwise)"));
                 }
@@ -413,6 +435,9 @@ impl Scene {
         }
         if let Some(c) = t.cfl {
             positive("time.cfl", c)?;
+        }
+        if let Some(e) = t.max_pressure_change {
+            positive("time.max_pressure_change", e)?;
         }
         if let Some(m) = t.dt_max {
             if !(m.is_finite() && m >= t.dt) {

@@ -21,7 +21,7 @@ use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
 use crate::planted::{self, Bug};
-use crate::pressure::pressure;
+use crate::pressure::{pressure, relative_change};
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
@@ -49,6 +49,9 @@ pub struct State {
     pub outflow_volume: f64,
     /// Particle volume at t = 0 (m^3).
     pub initial_volume: f64,
+    /// The pressure of the last step (N/m per cell; empty before the first), against which the
+    /// next step measures its splitting error ([`crate::pressure::relative_change`]).
+    pub pressure: Vec<f64>,
 }
 
 /// Wall-clock seconds per stage of one step.
@@ -89,6 +92,10 @@ pub struct StepDiagnostics {
     pub ridging_volume_change: f64,
     pub particles: usize,
     pub times: StageTimes,
+    /// The step's splitting-error estimate, the relative change of the pressure over the step
+    /// ([`crate::pressure::relative_change`]; 0 at the first step).
+    #[serde(default)]
+    pub pressure_change: f64,
 }
 
 /// One step's outputs.
@@ -142,6 +149,7 @@ impl Simulation {
             u,
             v: vec![0.0; n],
             outflow_volume: 0.0,
+            pressure: Vec::new(),
         };
         let sim = Simulation {
             rheology: MohrCoulomb::new(&scene.rheology, scene.solver.delta_min),
@@ -199,6 +207,7 @@ impl Simulation {
             let (i, j) = g.cell_ij(c);
             return Err(nonfinite("pressure", "pressure", format!("cell ({i}, {j})")));
         }
+        let pressure_change = relative_change(&state.pressure, &self.pressure);
         shock_viscosity::coefficients(
             &g,
             &self.scene.rheology,
@@ -287,6 +296,7 @@ impl Simulation {
 
         state.step = step;
         state.time = t;
+        state.pressure.clone_from(&self.pressure);
         let p = &state.particles;
         let diagnostics = StepDiagnostics {
             step,
@@ -303,6 +313,7 @@ impl Simulation {
             ridged_area: ridged.area_removed,
             ridging_volume_change,
             particles: p.len(),
+            pressure_change,
             times,
         };
         Ok(StepRecord { force: sample, diagnostics })

@@ -16,6 +16,15 @@
 //! [`crate::simulation::DIVERGED_RESIDUAL`] it is kept and counted as a fixed step would be;
 //! otherwise the run stops with [`RunError::StepControl`].
 //!
+//! With `time.max_pressure_change` the controller also bounds the splitting error: a step
+//! whose estimate ([`crate::pressure::relative_change`], the relative change of the pressure
+//! its momentum solve holds fixed) exceeds the bound is rejected and retried with dt halved,
+//! and after every accepted step the next one is sized so that, at the rate just measured
+//! (the estimate is linear in dt), it would reach [`PRESSURE_CHANGE_TARGET`] of the bound; it
+//! still grows by at most `GROWTH` per `GROW_AFTER` steps. The target below one keeps the
+//! rejections rare as the rate changes (the usual safety factor of error-controlled steps:
+//! Hairer, Norsett & Wanner, Solving Ordinary Differential Equations I, II.4).
+//!
 //! Halving on a failed Newton iteration and slow regrowth are the usual safeguards of implicit
 //! integrators (Hairer & Wanner, Solving Ordinary Differential Equations II, on the step
 //! reduction after a failed Newton iteration); the factors are conventional, not tuned. Everything depends only on the state, so an adaptive run is as
@@ -31,6 +40,9 @@ pub const GROWTH: f64 = 1.5;
 /// Accepted steps in a row before the step grows.
 pub const GROW_AFTER: u32 = 5;
 
+/// The fraction of `time.max_pressure_change` that the next step is sized for.
+pub const PRESSURE_CHANGE_TARGET: f64 = 0.6;
+
 /// Why an attempt was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -43,6 +55,8 @@ pub enum RejectReason {
     NotPositiveDefinite,
     /// A non-finite velocity, residual or force.
     NonFinite,
+    /// The step's splitting-error estimate exceeded `time.max_pressure_change`.
+    PressureChange,
 }
 
 /// One rejected attempt at a step.
@@ -53,6 +67,10 @@ pub struct RejectedAttempt {
     pub reason: RejectReason,
     /// The solve's final scaled residual (m/s); 0 where the solve gave none.
     pub residual: f64,
+    /// The attempt's splitting-error estimate ([`crate::pressure::relative_change`]); 0 where
+    /// the attempt stopped before its pressure stage.
+    #[serde(default)]
+    pub pressure_change: f64,
 }
 
 /// Chooses each step's dt and retries failed steps (module docs).
@@ -66,6 +84,7 @@ pub struct StepControl {
     dt_min: f64,
     dt_max: f64,
     cfl: f64,
+    max_pressure_change: Option<f64>,
     /// Accepted steps since the step last changed.
     accepted: u32,
 }
@@ -81,6 +100,7 @@ impl StepControl {
             dt_min: t.dt_min(),
             dt_max: t.dt_max(),
             cfl: t.cfl(),
+            max_pressure_change: t.max_pressure_change,
             accepted: 0,
         }
     }
@@ -129,7 +149,12 @@ impl StepControl {
             let dt = self.next_dt(sim, state);
             let saved = state.clone();
             let outcome = sim.step_dt(state, dt);
+            let too_large =
+                |rec: &StepRecord| self.max_pressure_change.is_some_and(|m| rec.diagnostics.pressure_change > m);
             let failure = match &outcome {
+                Ok(rec) if rec.diagnostics.momentum.converged && too_large(rec) && 0.5 * dt >= self.dt_min => {
+                    Some((RejectReason::PressureChange, rec.diagnostics.momentum.residual))
+                }
                 Ok(rec) if rec.diagnostics.momentum.converged => None,
                 Ok(rec) => Some((RejectReason::Unconverged, rec.diagnostics.momentum.residual)),
                 Err(RunError::Diverged { residual, .. }) => Some((RejectReason::Diverged, *residual)),
@@ -138,16 +163,17 @@ impl StepControl {
                 Err(_) => return outcome,
             };
             let Some((reason, residual)) = failure else {
-                return Ok(self.accept(outcome, rejected));
+                return Ok(self.accept(outcome, rejected, dt));
             };
-            rejected.push(RejectedAttempt { dt, reason, residual });
+            let pressure_change = outcome.as_ref().map_or(0.0, |rec| rec.diagnostics.pressure_change);
+            rejected.push(RejectedAttempt { dt, reason, residual, pressure_change });
             if 0.5 * dt < self.dt_min {
                 return match outcome {
                     // Unconverged below DIVERGED_RESIDUAL (a larger residual is an error): what a
                     // fixed step would keep, counted in the summary's unconverged solves.
                     Ok(rec) => {
                         rejected.pop();
-                        Ok(self.accept(Ok(rec), rejected))
+                        Ok(self.accept(Ok(rec), rejected, dt))
                     }
                     Err(e) => Err(RunError::StepControl {
                         time: saved.time,
@@ -163,13 +189,21 @@ impl StepControl {
         }
     }
 
-    fn accept(&mut self, outcome: Result<StepRecord, RunError>, rejected: Vec<RejectedAttempt>) -> StepRecord {
+    /// Keep an accepted step of `dt` and choose the controller's next step.
+    fn accept(&mut self, outcome: Result<StepRecord, RunError>, rejected: Vec<RejectedAttempt>, dt: f64) -> StepRecord {
         let mut rec = outcome.expect("only a successful step is accepted");
         rec.diagnostics.rejected = rejected;
         self.accepted += 1;
         if self.accepted >= GROW_AFTER && self.dt < self.dt_max {
             self.dt = (self.dt * GROWTH).min(self.dt_max);
             self.accepted = 0;
+        }
+        if let Some(bound) = self.max_pressure_change {
+            let change = rec.diagnostics.pressure_change;
+            if change > 0.0 {
+                let sized = dt * PRESSURE_CHANGE_TARGET * bound / change;
+                self.dt = self.dt.max(dt).min(sized).clamp(self.dt_min, self.dt_max);
+            }
         }
         rec
     }

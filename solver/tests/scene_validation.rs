@@ -329,7 +329,10 @@ fn adaptive_time_step_keys_are_range_checked() {
     assert_range_error(&format!("{adaptive}dt_max = 0.5\n"), "time.dt_max", ">= time.dt = 1");
     assert_range_error(&format!("{adaptive}dt_min = 0.0\n"), "time.dt_min", "(0, time.dt = 1]");
     assert_range_error(&format!("{adaptive}dt_min = 2.0\n"), "time.dt_min", "(0, time.dt = 1]");
-    Scene::from_toml(&format!("{adaptive}cfl = 0.5\ndt_max = 4.0\ndt_min = 0.01\n")).unwrap();
+    assert_range_error(&format!("{adaptive}max_pressure_change = 0.0\n"), "time.max_pressure_change", "> 0");
+    assert_range_error(&format!("{adaptive}max_pressure_change = -0.1\n"), "time.max_pressure_change", "> 0");
+    Scene::from_toml(&format!("{adaptive}cfl = 0.5\ndt_max = 4.0\ndt_min = 0.01\nmax_pressure_change = 0.05\n"))
+        .unwrap();
     // Ten halvings of the default dt_min over 300 s fit; 1e-6 s would allow 3e8 steps.
     match error_of(&format!("{adaptive}dt_min = 1e-6\n")) {
         SceneError::TooLarge { what, limit } => {
@@ -342,7 +345,7 @@ fn adaptive_time_step_keys_are_range_checked() {
 
 #[test]
 fn adaptive_time_step_keys_without_adaptive_are_rejected() {
-    for key in ["cfl = 0.5", "dt_max = 2.0", "dt_min = 0.1"] {
+    for key in ["cfl = 0.5", "dt_max = 2.0", "dt_min = 0.1", "max_pressure_change = 0.05"] {
         let name = format!("time.{}", key.split(' ').next().unwrap());
         assert_range_error(&format!("[time]\nadaptive = false\n{key}\n"), &name, "only with time.adaptive = true");
     }

@@ -1,9 +1,11 @@
 //! The README's headline numbers are read from the README and checked against fresh runs at full
 //! size (130 x 50 cells of 10 m, 30 particles per cell, 300 s): the base case of "On a fresh
 //! machine", the five rows of "Results at the paper's resolution" (the paper's Table 1) and the
-//! time-step rows of "Convergence" that carry the claim "2 s is as good as 1 s, 5 s is not". A
+//! time-step rows of "Convergence" that carry the claim "2 s is as good as 1 s, 5 s is not",
+//! and the splitting-error bound's row (within 1 % of 1 s in under half the steps). A
 //! change of the solver that moves any of them fails here until the README is re-measured.
-//! About 80 s of CPU a run in the optimised test profile, eight runs, two at a time.
+//! About 80 s of CPU a full run in the optimised test profile (the bounded-step run half
+//! that); eight runs, two at a time.
 //!
 //! Bands: half a unit of the last digit the README quotes (0.0005 MN for three digits, 0.00005
 //! for four, 0.5 s for a whole second, 0.05 s for a tenth); the mean Newton count is quoted as a
@@ -192,5 +194,20 @@ fn a_five_second_step_converges_but_gives_a_low_late_force_as_the_readme_says() 
     for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
         let (coarse, fine) = (sample_mean_mn(&five.forces, from, to), sample_mean_mn(&reference.forces, from, to));
         assert!(coarse <= 0.95 * fine, "dt 5 s: mean over {from}-{to} s {coarse:.4} MN against {fine:.4} MN at 1 s");
+    }
+}
+
+#[test]
+fn a_pressure_change_bound_keeps_the_force_within_one_percent_in_half_the_steps() {
+    let reference = base_case();
+    let scene = Scene::default().with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.06"]).unwrap();
+    let bounded = run(&scene);
+    assert_time_step_row("10 m, dt 1 s, dt_max 10 s, max_pressure_change 0.06", &bounded);
+    assert!(bounded.summary.steps < reference.summary.steps / 2, "{} steps", bounded.summary.steps);
+    let peak = relative(bounded.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);
+    assert!(peak <= 0.01, "the bounded step moves the peak by {:.2} %", 100.0 * peak);
+    for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
+        let mean = relative(sample_mean_mn(&bounded.forces, from, to), sample_mean_mn(&reference.forces, from, to));
+        assert!(mean <= 0.01, "the bounded step moves the mean over {from}-{to} s by {:.2} %", 100.0 * mean);
     }
 }

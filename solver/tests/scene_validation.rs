@@ -2,7 +2,7 @@
 //! the value given and what is allowed. Scenes here are partial files: keys left out
 //! take the base-case defaults.
 
-use icepic_solver::scene::{MAX_NODES, MAX_PARTICLES};
+use icepic_solver::scene::{Shape, MAX_NODES, MAX_PARTICLES};
 use icepic_solver::{Scene, SceneError, Simulation};
 
 fn error_of(toml: &str) -> SceneError {
@@ -373,4 +373,14 @@ fn an_unset_dt_min_stays_within_the_step_limit_for_long_runs() {
     assert_eq!(s.time.dt_min(), 2000.0 / 1e6);
     let short = Scene::default();
     assert_eq!(short.time.dt_min(), 1.0 / 1024.0);
+}
+
+#[test]
+fn each_shape_is_named_as_a_scene_file_spells_it_and_a_wrong_structure_says_what_is_expected() {
+    for shape in Shape::ALL {
+        let s = Scene::from_toml(&format!("[structure]\nshape = \"{}\"\n", shape.name())).unwrap();
+        assert_eq!(s.structures()[0].shape, shape, "{}", shape.name());
+    }
+    let text = message_of("structure = 5\n");
+    assert!(text.contains("a [structure] table or an array of [[structure]] tables"), "{text}");
 }

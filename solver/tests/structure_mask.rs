@@ -44,3 +44,29 @@ fn base_case_circle_upstream_face_is_node_51() {
     let face = (0..=grid.nx).filter(|&i| mask[grid.node(i, 25)]).max().unwrap();
     assert_eq!(face, 51);
 }
+
+/// The outlines, point by point on either side of the boundary (100 m structures centred at
+/// the origin): the circle's radius, the square's sides, the octagon's sides and its diagonal
+/// flats (at the inradius 50 m, i.e. |x| + |y| <= 50 sqrt 2), the diamond's half-diagonal 50 m,
+/// the rotated square's half-diagonal 100 / sqrt 2. A node on the outline counts as inside (a
+/// relative slack of 1e-9 for round-off), a point 1 cm beyond it does not.
+#[test]
+fn each_outline_holds_exactly_the_points_inside_it() {
+    use icepic_solver::structure::contains;
+    let at = |shape| Structure { shape, width: 100.0, center: [0.0, 0.0] };
+    let cases: [(Shape, &[(f64, f64)], &[(f64, f64)]); 5] = [
+        (Shape::Circle, &[(35.0, 35.0), (50.0, 0.0), (0.0, -50.0)], &[(36.0, 36.0), (50.01, 0.0)]),
+        (Shape::Square, &[(49.99, 49.99), (50.0, -50.0)], &[(50.01, 0.0), (0.0, 50.01)]),
+        (Shape::Octagon, &[(40.0, 30.71), (50.0, 0.0), (-30.71, 40.0)], &[(40.0, 30.73), (50.01, 0.0), (30.0, 41.0)]),
+        (Shape::Diamond, &[(25.0, 25.0), (50.0, 0.0)], &[(25.0, 25.01), (40.0, 10.1)]),
+        (Shape::RotatedSquare, &[(35.0, 35.71), (70.71, 0.0)], &[(35.0, 35.72), (70.72, 0.0)]),
+    ];
+    for (shape, inside, outside) in cases {
+        for &(x, y) in inside {
+            assert!(contains(&at(shape), x, y), "{shape:?}: ({x}, {y}) should be inside");
+        }
+        for &(x, y) in outside {
+            assert!(!contains(&at(shape), x, y), "{shape:?}: ({x}, {y}) should be outside");
+        }
+    }
+}

@@ -163,16 +163,25 @@ proptest! {
     /// default settings (the nonlinear loop iterates to its tolerance).
     #[test]
     fn mirroring_the_scene_flips_fy_and_keeps_fx_with_the_converged_loop(d in draw()) {
-        assert_mirror_symmetric(&d.scene(), MIRROR_TOLERANCE_CONVERGED)?;
+        let mut scene = d.scene();
+        scene.solver.pseudo_tolerance = MIRROR_PSEUDO_TOLERANCE;
+        assert_mirror_symmetric(&scene, MIRROR_TOLERANCE_CONVERGED)?;
     }
 }
 
 /// Relative to the force scale (see `assert_mirror_symmetric`). The mirrored mask and ice
 /// rectangle are exact (whole-metre coordinates); the particle lattice and the elimination order
-/// of the direct solves differ by round-off, and each run converges to `solver.pseudo_tolerance`
-/// (1e-5 m/s against drift speeds of order 1 m/s) with Newton's quadratic tail, so the two may
-/// differ by far less than the tolerance's 1e-5 of the force: 1e-6 (PROPTEST_CASES=400 passed).
+/// of the direct solves differ by round-off, and each run is solved to
+/// [`MIRROR_PSEUDO_TOLERANCE`], so the two differ by the round-off of the converged solution:
+/// 1e-6.
 const MIRROR_TOLERANCE_CONVERGED: f64 = 1e-6;
+
+/// The mirror claim is about the discrete equations, so both runs are solved far below the
+/// default `solver.pseudo_tolerance` (1e-5 m/s): at the default the two loops stop at different
+/// points within it, and a random scene (the seed kept in properties.proptest-regressions:
+/// thick ice, dt = 5 s) differed by 1.9e-5 of the force scale at step 9; at 1e-9 m/s it agrees
+/// within 1e-6.
+const MIRROR_PSEUDO_TOLERANCE: f64 = 1e-9;
 
 /// Run the scene and its mirror image and compare the forces of every step.
 fn assert_mirror_symmetric(scene: &Scene, tolerance: f64) -> Result<(), TestCaseError> {

@@ -40,7 +40,11 @@ pub const GROWTH: f64 = 1.5;
 /// Accepted steps in a row before the step grows.
 pub const GROW_AFTER: u32 = 5;
 
-/// The fraction of `time.max_pressure_change` that the next step is sized for.
+/// The fraction of `time.max_pressure_change` that the next step is sized for. Chosen, not
+/// tuned to a result: the estimate's rate varies (10 m base case at dt 1 s: about 0.005 a
+/// step before the ice loads the structure, 0.018-0.022 after, within ~10 % from step to
+/// step), and with the bound at 1/0.6 of the target the base case at a bound of 0.06 rejected
+/// 4 of 143 attempts (README, "Convergence").
 pub const PRESSURE_CHANGE_TARGET: f64 = 0.6;
 
 /// Why an attempt was rejected.

@@ -19,9 +19,13 @@
 use icepic_solver::{ForceSample, RunOutput, Scene, Simulation};
 use std::sync::OnceLock;
 
+fn readme_text() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+}
+
+/// The README with its whitespace collapsed (quoted sentences may wrap).
 fn readme() -> String {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    text.split_whitespace().collect::<Vec<_>>().join(" ")
+    readme_text().split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The number that follows `before` in `text` (digits and one decimal point).
@@ -33,7 +37,7 @@ fn number_after(text: &str, before: &str) -> f64 {
 
 /// The cells of the README table row that starts with `| {label} |`, label cell left out.
 fn table_row(label: &str) -> Vec<String> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let text = readme_text();
     let line = text
         .lines()
         .find(|l| l.starts_with(&format!("| {label} |")))

@@ -41,9 +41,9 @@ pub const GROWTH: f64 = 1.5;
 pub const GROW_AFTER: u32 = 5;
 
 /// The fraction of `time.max_pressure_change` that the next step is sized for. Chosen, not
-/// tuned to a result: the estimate's rate varies (10 m base case at dt 1 s: about 0.005 a
-/// step before the ice loads the structure, 0.018-0.022 after, within ~10 % from step to
-/// step), and with the bound at 1/0.6 of the target the base case at a bound of 0.06 rejected
+/// tuned to a result: the estimate's rate varies (10 m base case at dt 1 s: 0.003-0.0055 a
+/// step before the ice loads the structure, 0.016-0.021 after, changing from one step to the
+/// next by 3 % at the median and at most 13 %), and with the bound at 1/0.6 of the target the base case at a bound of 0.06 rejected
 /// 4 of 143 attempts (README, "Convergence").
 pub const PRESSURE_CHANGE_TARGET: f64 = 0.6;
 
@@ -167,7 +167,7 @@ impl StepControl {
                 Err(_) => return outcome,
             };
             let Some((reason, residual)) = failure else {
-                return Ok(self.accept(outcome, rejected, dt));
+                return Ok(self.accept(outcome, rejected));
             };
             let pressure_change = outcome.as_ref().map_or(0.0, |rec| rec.diagnostics.pressure_change);
             rejected.push(RejectedAttempt { dt, reason, residual, pressure_change });
@@ -177,7 +177,7 @@ impl StepControl {
                     // fixed step would keep, counted in the summary's unconverged solves.
                     Ok(rec) => {
                         rejected.pop();
-                        Ok(self.accept(Ok(rec), rejected, dt))
+                        Ok(self.accept(Ok(rec), rejected))
                     }
                     Err(e) => Err(RunError::StepControl {
                         time: saved.time,
@@ -193,9 +193,10 @@ impl StepControl {
         }
     }
 
-    /// Keep an accepted step of `dt` and choose the controller's next step.
-    fn accept(&mut self, outcome: Result<StepRecord, RunError>, rejected: Vec<RejectedAttempt>, dt: f64) -> StepRecord {
+    /// Keep an accepted step and choose the controller's next step.
+    fn accept(&mut self, outcome: Result<StepRecord, RunError>, rejected: Vec<RejectedAttempt>) -> StepRecord {
         let mut rec = outcome.expect("only a successful step is accepted");
+        let dt = rec.diagnostics.dt;
         rec.diagnostics.rejected = rejected;
         self.accepted += 1;
         if self.accepted >= GROW_AFTER && self.dt < self.dt_max {

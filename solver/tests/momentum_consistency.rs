@@ -1,10 +1,12 @@
 //! Claims that tie the discrete momentum equations together: the residual is the gradient of
 //! the step's potential, and the stress forces are the adjoint of the strain rates.
 
+use icepic_solver::grid::slot;
 use icepic_solver::momentum::potential::potential_change;
 use icepic_solver::momentum::{Momentum, Work};
+use icepic_solver::settings::NonlinearMethod;
 use icepic_solver::strain::{strain_operator, Gradients};
-use icepic_solver::stress_divergence::nodal_forces;
+use icepic_solver::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component};
 use icepic_solver::{Scene, Simulation, State};
 
 /// A small base case advanced until the ice is deforming against the structure.
@@ -124,4 +126,103 @@ fn shock_viscosity_forces_do_work_equal_to_minus_its_power() {
     assert!(magnitude > 0.0, "the run has no compressing cell");
     assert!(power < 0.0);
     assert!((work - power).abs() <= 1e-12 * magnitude, "work {work:e} vs q div u {power:e}");
+}
+
+/// (K x)_n for the 9-point stencil of [`viscous_stencil`], and sum |K_nm x_m| (the size of the
+/// terms it adds, for a round-off bound: floor-limited cells carry eta up to p sin(phi) /
+/// delta_min, so single terms dwarf their sum).
+fn apply_stencil(g: &icepic_solver::grid::Grid, stencil: &[[f64; 9]], x: &[f64]) -> Vec<(f64, f64)> {
+    (0..g.nodes())
+        .map(|n| {
+            let (i, j) = g.node_ij(n);
+            let (mut sum, mut size) = (0.0, 0.0);
+            for di in -1i32..=1 {
+                for dj in -1i32..=1 {
+                    let (ni, nj) = (i as i32 + di, j as i32 + dj);
+                    if ni >= 0 && nj >= 0 && ni <= g.nx as i32 && nj <= g.ny as i32 {
+                        let term = stencil[n][slot(di, dj)] * x[g.node(ni as usize, nj as usize)];
+                        sum += term;
+                        size += term.abs();
+                    }
+                }
+            }
+            (sum, size)
+        })
+        .collect()
+}
+
+#[test]
+fn explicit_forces_minus_the_viscous_operator_are_the_full_stress_forces() {
+    // App. B splits the stress divergence of each component into an implicit part K u (the
+    // viscous operator of `viscous_stencil`) and a right-hand side (`explicit_forces`: the
+    // pressure gradient and the cross terms in the other component). The split is exact: the
+    // two parts add up to `nodal_forces` at any velocity, hourglass terms included.
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let (u, v) = (&state.u, &state.v);
+    let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
+    nodal_forces(&g, &sim.pressure, &sim.eta, u, v, &mut fu, &mut fv);
+    let mut stencil = vec![[0.0; 9]; g.nodes()];
+    viscous_stencil(&g, &sim.eta, &mut stencil);
+    let (ku, kv) = (apply_stencil(&g, &stencil, u), apply_stencil(&g, &stencil, v));
+    let (mut eu, mut ev) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
+    explicit_forces(&g, &sim.pressure, &sim.eta, u, v, Component::U, &mut eu);
+    explicit_forces(&g, &sim.pressure, &sim.eta, u, v, Component::V, &mut ev);
+    // Round-off: 1e-12 of the size of the terms summed at the node (the stencil's, and the
+    // forces' themselves, whose cell contributions are of the order of p dx).
+    let force_scale = fu.iter().chain(&fv).fold(0.0f64, |m, f| m.max(f.abs()));
+    assert!(force_scale > 0.0);
+    let mut viscous = 0.0f64;
+    for n in 0..g.nodes() {
+        let ((ku, su), (kv, sv)) = (ku[n], kv[n]);
+        let bound_u = 1e-12 * (su + force_scale);
+        let bound_v = 1e-12 * (sv + force_scale);
+        assert!((eu[n] - ku - fu[n]).abs() <= bound_u, "u at node {n}: {} - {ku} vs {}", eu[n], fu[n]);
+        assert!((ev[n] - kv - fv[n]).abs() <= bound_v, "v at node {n}: {} - {kv} vs {}", ev[n], fv[n]);
+        viscous = viscous.max(ku.abs()).max(kv.abs());
+    }
+    // The state deforms: the implicit part is not a vanishing share of the forces.
+    assert!(viscous > 1e-2 * force_scale, "K u is {viscous:e} against forces of {force_scale:e}");
+}
+
+#[test]
+fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
+    // Both nonlinear methods solve the same backward-Euler equations (App. B; the potential of
+    // `momentum::potential`), so with tight tolerances they land on the same velocities: a
+    // check on the paper's path (its right-hand side and its two levels) by the default one.
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let solve = |nonlinear: NonlinearMethod, max: u32| {
+        let mut settings = sim.scene.solver.clone();
+        settings.nonlinear = nonlinear;
+        settings.pseudo_tolerance = 1e-9;
+        settings.max_pseudo_iterations = max;
+        let m = Momentum {
+            grid: &g,
+            rheology: &sim.rheology,
+            settings: &settings,
+            dt: sim.scene.time.dt,
+            pressure: &sim.pressure,
+            shock_viscosity: &sim.shock_viscosity,
+            nodes: &sim.nodes,
+            forcing: sim.forcing,
+            u_old: &state.u,
+            v_old: &state.v,
+        };
+        let (mut u, mut v) = (state.u.clone(), state.v.clone());
+        let mut eta = vec![0.0; g.cells()];
+        let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
+        assert!(report.converged, "{nonlinear:?}: {:?} at residual {:e}", report.stop, report.residual);
+        (u, v, report.pseudo_iterations)
+    };
+    let (un, vn, newton_iterations) = solve(NonlinearMethod::Newton, 60);
+    let (uz, vz, zh_iterations) = solve(NonlinearMethod::ZhangHibler, 5000);
+    // The step moves the ice: the solution differs from the start by much more than the gap.
+    let moved = (0..g.nodes()).map(|n| (un[n] - state.u[n]).abs().max((vn[n] - state.v[n]).abs())).fold(0.0, f64::max);
+    let gap = (0..g.nodes()).map(|n| (un[n] - uz[n]).abs().max((vn[n] - vz[n]).abs())).fold(0.0, f64::max);
+    // Each loop stops below 1e-9 m/s of scaled residual (Newton in 4 iterations, the Picard
+    // loop in 836); measured gap 1.1e-11 m/s. The bound, 1e-8 m/s, allows the viscous coupling
+    // to amplify a residual of 1e-9 tenfold and is still 3e-7 of the step's change.
+    assert!(gap <= 1e-8, "Newton ({newton_iterations} it) and Zhang-Hibler ({zh_iterations} it) differ by {gap:e} m/s");
+    assert!(moved > 1e-4, "the step changes the velocities by only {moved:e} m/s");
 }

@@ -5,7 +5,11 @@
 //! and the splitting-error bound's row (within 1 % of 1 s in under half the steps). A
 //! change of the solver that moves any of them fails here until the README is re-measured.
 //! About 80 s of CPU a full run in the optimised test profile (the bounded-step run half
-//! that); eight runs, two at a time.
+//! that). `cargo test` runs the base case and the three time-step runs (four runs, two at a
+//! time, about 2 min on two cores); the other four shapes of Table 1 are the full tier,
+//! `cargo test --workspace -- --ignored` (README, "On a fresh machine"; about 3 min more),
+//! kept out of CI's run for its time limit and run whenever the README's results are
+//! re-measured.
 //!
 //! Bands: half a unit of the last digit the README quotes (0.0005 MN for three digits, 0.00005
 //! for four, 0.5 s for a whole second, 0.05 s for a tenth); the mean Newton count is quoted as a
@@ -140,21 +144,25 @@ fn table_1_circle_is_the_base_case_and_matches_the_readme() {
 }
 
 #[test]
+#[ignore = "full tier (a full-size run): cargo test --workspace -- --ignored"]
 fn table_1_square_matches_the_readme() {
     assert_table1_row("square", &run(&scene_file("square")));
 }
 
 #[test]
+#[ignore = "full tier (a full-size run): cargo test --workspace -- --ignored"]
 fn table_1_octagon_matches_the_readme() {
     assert_table1_row("octagon", &run(&scene_file("octagon")));
 }
 
 #[test]
+#[ignore = "full tier (a full-size run): cargo test --workspace -- --ignored"]
 fn table_1_diamond_matches_the_readme() {
     assert_table1_row("diamond", &run(&scene_file("diamond")));
 }
 
 #[test]
+#[ignore = "full tier (a full-size run): cargo test --workspace -- --ignored"]
 fn table_1_rotated_square_matches_the_readme() {
     assert_table1_row("rotated square (141 m)", &run(&scene_file("rotated_square")));
 }

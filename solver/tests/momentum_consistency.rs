@@ -185,6 +185,37 @@ fn explicit_forces_minus_the_viscous_operator_are_the_full_stress_forces() {
     assert!(viscous > 1e-2 * force_scale, "K u is {viscous:e} against forces of {force_scale:e}");
 }
 
+/// One step's momentum solve from `state` by `nonlinear` to a scaled residual of 1e-9 m/s.
+fn solve_step(
+    sim: &Simulation,
+    state: &State,
+    nonlinear: NonlinearMethod,
+    max: u32,
+) -> (Vec<f64>, Vec<f64>, icepic_solver::momentum::MomentumReport) {
+    let g = sim.grid;
+    let mut settings = sim.scene.solver.clone();
+    settings.nonlinear = nonlinear;
+    settings.pseudo_tolerance = 1e-9;
+    settings.max_pseudo_iterations = max;
+    let m = Momentum {
+        grid: &g,
+        rheology: &sim.rheology,
+        settings: &settings,
+        dt: sim.scene.time.dt,
+        pressure: &sim.pressure,
+        shock_viscosity: &sim.shock_viscosity,
+        nodes: &sim.nodes,
+        forcing: sim.forcing,
+        u_old: &state.u,
+        v_old: &state.v,
+    };
+    let (mut u, mut v) = (state.u.clone(), state.v.clone());
+    let mut eta = vec![0.0; g.cells()];
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
+    assert!(report.converged, "{nonlinear:?}: {:?} at residual {:e}", report.stop, report.residual);
+    (u, v, report)
+}
+
 #[test]
 fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
     // Both nonlinear methods solve the same backward-Euler equations (App. B; the potential of
@@ -192,31 +223,9 @@ fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
     // check on the paper's path (its right-hand side and its two levels) by the default one.
     let (sim, state) = deforming();
     let g = sim.grid;
-    let solve = |nonlinear: NonlinearMethod, max: u32| {
-        let mut settings = sim.scene.solver.clone();
-        settings.nonlinear = nonlinear;
-        settings.pseudo_tolerance = 1e-9;
-        settings.max_pseudo_iterations = max;
-        let m = Momentum {
-            grid: &g,
-            rheology: &sim.rheology,
-            settings: &settings,
-            dt: sim.scene.time.dt,
-            pressure: &sim.pressure,
-            shock_viscosity: &sim.shock_viscosity,
-            nodes: &sim.nodes,
-            forcing: sim.forcing,
-            u_old: &state.u,
-            v_old: &state.v,
-        };
-        let (mut u, mut v) = (state.u.clone(), state.v.clone());
-        let mut eta = vec![0.0; g.cells()];
-        let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
-        assert!(report.converged, "{nonlinear:?}: {:?} at residual {:e}", report.stop, report.residual);
-        (u, v, report.pseudo_iterations)
-    };
-    let (un, vn, newton_iterations) = solve(NonlinearMethod::Newton, 60);
-    let (uz, vz, zh_iterations) = solve(NonlinearMethod::ZhangHibler, 5000);
+    let (un, vn, newton) = solve_step(&sim, &state, NonlinearMethod::Newton, 60);
+    let (uz, vz, zh) = solve_step(&sim, &state, NonlinearMethod::ZhangHibler, 5000);
+    let (newton_iterations, zh_iterations) = (newton.pseudo_iterations, zh.pseudo_iterations);
     // The step moves the ice: the solution differs from the start by much more than the gap.
     let moved = (0..g.nodes()).map(|n| (un[n] - state.u[n]).abs().max((vn[n] - state.v[n]).abs())).fold(0.0, f64::max);
     let gap = (0..g.nodes()).map(|n| (un[n] - uz[n]).abs().max((vn[n] - vz[n]).abs())).fold(0.0, f64::max);
@@ -225,4 +234,21 @@ fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
     // to amplify a residual of 1e-9 tenfold and is still 3e-7 of the step's change.
     assert!(gap <= 1e-8, "Newton ({newton_iterations} it) and Zhang-Hibler ({zh_iterations} it) differ by {gap:e} m/s");
     assert!(moved > 1e-4, "the step changes the velocities by only {moved:e} m/s");
+}
+
+#[test]
+fn newton_converges_quadratically_on_a_deforming_step() {
+    // With the consistent tangent (inertia, the Hessian of the quadratic drag, the primal-dual
+    // plastic tangent and the shock viscosity's) Newton's last iterations square the residual:
+    // measured on this step 4.2e-2, 8.3e-4, 9.1e-5, 8.2e-7, 4.5e-11 m/s, the full step taken
+    // every time. An inconsistent tangent converges linearly at best. Bounds: at most 6
+    // iterations to 1e-9 m/s, and the last one reduces the residual at least a thousandfold
+    // (measured 18,000).
+    let (sim, state) = deforming();
+    let (_, _, report) = solve_step(&sim, &state, NonlinearMethod::Newton, 60);
+    let h = &report.residual_history;
+    assert!(report.pseudo_iterations <= 6, "Newton took {} iterations: {h:?}", report.pseudo_iterations);
+    let last = h[h.len() - 1] / h[h.len() - 2];
+    assert!(last <= 1e-3, "the last iteration reduced the residual by only {:.0}x: {h:?}", 1.0 / last);
+    assert_eq!(report.line_search_failures, 0, "{h:?}");
 }

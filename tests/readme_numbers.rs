@@ -5,8 +5,8 @@
 //! and the splitting-error bound's row (within 1 % of 1 s in under half the steps). A
 //! change of the solver that moves any of them fails here until the README is re-measured.
 //! About 80 s of CPU a full run in the optimised test profile (the bounded-step run half
-//! that). `cargo test` runs the base case and the three time-step runs (four runs, two at a
-//! time, about 2 min on two cores); the other four shapes of Table 1 are the full tier,
+//! that). `cargo test` runs the base case and the three time-step runs (four runs on two
+//! threads, about 2 min on two cores); the other four shapes of Table 1 are the full tier,
 //! `cargo test --workspace -- --ignored` (README, "On a fresh machine"; about 3 min more),
 //! kept out of CI's run for its time limit and run whenever the README's results are
 //! re-measured.
@@ -89,16 +89,52 @@ fn scene_file(name: &str) -> Scene {
     Scene::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// The built-in default scene (the base case), run once for the tests that compare with it.
-fn base_case() -> &'static RunOutput {
-    static RUN: OnceLock<RunOutput> = OnceLock::new();
-    RUN.get_or_init(|| run(&Scene::default()))
-}
-
 fn with_dt(dt: f64) -> Scene {
     let mut scene = Scene::default();
     scene.time.dt = dt;
     scene
+}
+
+fn bounded_scene() -> Scene {
+    Scene::default().with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.06"]).unwrap()
+}
+
+/// The four full-size runs the tests in `cargo test` compare.
+struct Runs {
+    /// The built-in default scene (the base case, dt 1 s).
+    base: RunOutput,
+    two: RunOutput,
+    five: RunOutput,
+    /// dt 1 s, dt_max 10 s, max_pressure_change 0.06.
+    bounded: RunOutput,
+}
+
+/// The runs, made once on two threads (the base case and dt 5 s on one, dt 2 s and the bounded
+/// step on the other: about 120 s of each core's time), so that test threads waiting for them
+/// do not serialise four runs. A failed run is kept as its message: every test reports it
+/// without running again.
+fn all_runs() -> &'static Runs {
+    static RUNS: OnceLock<Result<Runs, String>> = OnceLock::new();
+    let made = RUNS.get_or_init(|| {
+        std::panic::catch_unwind(|| {
+            std::thread::scope(|s| {
+                let other = s.spawn(|| (run(&with_dt(2.0)), run(&bounded_scene())));
+                let base = run(&Scene::default());
+                let five = run(&with_dt(5.0));
+                let (two, bounded) = other.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+                Runs { base, two, five, bounded }
+            })
+        })
+        .map_err(|e| {
+            let text = e.downcast_ref::<String>().cloned();
+            text.or_else(|| e.downcast_ref::<&str>().map(|m| m.to_string())).unwrap_or_default()
+        })
+    });
+    made.as_ref().unwrap_or_else(|e| panic!("a full-size run failed: {e}"))
+}
+
+fn base_case() -> &'static RunOutput {
+    &all_runs().base
 }
 
 #[test]
@@ -188,8 +224,8 @@ fn relative(a: f64, b: f64) -> f64 {
 fn a_two_second_step_reproduces_the_one_second_force_as_the_readme_says() {
     let reference = base_case();
     assert_time_step_row("10 m, dt 1 s (default)", reference);
-    let two = run(&with_dt(2.0));
-    assert_time_step_row("10 m, dt 2 s", &two);
+    let two = &all_runs().two;
+    assert_time_step_row("10 m, dt 2 s", two);
     let peak = relative(two.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);
     assert!(peak <= 1e-3, "dt 2 s moves the peak by {:.3} %", 100.0 * peak);
     for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
@@ -201,8 +237,8 @@ fn a_two_second_step_reproduces_the_one_second_force_as_the_readme_says() {
 #[test]
 fn a_five_second_step_converges_but_gives_a_low_late_force_as_the_readme_says() {
     let reference = base_case();
-    let five = run(&with_dt(5.0));
-    assert_time_step_row("10 m, dt 5 s", &five);
+    let five = &all_runs().five;
+    assert_time_step_row("10 m, dt 5 s", five);
     for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
         let (coarse, fine) = (sample_mean_mn(&five.forces, from, to), sample_mean_mn(&reference.forces, from, to));
         assert!(coarse <= 0.95 * fine, "dt 5 s: mean over {from}-{to} s {coarse:.4} MN against {fine:.4} MN at 1 s");
@@ -212,9 +248,8 @@ fn a_five_second_step_converges_but_gives_a_low_late_force_as_the_readme_says() 
 #[test]
 fn a_pressure_change_bound_keeps_the_force_within_one_percent_in_half_the_steps() {
     let reference = base_case();
-    let scene = Scene::default().with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.06"]).unwrap();
-    let bounded = run(&scene);
-    assert_time_step_row("10 m, dt 1 s, dt_max 10 s, max_pressure_change 0.06", &bounded);
+    let bounded = &all_runs().bounded;
+    assert_time_step_row("10 m, dt 1 s, dt_max 10 s, max_pressure_change 0.06", bounded);
     assert!(bounded.summary.steps < reference.summary.steps / 2, "{} steps", bounded.summary.steps);
     let peak = relative(bounded.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);
     assert!(peak <= 0.01, "the bounded step moves the peak by {:.2} %", 100.0 * peak);

@@ -9,17 +9,23 @@ use icepic_solver::strain::{strain_operator, Gradients};
 use icepic_solver::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component};
 use icepic_solver::{Scene, Simulation, State};
 
-/// A small base case advanced until the ice is deforming against the structure.
+/// A small base case advanced until the ice is deforming against the structure (made once,
+/// each test gets its own copy).
 fn deforming() -> (Simulation, State) {
-    let mut scene = Scene::default();
-    for s in ["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30"] {
-        scene = scene.with_override(s).unwrap();
-    }
-    let (mut sim, mut state) = Simulation::new(&scene).unwrap();
-    for _ in 0..20 {
-        sim.step(&mut state).unwrap();
-    }
-    (sim, state)
+    static MADE: std::sync::Mutex<Option<(Simulation, State)>> = std::sync::Mutex::new(None);
+    let mut made = MADE.lock().unwrap_or_else(|e| e.into_inner());
+    made.get_or_insert_with(|| {
+        let mut scene = Scene::default();
+        for s in ["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30"] {
+            scene = scene.with_override(s).unwrap();
+        }
+        let (mut sim, mut state) = Simulation::new(&scene).unwrap();
+        for _ in 0..20 {
+            sim.step(&mut state).unwrap();
+        }
+        (sim, state)
+    })
+    .clone()
 }
 
 #[test]

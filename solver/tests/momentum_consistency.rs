@@ -3,24 +3,31 @@
 
 use icepic_solver::grid::slot;
 use icepic_solver::momentum::potential::potential_change;
-use icepic_solver::momentum::{Momentum, Work};
-use icepic_solver::settings::NonlinearMethod;
+use icepic_solver::momentum::{Momentum, MomentumReport, Work};
+use icepic_solver::settings::{LinearMethod, NonlinearMethod, SolverSettings};
 use icepic_solver::strain::{strain_operator, Gradients};
 use icepic_solver::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component};
 use icepic_solver::{Scene, Simulation, State};
 
 /// A small base case advanced until the ice is deforming against the structure (made once,
-/// each test gets its own copy).
+/// each test gets its own copy). Steps of 0.5 s, not 1 s, so that a dt that multiplies where it
+/// should divide shows; a 10 m/s wind, so that the air stress enters the equations.
 fn deforming() -> (Simulation, State) {
     static MADE: std::sync::Mutex<Option<(Simulation, State)>> = std::sync::Mutex::new(None);
     let mut made = MADE.lock().unwrap_or_else(|e| e.into_inner());
     made.get_or_insert_with(|| {
         let mut scene = Scene::default();
-        for s in ["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30"] {
+        for s in [
+            "domain.cell_size=20",
+            "ice.particles_per_cell=8",
+            "time.duration=30",
+            "time.dt=0.5",
+            "drift.wind_speed=10",
+        ] {
             scene = scene.with_override(s).unwrap();
         }
         let (mut sim, mut state) = Simulation::new(&scene).unwrap();
-        for _ in 0..20 {
+        for _ in 0..40 {
             sim.step(&mut state).unwrap();
         }
         (sim, state)
@@ -191,22 +198,22 @@ fn explicit_forces_minus_the_viscous_operator_are_the_full_stress_forces() {
     assert!(viscous > 1e-2 * force_scale, "K u is {viscous:e} against forces of {force_scale:e}");
 }
 
-/// One step's momentum solve from `state` by `nonlinear` to a scaled residual of 1e-9 m/s.
-fn solve_step(
-    sim: &Simulation,
-    state: &State,
-    nonlinear: NonlinearMethod,
-    max: u32,
-) -> (Vec<f64>, Vec<f64>, icepic_solver::momentum::MomentumReport) {
-    let g = sim.grid;
+/// The step's settings for `nonlinear`, solved to a scaled residual of 1e-9 m/s.
+fn tight(sim: &Simulation, nonlinear: NonlinearMethod, max: u32) -> SolverSettings {
     let mut settings = sim.scene.solver.clone();
     settings.nonlinear = nonlinear;
     settings.pseudo_tolerance = 1e-9;
     settings.max_pseudo_iterations = max;
+    settings
+}
+
+/// The next step's momentum solve from `state` with `settings`.
+fn solve_step(sim: &Simulation, state: &State, settings: &SolverSettings) -> (Vec<f64>, Vec<f64>, MomentumReport) {
+    let g = sim.grid;
     let m = Momentum {
         grid: &g,
         rheology: &sim.rheology,
-        settings: &settings,
+        settings,
         dt: sim.scene.time.dt,
         pressure: &sim.pressure,
         shock_viscosity: &sim.shock_viscosity,
@@ -218,8 +225,12 @@ fn solve_step(
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
     let mut eta = vec![0.0; g.cells()];
     let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
-    assert!(report.converged, "{nonlinear:?}: {:?} at residual {:e}", report.stop, report.residual);
     (u, v, report)
+}
+
+fn converged(report: MomentumReport, what: &str) -> MomentumReport {
+    assert!(report.converged, "{what}: {:?} at residual {:e}", report.stop, report.residual);
+    report
 }
 
 #[test]
@@ -229,15 +240,19 @@ fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
     // check on the paper's path (its right-hand side and its two levels) by the default one.
     let (sim, state) = deforming();
     let g = sim.grid;
-    let (un, vn, newton) = solve_step(&sim, &state, NonlinearMethod::Newton, 60);
-    let (uz, vz, zh) = solve_step(&sim, &state, NonlinearMethod::ZhangHibler, 5000);
+    let (un, vn, newton) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::Newton, 60));
+    let (uz, vz, zh) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::ZhangHibler, 5000));
+    let (newton, zh) = (converged(newton, "Newton"), converged(zh, "Zhang-Hibler"));
+    // Two levels of two one-component direct solves per iteration, each to round-off.
+    assert_eq!(zh.linear_solves, 4 * zh.pseudo_iterations);
+    assert_eq!((zh.linear_unconverged, zh.max_sweeps, zh.total_sweeps), (0, 0, 0));
     let (newton_iterations, zh_iterations) = (newton.pseudo_iterations, zh.pseudo_iterations);
     // The step moves the ice: the solution differs from the start by much more than the gap.
     let moved = (0..g.nodes()).map(|n| (un[n] - state.u[n]).abs().max((vn[n] - state.v[n]).abs())).fold(0.0, f64::max);
     let gap = (0..g.nodes()).map(|n| (un[n] - uz[n]).abs().max((vn[n] - vz[n]).abs())).fold(0.0, f64::max);
-    // Each loop stops below 1e-9 m/s of scaled residual (Newton in 4 iterations, the Picard
-    // loop in 836); measured gap 1.1e-11 m/s. The bound, 1e-8 m/s, allows the viscous coupling
-    // to amplify a residual of 1e-9 tenfold and is still 3e-7 of the step's change.
+    // Each loop stops below 1e-9 m/s of scaled residual (Newton in 3 iterations, the Picard
+    // loop in 577); measured gap 2.4e-11 m/s. The bound, 1e-8 m/s, allows the viscous coupling
+    // to amplify a residual of 1e-9 tenfold and is 1e-4 of the smallest step change allowed.
     assert!(gap <= 1e-8, "Newton ({newton_iterations} it) and Zhang-Hibler ({zh_iterations} it) differ by {gap:e} m/s");
     assert!(moved > 1e-4, "the step changes the velocities by only {moved:e} m/s");
 }
@@ -246,15 +261,31 @@ fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
 fn newton_converges_quadratically_on_a_deforming_step() {
     // With the consistent tangent (inertia, the Hessian of the quadratic drag, the primal-dual
     // plastic tangent and the shock viscosity's) Newton's last iterations square the residual:
-    // measured on this step 4.2e-2, 8.3e-4, 9.1e-5, 8.2e-7, 4.5e-11 m/s, the full step taken
-    // every time. An inconsistent tangent converges linearly at best. Bounds: at most 6
-    // iterations to 1e-9 m/s, and the last one reduces the residual at least a thousandfold
-    // (measured 18,000).
+    // measured on this step 2.1e-2, 6.6e-5, 2.1e-7, 2.8e-11 m/s, the full step taken every
+    // time. An inconsistent tangent converges linearly at best. Bounds: at most 6 iterations
+    // to 1e-9 m/s, and the last one reduces the residual at least a thousandfold (measured
+    // 7,500).
     let (sim, state) = deforming();
-    let (_, _, report) = solve_step(&sim, &state, NonlinearMethod::Newton, 60);
+    let (_, _, report) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::Newton, 60));
+    let report = converged(report, "Newton");
     let h = &report.residual_history;
     assert!(report.pseudo_iterations <= 6, "Newton took {} iterations: {h:?}", report.pseudo_iterations);
     let last = h[h.len() - 1] / h[h.len() - 2];
     assert!(last <= 1e-3, "the last iteration reduced the residual by only {:.0}x: {h:?}", 1.0 / last);
     assert_eq!(report.line_search_failures, 0, "{h:?}");
+}
+
+#[test]
+fn the_paper_path_counts_its_sor_sweeps_and_the_solves_that_hit_the_sweep_limit() {
+    // The paper's point SOR capped at 3 sweeps: every linear solve of two pseudo-time
+    // iterations (2 levels x 2 components each) stops at the cap and is counted as such.
+    let (sim, state) = deforming();
+    let mut settings = tight(&sim, NonlinearMethod::ZhangHibler, 2);
+    settings.linear = LinearMethod::Sor;
+    settings.max_sor_sweeps = 3;
+    let (_, _, r) = solve_step(&sim, &state, &settings);
+    assert_eq!(r.pseudo_iterations, 2);
+    assert_eq!(r.linear_solves, 8);
+    assert_eq!((r.max_sweeps, r.total_sweeps, r.linear_unconverged), (3, 24, 8), "{r:?}");
+    assert!(r.max_linear_residual > settings.linear_tolerance, "{r:?}");
 }

@@ -83,3 +83,33 @@ fn fixed_nodes_get_no_advection() {
     }
     assert!(nd.adv_u.iter().any(|&a| a != 0.0));
 }
+
+/// The same in both components: for u = s x, v = s y (a diverging flow, bilinear
+/// interpolation still exact) each component's trace is that of the one-dimensional field,
+/// adv_u / M = s^2 x (1 - s dt / 2) and adv_v / M = s^2 y (1 - s dt / 2), at steps of 1 and
+/// 0.1 s (so that a dt that multiplies where it should divide shows); v is fixed at the side
+/// walls.
+#[test]
+fn the_term_is_u_grad_u_in_both_components_of_a_diverging_flow() {
+    let g = Grid::new(12, 10, 10.0);
+    let mut nd = nodes(&g);
+    let s = 0.01;
+    let xy = |n: usize| {
+        let (i, j) = g.node_ij(n);
+        g.node_xy(i, j)
+    };
+    let u: Vec<f64> = (0..g.nodes()).map(|n| s * xy(n).0).collect();
+    let v: Vec<f64> = (0..g.nodes()).map(|n| s * xy(n).1).collect();
+    for dt in [1.0, 0.1] {
+        momentum_advection(&g, &mut nd, &u, &v, dt);
+        for n in 0..g.nodes() {
+            let (x, y) = xy(n);
+            let shrink = 1.0 - 0.5 * s * dt;
+            // The side walls fix v (full slip): no advection force there.
+            let (eu, ev) = (s * s * x * shrink, if nd.fixed_v[n] { 0.0 } else { s * s * y * shrink });
+            let (gu, gv) = (nd.adv_u[n] / nd.mass[n], nd.adv_v[n] / nd.mass[n]);
+            assert!((gu - eu).abs() <= 1e-12 * (s * s * x).max(1e-12), "u at ({x}, {y}), dt {dt}: {gu} vs {eu}");
+            assert!((gv - ev).abs() <= 1e-12 * (s * s * y).max(1e-12), "v at ({x}, {y}), dt {dt}: {gv} vs {ev}");
+        }
+    }
+}

@@ -289,3 +289,116 @@ fn the_paper_path_counts_its_sor_sweeps_and_the_solves_that_hit_the_sweep_limit(
     assert_eq!((r.max_sweeps, r.total_sweeps, r.linear_unconverged), (3, 24, 8), "{r:?}");
     assert!(r.max_linear_residual > settings.linear_tolerance, "{r:?}");
 }
+
+#[test]
+fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smooth() {
+    // At its first iteration Newton's dual variable is each cell's strain-rate direction, so its
+    // tangent is the Hessian of the step's potential: H d = (R(u + t d) - R(u - t d)) / 2t to
+    // O(t^2). The potential has kinks (|e| = f, div u = 0 for the shock viscosity, zero
+    // relative speed for the drag), so d lives on the nodes all of whose cells are plastic
+    // with |e| > 1e-5 1/s and |div u| > 1e-6 1/s where the shock viscosity acts (a step of
+    // t = 1e-8 m/s moves a 20 m cell's strain rate by ~1e-9 1/s, far from every kink), and on
+    // the open-water nodes (no stressed cell around). Newton starts 0.3 m/s across the current
+    // (every node then has a relative speed to the water) and the step is 1000 s, so that at
+    // the open-water nodes the drag's Hessian, not the inertia A M / dt, is the tangent.
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let settings = tight(&sim, NonlinearMethod::Newton, 1);
+    let m = Momentum {
+        grid: &g,
+        rheology: &sim.rheology,
+        settings: &settings,
+        dt: 1000.0,
+        pressure: &sim.pressure,
+        shock_viscosity: &sim.shock_viscosity,
+        nodes: &sim.nodes,
+        forcing: sim.forcing,
+        u_old: &state.u,
+        v_old: &state.v,
+    };
+    let u = state.u.clone();
+    let v: Vec<f64> = (0..g.nodes()).map(|n| if sim.nodes.fixed_v[n] { 0.0 } else { state.v[n] + 0.3 }).collect();
+    let (u, v) = (&u, &v);
+    let smooth = |i: usize, j: usize| {
+        let c = g.cell(i, j);
+        let gr = Gradients::of_cell(&g, i, j, u, v);
+        let div = icepic_solver::shock_viscosity::divergence(&gr);
+        sim.pressure[c] > 0.0 && gr.delta() > 1e-5 && (sim.shock_viscosity[c] == 0.0 || div.abs() > 1e-6)
+    };
+    let water = |n: usize| {
+        let (i, j) = g.node_ij(n);
+        g.cells_around(i, j).all(|(ci, cj)| sim.pressure[g.cell(ci, cj)] == 0.0)
+    };
+    let ice = |n: usize| {
+        let (i, j) = g.node_ij(n);
+        let mut around = g.cells_around(i, j).peekable();
+        around.peek().is_some() && around.all(|(ci, cj)| smooth(ci, cj))
+    };
+    let support: Vec<usize> = (0..g.nodes()).filter(|&n| ice(n) || water(n)).collect();
+    let (in_ice, in_water) =
+        (support.iter().filter(|&&n| ice(n)).count(), support.iter().filter(|&&n| water(n)).count());
+    assert!(in_ice >= 20 && in_water >= 20, "{in_ice} ice and {in_water} open-water nodes in the support");
+    let mut d = vec![0.0; 2 * g.nodes()];
+    for (k, &n) in support.iter().enumerate() {
+        if !sim.nodes.fixed_u[n] {
+            d[2 * n] = ((k * 7 % 5) as f64 - 2.0) / 2.0;
+        }
+        if !sim.nodes.fixed_v[n] {
+            d[2 * n + 1] = ((k * 3 % 7) as f64 - 3.0) / 3.0;
+        }
+    }
+    // The tangent Newton assembles at (u, v): one iteration from there.
+    let mut work = Work::new(&g);
+    let (mut un, mut vn) = (u.clone(), v.clone());
+    let mut eta = vec![0.0; g.cells()];
+    m.solve(&mut un, &mut vn, &mut eta, &mut work).unwrap();
+    let h = work.last_system().expect("Newton assembled its tangent");
+    let residual_at = |t: f64| {
+        let shifted = |k: usize| -> Vec<f64> { (0..g.nodes()).map(|n| [u, v][k][n] + t * d[2 * n + k]).collect() };
+        let (us, vs) = (shifted(0), shifted(1));
+        let mut w = Work::new(&g);
+        m.residual(&us, &vs, &mut eta.clone(), &mut w);
+        (w.ru, w.rv)
+    };
+    let t = 1e-8;
+    let ((up_u, up_v), (dn_u, dn_v)) = (residual_at(t), residual_at(-t));
+    let hd: Vec<f64> = (0..2 * g.nodes()).map(|r| if h.fixed[r] { 0.0 } else { h.apply_row(r, &d) }).collect();
+    let scale = hd.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    // Measured: 3.9e-9 of the largest |H d| over all rows, 3.3e-8 relative at open-water rows
+    // (their |H d| is ~1e-6 of the ice rows', so the first bound alone would not see them; the
+    // drag Hessian's v-v entry with the wrong sign gives 60 there).
+    let (mut worst, mut worst_water) = (0.0f64, 0.0f64);
+    for n in 0..g.nodes() {
+        for (k, fd) in [(0, (up_u[n] - dn_u[n]) / (2.0 * t)), (1, (up_v[n] - dn_v[n]) / (2.0 * t))] {
+            if h.fixed[2 * n + k] {
+                continue;
+            }
+            let gap = (hd[2 * n + k] - fd).abs();
+            worst = worst.max(gap);
+            if water(n) && hd[2 * n + k] != 0.0 {
+                worst_water = worst_water.max(gap / hd[2 * n + k].abs());
+            }
+        }
+    }
+    assert!(worst <= 1e-6 * scale, "tangent against finite differences: {worst:e} of {scale:e}");
+    assert!(worst_water <= 1e-5, "open-water rows: tangent against finite differences {worst_water:e} relative");
+}
+
+#[test]
+fn a_loop_has_stalled_when_its_residual_held_for_the_whole_window() {
+    // Stalled: the last residual and the STALL_WINDOW before it agree to 0.1 %.
+    use icepic_solver::momentum::{stalled, STALL_WINDOW};
+    let held = vec![1.0; STALL_WINDOW + 1];
+    assert!(stalled(&held));
+    assert!(!stalled(&held[1..]), "a history no longer than the window has not stalled");
+    let mut before = vec![2.0];
+    before.extend(&held[1..]);
+    assert!(!stalled(&before), "the residual changed within the window");
+    before.push(1.0);
+    assert!(stalled(&before));
+    let mut drifting = held.clone();
+    drifting[0] = 1.0011;
+    assert!(!stalled(&drifting), "1.1e-3 is more than the 0.1 % the window allows");
+    drifting[0] = 1.0009;
+    assert!(stalled(&drifting));
+}

@@ -382,6 +382,18 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     }
     assert!(worst <= 1e-6 * scale, "tangent against finite differences: {worst:e} of {scale:e}");
     assert!(worst_water <= 1e-5, "open-water rows: tangent against finite differences {worst_water:e} relative");
+    // The potential's curvature along an open-water direction is the tangent's, d H d: the
+    // second difference (Phi(t) + Phi(-t)) / t^2 sees the potential's quadratic terms, which
+    // the gradient check (odd in t) does not. Measured agreement 8.6e-9; bound 1e-4 (the
+    // inertia A M / dt is 2.6 % of the drag's curvature here).
+    let dw: Vec<f64> = (0..2 * g.nodes()).map(|k| if water(k / 2) { d[k] } else { 0.0 }).collect();
+    let dhd: f64 = (0..2 * g.nodes()).filter(|&r| !h.fixed[r]).map(|r| dw[r] * h.apply_row(r, &dw)).sum();
+    let b = strain_operator(g.dx);
+    let (f, sp) = (sim.rheology.delta_floor, sim.rheology.sin_phi);
+    let t = 1e-4;
+    let curvature =
+        (potential_change(&m, u, v, &dw, t, &b, f, sp) + potential_change(&m, u, v, &dw, -t, &b, f, sp)) / (t * t);
+    assert!(dhd > 0.0 && (curvature - dhd).abs() <= 1e-4 * dhd, "curvature {curvature:e} against d H d {dhd:e}");
 }
 
 #[test]

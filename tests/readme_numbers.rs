@@ -7,7 +7,7 @@
 //! About 80 s of CPU a full run in the optimised test profile (the bounded-step run half
 //! that). `cargo test` runs the base case and the three time-step runs (four runs on two
 //! threads, about 2 min on two cores); the other four shapes of Table 1 are the full tier,
-//! `cargo test --workspace -- --ignored` (README, "On a fresh machine"; about 3 min more),
+//! `cargo test --workspace -- --ignored` (README, "On a fresh machine"; four runs of some 80 s of CPU),
 //! kept out of CI's run for its time limit and run whenever the README's results are
 //! re-measured.
 //!

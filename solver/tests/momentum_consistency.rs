@@ -38,19 +38,7 @@ fn deforming() -> (Simulation, State) {
 #[test]
 fn residual_is_the_gradient_of_the_step_potential() {
     let (sim, state) = deforming();
-    let (u_old, v_old) = (state.u.clone(), state.v.clone());
-    let m = Momentum {
-        grid: &sim.grid,
-        rheology: &sim.rheology,
-        settings: &sim.scene.solver,
-        dt: sim.scene.time.dt,
-        pressure: &sim.pressure,
-        shock_viscosity: &sim.shock_viscosity,
-        nodes: &sim.nodes,
-        forcing: sim.forcing,
-        u_old: &u_old,
-        v_old: &v_old,
-    };
+    let m = next_step(&sim, &state, &sim.scene.solver, sim.scene.time.dt);
     // A point away from the solution: perturb the velocities smoothly.
     let g = sim.grid;
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
@@ -207,21 +195,26 @@ fn tight(sim: &Simulation, nonlinear: NonlinearMethod, max: u32) -> SolverSettin
     settings
 }
 
-/// The next step's momentum solve from `state` with `settings`.
-fn solve_step(sim: &Simulation, state: &State, settings: &SolverSettings) -> (Vec<f64>, Vec<f64>, MomentumReport) {
-    let g = sim.grid;
-    let m = Momentum {
-        grid: &g,
+/// The momentum problem of the step of `dt` after `state`, solved with `settings`.
+fn next_step<'a>(sim: &'a Simulation, state: &'a State, settings: &'a SolverSettings, dt: f64) -> Momentum<'a> {
+    Momentum {
+        grid: &sim.grid,
         rheology: &sim.rheology,
         settings,
-        dt: sim.scene.time.dt,
+        dt,
         pressure: &sim.pressure,
         shock_viscosity: &sim.shock_viscosity,
         nodes: &sim.nodes,
         forcing: sim.forcing,
         u_old: &state.u,
         v_old: &state.v,
-    };
+    }
+}
+
+/// The next step's momentum solve from `state` with `settings`.
+fn solve_step(sim: &Simulation, state: &State, settings: &SolverSettings) -> (Vec<f64>, Vec<f64>, MomentumReport) {
+    let g = sim.grid;
+    let m = next_step(sim, state, settings, sim.scene.time.dt);
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
     let mut eta = vec![0.0; g.cells()];
     let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
@@ -304,18 +297,7 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     let (sim, state) = deforming();
     let g = sim.grid;
     let settings = tight(&sim, NonlinearMethod::Newton, 1);
-    let m = Momentum {
-        grid: &g,
-        rheology: &sim.rheology,
-        settings: &settings,
-        dt: 1000.0,
-        pressure: &sim.pressure,
-        shock_viscosity: &sim.shock_viscosity,
-        nodes: &sim.nodes,
-        forcing: sim.forcing,
-        u_old: &state.u,
-        v_old: &state.v,
-    };
+    let m = next_step(&sim, &state, &settings, 1000.0);
     let u = state.u.clone();
     let v: Vec<f64> = (0..g.nodes()).map(|n| if sim.nodes.fixed_v[n] { 0.0 } else { state.v[n] + 0.3 }).collect();
     let (u, v) = (&u, &v);

@@ -6,10 +6,10 @@
 //! change of the solver that moves any of them fails here until the README is re-measured.
 //! About 80 s of CPU a full run in the optimised test profile (the bounded-step run half
 //! that). `cargo test` runs the base case and the three time-step runs (four runs on two
-//! threads, about 2 min on two cores); the other four shapes of Table 1 are the full tier,
-//! `cargo test --workspace -- --ignored` (README, "On a fresh machine"; four runs of some 80 s of CPU),
-//! kept out of CI's run for its time limit and run whenever the README's results are
-//! re-measured.
+//! threads: 205 s wall, 395 s CPU measured); the other four shapes of Table 1 are the full
+//! tier, `cargo test --workspace -- --ignored` (README, "On a fresh machine"; four runs of
+//! some 80 s of CPU), kept out of CI's run for its time limit and run whenever the README's
+//! results are re-measured.
 //!
 //! Bands: half a unit of the last digit the README quotes (0.0005 MN for three digits, 0.00005
 //! for four, 0.5 s for a whole second, 0.05 s for a tenth); the mean Newton count is quoted as a
@@ -110,7 +110,7 @@ struct Runs {
 }
 
 /// The runs, made once on two threads (the base case and dt 5 s on one, dt 2 s and the bounded
-/// step on the other: about 120 s of each core's time), so that test threads waiting for them
+/// step on the other: 395 s of CPU in all), so that test threads waiting for them
 /// do not serialise four runs. A failed run is kept as its message: every test reports it
 /// without running again.
 fn all_runs() -> &'static Runs {

@@ -2,6 +2,7 @@
 //! the step's potential, and the stress forces are the adjoint of the strain rates.
 
 use icepic_solver::grid::slot;
+use icepic_solver::momentum::newton::ARMIJO;
 use icepic_solver::momentum::potential::potential_change;
 use icepic_solver::momentum::{Momentum, MomentumReport, Work};
 use icepic_solver::settings::{LinearMethod, NonlinearMethod, SolverSettings};
@@ -35,22 +36,30 @@ fn deforming() -> (Simulation, State) {
     .clone()
 }
 
+/// The velocities of `state` plus smooth fields of amplitude `au` (u) and `av` (v) on the free
+/// nodes: a point away from the step's solution.
+fn perturbed(sim: &Simulation, state: &State, au: f64, av: f64) -> (Vec<f64>, Vec<f64>) {
+    let g = sim.grid;
+    let (mut u, mut v) = (state.u.clone(), state.v.clone());
+    for n in 0..g.nodes() {
+        let (i, j) = g.node_ij(n);
+        if !sim.nodes.fixed_u[n] {
+            u[n] += au * ((i as f64 * 0.3).sin() + (j as f64 * 0.2).cos());
+        }
+        if !sim.nodes.fixed_v[n] {
+            v[n] += av * (i as f64 * 0.17 + j as f64 * 0.4).sin();
+        }
+    }
+    (u, v)
+}
+
 #[test]
 fn residual_is_the_gradient_of_the_step_potential() {
     let (sim, state) = deforming();
     let m = next_step(&sim, &state, &sim.scene.solver, sim.scene.time.dt);
     // A point away from the solution: perturb the velocities smoothly.
     let g = sim.grid;
-    let (mut u, mut v) = (state.u.clone(), state.v.clone());
-    for n in 0..g.nodes() {
-        let (i, j) = g.node_ij(n);
-        if !sim.nodes.fixed_u[n] {
-            u[n] += 0.05 * ((i as f64 * 0.3).sin() + (j as f64 * 0.2).cos());
-        }
-        if !sim.nodes.fixed_v[n] {
-            v[n] += 0.03 * (i as f64 * 0.17 + j as f64 * 0.4).sin();
-        }
-    }
+    let (u, v) = perturbed(&sim, &state, 0.05, 0.03);
     let mut work = Work::new(&g);
     let mut eta = vec![0.0; g.cells()];
     m.residual(&u, &v, &mut eta, &mut work);
@@ -395,4 +404,87 @@ fn a_loop_has_stalled_when_its_residual_held_for_the_whole_window() {
     assert!(!stalled(&drifting), "1.1e-3 is more than the 0.1 % the window allows");
     drifting[0] = 1.0009;
     assert!(stalled(&drifting));
+}
+
+#[test]
+fn the_line_search_takes_the_first_halved_newton_step_that_decreases_the_potential_enough() {
+    // Armijo backtracking (Nocedal & Wright 2006, Eq. 3.4): the step t d taken is the first of
+    // t = 1, 1/2, 1/4, ... with Phi(u + t d) - Phi(u) <= c t R(u).d. From 0.03 m/s off the
+    // state, the first Newton direction of a 50 s step overshoots: measured three halvings, the
+    // test's margin -2.3e4 J at t = 1/8 and +5.2e3 J at t = 1/4 (R.d = -5.0e5 W s).
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let settings = tight(&sim, NonlinearMethod::Newton, 1);
+    let m = next_step(&sim, &state, &settings, 50.0);
+    let (u0, v0) = perturbed(&sim, &state, 0.03, 0.03);
+    let (mut u, mut v) = (u0.clone(), v0.clone());
+    let mut eta = vec![0.0; g.cells()];
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
+    assert_eq!((report.pseudo_iterations, report.line_search_failures), (1, 0), "{report:?}");
+    let k = report.line_search_halvings;
+    assert!(k >= 1, "the full step was accepted: this start does not test the backtracking");
+    let t = 0.5f64.powi(k as i32);
+    // The Newton direction, from the step taken (u = u0 + t d).
+    let d: Vec<f64> = (0..2 * g.nodes())
+        .map(|k| if k % 2 == 0 { (u[k / 2] - u0[k / 2]) / t } else { (v[k / 2] - v0[k / 2]) / t })
+        .collect();
+    let mut work = Work::new(&g);
+    m.residual(&u0, &v0, &mut eta, &mut work);
+    let slope: f64 = (0..g.nodes()).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
+    assert!(slope < 0.0, "not a descent direction: R.d = {slope:e}");
+    let b = strain_operator(g.dx);
+    let (f, s) = (sim.rheology.delta_floor, sim.rheology.sin_phi);
+    let decrease = |t: f64| potential_change(&m, &u0, &v0, &d, t, &b, f, s) - ARMIJO * t * slope;
+    assert!(decrease(t) <= 0.0, "the accepted step {t} fails Armijo's test by {:e} J", decrease(t));
+    assert!(decrease(2.0 * t) > 0.0, "the step {} passed Armijo's test but was halved", 2.0 * t);
+}
+
+#[test]
+fn a_loops_stop_is_named_by_why_it_stopped() {
+    use icepic_solver::momentum::NonlinearStop;
+    let settings = SolverSettings { pseudo_tolerance: 1e-5, max_pseudo_iterations: 10, ..SolverSettings::default() };
+    let stop = |residual: f64, iterations: u32| {
+        let mut r = MomentumReport { pseudo_iterations: iterations, ..MomentumReport::default() };
+        r.finish(residual, 7, &settings);
+        assert_eq!(r.converged, r.stop == NonlinearStop::Converged);
+        assert_eq!((r.residual_node, r.residual.to_bits()), (7, residual.to_bits()));
+        r.stop
+    };
+    assert_eq!(stop(9e-6, 3), NonlinearStop::Converged);
+    assert_eq!(stop(1e-5, 3), NonlinearStop::Stalled, "the tolerance is a strict bound");
+    assert_eq!(stop(1e-3, 10), NonlinearStop::IterationLimit);
+    assert_eq!(stop(1e-3, 3), NonlinearStop::Stalled, "stopped before the limit and not converged");
+    for bad in [f64::NAN, f64::INFINITY] {
+        assert_eq!(stop(bad, 3), NonlinearStop::NonFinite);
+        assert_eq!(stop(bad, 10), NonlinearStop::NonFinite, "a non-finite residual outranks the limit");
+    }
+}
+
+#[test]
+fn the_paper_paths_linear_residual_is_scaled_by_each_nodes_inertia_and_drag() {
+    // Point SOR stops on |b - A x| / (A_n (M/dt + D)), a velocity (m/s), where A_n (M/dt + D) is
+    // the node's own diagonal term, the row's centre without the viscous operator's.
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let mut settings = tight(&sim, NonlinearMethod::ZhangHibler, 1);
+    settings.linear = LinearMethod::Sor;
+    settings.max_sor_sweeps = 3;
+    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let (mut u, mut v) = (state.u.clone(), state.v.clone());
+    let mut eta = vec![0.0; g.cells()];
+    let mut work = Work::new(&g);
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut work).unwrap();
+    let sys = work.last_system().expect("the loop keeps its last system");
+    for n in 0..g.nodes() {
+        let (row, viscous) = (sys.diagonal(n), work.stencil[n][icepic_solver::grid::CENTRE]);
+        let own = row - viscous;
+        // The difference recovers the node term to the round-off of the row's sum (floor-limited
+        // cells put viscous terms far above A_n M/dt).
+        let bound = 4.0 * f64::EPSILON * (row.abs() + viscous.abs());
+        assert!((sys.scale[n] - own).abs() <= bound, "node {n}: scale {:e}, diagonal {own:e}", sys.scale[n]);
+        assert!(own > 0.0);
+    }
+    // The last solve was level 2's v; its residual at the v returned is one of those reported.
+    let (last, _) = sys.scaled_residual(&v);
+    assert!(last > 0.0 && last <= report.max_linear_residual, "{last:e} vs {report:?}");
 }

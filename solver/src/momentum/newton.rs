@@ -18,9 +18,10 @@ use crate::linear::LinearError;
 use crate::shock_viscosity;
 use crate::strain::{norm4, strain_operator, Gradients};
 
-/// Armijo sufficient-decrease factor and the most halvings of a step.
-const ARMIJO: f64 = 1e-4;
-const MAX_HALVINGS: u32 = 30;
+/// Armijo sufficient-decrease factor (Nocedal & Wright 2006, Eq. 3.4; 1e-4 is their
+/// suggested value) and the most halvings of a step.
+pub const ARMIJO: f64 = 1e-4;
+pub const MAX_HALVINGS: u32 = 30;
 
 /// Newton's state over one step: the dual variable of every cell and the search direction.
 pub struct Newton {
@@ -149,9 +150,10 @@ impl NonlinearIteration for Newton {
         let mut step = 1.0;
         let mut accepted = false;
         if slope < 0.0 {
-            for _ in 0..=MAX_HALVINGS {
+            for halvings in 0..=MAX_HALVINGS {
                 if potential_change(m, u, v, d, step, b, floor, sin_phi) <= ARMIJO * step * slope {
                     accepted = true;
+                    report.line_search_halvings += halvings;
                     break;
                 }
                 step *= 0.5;

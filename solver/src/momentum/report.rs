@@ -51,6 +51,10 @@ pub struct MomentumReport {
     pub linear_unconverged: u32,
     /// Newton line searches that found no decrease of the potential (the full step was taken).
     pub line_search_failures: u32,
+    /// Halvings of the Newton step that the accepted line searches made, summed over the
+    /// iterations (0 when every iteration took the full step).
+    #[serde(default)]
+    pub line_search_halvings: u32,
     /// Largest scaled residual a linear solve ended with (m/s).
     pub max_linear_residual: f64,
 }

@@ -4,6 +4,18 @@
 //! stresses are -p +- eta Delta with Delta = |e1 - e2| = sqrt((e_xx - e_yy)^2 + 4 e_xy^2).
 //! With eta = p sin(phi)/Delta (Eq. 2.6) they are -p (1 -+ sin phi): their ratio is the passive
 //! ratio (1 + sin phi)/(1 - sin phi) wherever Delta exceeds the threshold (Eq. 2.7).
+//!
+//! Optional viscoplastic regularisation (`rheology.relaxation_time` tau, default 0): eta =
+//! p sin(phi)/Delta + p tau, a Mohr radius p (sin(phi) + tau Delta) that grows with the rate.
+//! The paper's rate-independent law has no length scale, and on the grid study's channel its
+//! loaded force falls 10-15 % with every halving of the cell down to 2.5 m (README
+//! "Verification"): the localisation of rate-independent plasticity, which rate dependence
+//! regularises by giving the equations a length scale, about the compaction wave speed times
+//! tau (Needleman, Comput. Methods Appl. Mech. Eng. 67, 1988). It adds p tau |e|^2 / 2 per unit
+//! area to the step's potential (convex, so Newton's method is unchanged; see
+//! [`crate::momentum::potential`]). It does not apply the tension cut-off to the rate part:
+//! above Delta = (1 - sin phi)/tau the largest principal stress -p + p (sin(phi) + tau Delta) is
+//! tensile.
 
 use crate::grid::Grid;
 use crate::planted::{self, Bug};
@@ -17,18 +29,25 @@ pub struct MohrCoulomb {
     /// max(e0, delta_min): the smallest Delta used in Eq. 2.6.
     pub delta_floor: f64,
     pub tension_cutoff: bool,
+    /// Viscoplastic relaxation time tau (s); 0 for the paper's law.
+    pub relaxation_time: f64,
 }
 
 impl MohrCoulomb {
     pub fn new(r: &Rheology, delta_min: f64) -> MohrCoulomb {
         let sin_phi = if planted::is(Bug::SinPhiOnePercent) { 1.01 * r.sin_phi() } else { r.sin_phi() };
-        MohrCoulomb { sin_phi, delta_floor: r.e0.max(delta_min), tension_cutoff: r.tension_cutoff }
+        MohrCoulomb {
+            sin_phi,
+            delta_floor: r.e0.max(delta_min),
+            tension_cutoff: r.tension_cutoff,
+            relaxation_time: r.relaxation_time,
+        }
     }
 
-    /// Shear viscosity, Eq. 2.6-2.7 (N s/m).
+    /// Shear viscosity, Eq. 2.6-2.7 (N s/m), plus p tau with the relaxation time (module docs).
     #[inline]
     pub fn eta(&self, p: f64, delta: f64) -> f64 {
-        p * self.sin_phi / delta.max(self.delta_floor)
+        p * self.sin_phi / delta.max(self.delta_floor) + p * self.relaxation_time
     }
 
     /// Whether a cell deforms plastically: Delta above the floor by `margin` (a factor).

@@ -152,11 +152,22 @@ pub struct Rheology {
     pub e0: f64,
     /// Tension cut-off (section 2.2): eta reduced so that the largest principal stress is zero.
     pub tension_cutoff: bool,
+    /// Viscoplastic relaxation time tau (s): eta = p sin(phi)/Delta + p tau, so the Mohr radius
+    /// grows with the strain rate, p (sin(phi) + tau Delta) (see [`crate::rheology`]). 0, the
+    /// default, is the paper's rate-independent law.
+    pub relaxation_time: f64,
 }
 
 impl Default for Rheology {
     fn default() -> Self {
-        Rheology { friction_angle_deg: 40.0, p_star: 15_000.0, k: 20.0, e0: 1e-20, tension_cutoff: true }
+        Rheology {
+            friction_angle_deg: 40.0,
+            p_star: 15_000.0,
+            k: 20.0,
+            e0: 1e-20,
+            tension_cutoff: true,
+            relaxation_time: 0.0,
+        }
     }
 }
 
@@ -407,6 +418,7 @@ impl Scene {
         positive("rheology.p_star", h.p_star)?;
         non_negative("rheology.k", h.k)?;
         positive("rheology.e0", h.e0)?;
+        non_negative("rheology.relaxation_time", h.relaxation_time)?;
 
         let t = &self.time;
         positive("time.dt", t.dt)?;

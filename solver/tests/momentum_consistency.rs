@@ -56,10 +56,16 @@ fn perturbed(sim: &Simulation, state: &State, au: f64, av: f64) -> (Vec<f64>, Ve
 #[test]
 fn residual_is_the_gradient_of_the_step_potential() {
     let (sim, state) = deforming();
-    let m = next_step(&sim, &state, &sim.scene.solver, sim.scene.time.dt);
+    assert_residual_is_the_gradient(&sim, &state);
+}
+
+/// The directional derivative of the step's potential along a fixed direction, by central
+/// differences, against the residual's (R . d), at a point off the solution.
+fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
+    let m = next_step(sim, state, &sim.scene.solver, sim.scene.time.dt);
     // A point away from the solution: perturb the velocities smoothly.
     let g = sim.grid;
-    let (u, v) = perturbed(&sim, &state, 0.05, 0.03);
+    let (u, v) = perturbed(sim, state, 0.05, 0.03);
     let mut work = Work::new(&g);
     let mut eta = vec![0.0; g.cells()];
     m.residual(&u, &v, &mut eta, &mut work);
@@ -487,4 +493,37 @@ fn the_paper_paths_linear_residual_is_scaled_by_each_nodes_inertia_and_drag() {
     // The last solve was level 2's v; its residual at the v returned is one of those reported.
     let (last, _) = sys.scaled_residual(&v);
     assert!(last > 0.0 && last <= report.max_linear_residual, "{last:e} vs {report:?}");
+}
+
+#[test]
+fn a_relaxation_time_enters_the_viscosity_the_residual_and_newtons_tangent_alike() {
+    // eta = p sin(phi)/Delta + p tau and the potential's p tau Delta^2 / 2 must agree (the
+    // residual is the potential's gradient), and Newton's tangent must carry the p tau I of its
+    // Hessian, or the last iterations stop squaring the residual. tau = 5 s: the rate term
+    // p tau Delta is then 5-50 % of p sin(phi) at the state's strain rates (1e-2 to 1e-1 1/s).
+    let (mut sim, state) = deforming();
+    sim.rheology.relaxation_time = 5.0;
+    assert_residual_is_the_gradient(&sim, &state);
+    let g = sim.grid;
+    let settings = sim.scene.solver.clone();
+    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let mut eta = vec![0.0; g.cells()];
+    m.residual(&state.u, &state.v, &mut eta, &mut Work::new(&g));
+    let mut plastic = 0;
+    for i in 0..g.nx {
+        for j in 0..g.ny {
+            let c = g.cell(i, j);
+            let (p, delta) = (sim.pressure[c], Gradients::of_cell(&g, i, j, &state.u, &state.v).delta());
+            let expected =
+                if p > 0.0 { p * sim.rheology.sin_phi / delta.max(sim.rheology.delta_floor) + p * 5.0 } else { 0.0 };
+            assert!((eta[c] - expected).abs() <= 1e-15 * expected, "cell ({i}, {j}): eta {:e} vs {expected:e}", eta[c]);
+            plastic += usize::from(p > 0.0 && delta > 1e-2);
+        }
+    }
+    assert!(plastic > 0, "no cell deforms fast enough for the rate term to matter");
+    let (_, _, report) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::Newton, 60));
+    let report = converged(report, "Newton with a relaxation time");
+    let h = &report.residual_history;
+    let last = h[h.len() - 1] / h[h.len() - 2];
+    assert!(last <= 1e-3, "the last iteration reduced the residual by only {:.0}x: {h:?}", 1.0 / last);
 }

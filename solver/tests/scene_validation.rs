@@ -132,6 +132,16 @@ fn negative_or_zero_sizes_are_rejected_naming_the_key() {
 }
 
 #[test]
+fn a_negative_or_non_finite_relaxation_time_is_rejected_and_zero_is_the_papers_law() {
+    for value in ["-1.0", "nan", "inf"] {
+        assert_range_error(&format!("[rheology]\nrelaxation_time = {value}\n"), "rheology.relaxation_time", ">= 0");
+    }
+    let scene = Scene::from_toml("[rheology]\nrelaxation_time = 0.0\n").unwrap();
+    assert_eq!(scene.rheology.relaxation_time, 0.0);
+    assert_eq!(Scene::default().rheology.relaxation_time, 0.0);
+}
+
+#[test]
 fn domain_that_is_not_a_whole_number_of_cells_is_rejected() {
     assert_range_error("[domain]\nlength = 1305.0\n", "domain.length", "whole multiple");
     assert_range_error("[domain]\nlength = 1000.0\nwidth = 250.0\ncell_size = 250.0\n", "domain.width", "(>= 2)");

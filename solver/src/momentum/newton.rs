@@ -106,7 +106,11 @@ impl NonlinearIteration for Newton {
                 let zq = m.shock_viscosity[c];
                 let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
                 let bdiv = shock_viscosity::divergence_operator(g.dx);
-                let t = tangent(&e, &self.dual[c], floor);
+                let mut t = tangent(&e, &self.dual[c], floor);
+                // The relaxation time's p tau |e|^2 / 2 adds p tau I, here in units of p sin(phi).
+                for (r, row) in t.iter_mut().enumerate() {
+                    row[r] += m.rheology.relaxation_time / sin_phi;
+                }
                 let mut tb = [[0.0; 8]; 4];
                 for r in 0..4 {
                     for k in 0..8 {

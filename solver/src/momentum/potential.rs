@@ -1,9 +1,11 @@
 //! The step's convex potential, whose gradient is the residual of [`super::Momentum::residual`]
 //! and whose minimum is the backward-Euler solution of Eq. 2.1 with p fixed over the step:
 //!   Phi(u) = sum_nodes A_n [ M |u - u^n|^2 / (2 dt) + (M adv^n) . u + (c_w rho_w / 3) |u - U_w|^3
-//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) - p_c div u + zeta_c min(div u, 0)^2 / 2 ],
+//!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) + p_c tau Delta_c^2 / 2 - p_c div u
+//!            + zeta_c min(div u, 0)^2 / 2 ],
 //! with psi(D) = p sin(phi) D^2 / (2 f) for D < f and p sin(phi) (D - f/2) above, f the floor
-//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7; zeta_c is the shock viscosity
+//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7; tau the relaxation time of
+//! [`crate::rheology`] (0 in the paper's law, whose term p tau is the rest of eta); zeta_c is the shock viscosity
 //! ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is zeta B_div^T B_div in
 //! compressed cells).
 
@@ -35,6 +37,7 @@ pub fn potential_change(
     sin_phi: f64,
 ) -> f64 {
     let g = m.grid;
+    let tau = m.rheology.relaxation_time;
     let nd = m.nodes;
     let [wx, wy] = m.forcing.water;
     let [ax, ay] = m.forcing.air_stress.unwrap_or([0.0; 2]);
@@ -77,7 +80,9 @@ pub fn potential_change(
                 div += dk * if k < 4 { AX[k] } else { AY[k - 4] } * 0.5 / g.dx;
             }
             let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
-            total += area * (p * sin_phi * (psi(norm4(&e1), floor) - psi(norm4(&e), floor)) - p * div);
+            let (n1, n0) = (norm4(&e1), norm4(&e));
+            let rate = if tau > 0.0 { 0.5 * tau * (n1 - n0) * (n1 + n0) } else { 0.0 };
+            total += area * (p * sin_phi * (psi(n1, floor) - psi(n0, floor)) + p * rate - p * div);
             let zq = m.shock_viscosity[c];
             if zq > 0.0 {
                 let d0 = crate::shock_viscosity::divergence(&grad);

@@ -527,3 +527,46 @@ fn a_relaxation_time_enters_the_viscosity_the_residual_and_newtons_tangent_alike
     let last = h[h.len() - 1] / h[h.len() - 2];
     assert!(last <= 1e-3, "the last iteration reduced the residual by only {:.0}x: {h:?}", 1.0 / last);
 }
+
+#[test]
+fn the_loop_stops_as_soon_as_its_residual_has_stalled_or_is_no_longer_finite() {
+    use icepic_solver::linear::LinearError;
+    use icepic_solver::momentum::iteration::{iterate, NonlinearIteration};
+    use icepic_solver::momentum::{NonlinearStop, STALL_WINDOW};
+    /// A method that leaves the velocities as they are, or (`poison`) makes them infinite.
+    struct Idle {
+        poison: bool,
+    }
+    impl NonlinearIteration for Idle {
+        fn next_iter(
+            &mut self,
+            _: &Momentum,
+            u: &mut [f64],
+            _: &mut [f64],
+            _: &mut Work,
+            _: &mut MomentumReport,
+        ) -> Result<(), LinearError> {
+            if self.poison {
+                u.iter_mut().for_each(|x| *x = f64::INFINITY);
+            }
+            Ok(())
+        }
+    }
+    let (sim, state) = deforming();
+    let g = sim.grid;
+    let settings = tight(&sim, NonlinearMethod::Newton, 60);
+    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let run = |poison: bool| {
+        let (mut u, mut v) = (state.u.clone(), state.v.clone());
+        let mut eta = vec![0.0; g.cells()];
+        iterate(&m, &mut Idle { poison }, &mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap()
+    };
+    // An unchanging residual has stalled once it has held for the window: STALL_WINDOW
+    // iterations, not the 60 allowed.
+    let idle = run(false);
+    assert_eq!((idle.stop, idle.pseudo_iterations), (NonlinearStop::Stalled, STALL_WINDOW as u32), "{idle:?}");
+    // Infinite velocities once read as converged: |R| - floor was inf - inf = NaN, which
+    // f64::max(0.0) turned into 0.
+    let poisoned = run(true);
+    assert_eq!((poisoned.stop, poisoned.pseudo_iterations), (NonlinearStop::NonFinite, 1), "{poisoned:?}");
+}

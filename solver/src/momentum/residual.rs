@@ -55,7 +55,13 @@ impl Momentum<'_> {
             };
             work.ru[n] = ru;
             work.rv[n] = rv;
-            let r = (ru.abs().max(rv.abs()) - floor).max(0.0) / scale;
+            // f64::max drops a NaN, and inf - inf is NaN: without the test, a node whose
+            // residual or scale is not finite would read as converged.
+            let r = if ru.is_finite() && rv.is_finite() && scale.is_finite() {
+                (ru.abs().max(rv.abs()) - floor).max(0.0) / scale
+            } else {
+                f64::NAN
+            };
             if r > worst.0 || r.is_nan() {
                 worst = (r, n);
             }

@@ -281,6 +281,7 @@ fn newton_converges_quadratically_on_a_deforming_step() {
     let last = h[h.len() - 1] / h[h.len() - 2];
     assert!(last <= 1e-3, "the last iteration reduced the residual by only {:.0}x: {h:?}", 1.0 / last);
     assert_eq!(report.line_search_failures, 0, "{h:?}");
+    assert_eq!(report.linear_solves, report.pseudo_iterations, "one tangent solve an iteration");
 }
 
 #[test]

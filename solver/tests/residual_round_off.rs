@@ -40,7 +40,7 @@ fn each_node_is_given_the_round_off_of_the_stress_terms_of_its_cells() {
 }
 
 /// A one-by-two-cell grid with no stress and one free node, (0, 1), whose u and v residuals
-/// are A (2^-44) and A (3 2^-44) N; every other node is held.
+/// are A delta and 3 A delta (N); every other node is held.
 struct FreeNode {
     grid: Grid,
     nodes: NodeData,
@@ -53,6 +53,8 @@ struct FreeNode {
 
 const AREA: f64 = 64.0;
 const MASS: f64 = 4.0;
+/// Half a second, so that a dt multiplied where it should divide shows.
+const DT: f64 = 0.5;
 /// c_w rho_w (kg/m^3): with |U_w - u| = |(0.375, 0.5)| = 0.625 m/s, D = 5 kg/(m^2 s).
 const WATER_DRAG: f64 = 8.0;
 const WATER: [f64; 2] = [1.375, 1.0];
@@ -68,9 +70,9 @@ fn free_node(delta: f64) -> FreeNode {
     let (mut u, mut v) = (vec![0.0; grid.nodes()], vec![0.0; grid.nodes()]);
     let (mut u_old, mut v_old) = (u.clone(), v.clone());
     (u[free], u_old[free], v[free], v_old[free]) = (1.0, 0.75, 0.5, -0.25);
-    // Per unit area, u: M (u - u^n)/dt = 1, D (u - U_w) = -1.875; v: 3 and -2.5 (dt = 1 s).
-    nodes.adv_u[free] = 0.875 + delta;
-    nodes.adv_v[free] = -0.5 + 3.0 * delta;
+    // Per unit area, u: M (u - u^n)/dt = 2, D (u - U_w) = -1.875; v: 6 and -2.5.
+    nodes.adv_u[free] = -0.125 + delta;
+    nodes.adv_v[free] = -3.5 + 3.0 * delta;
     FreeNode { grid, nodes, u, v, u_old, v_old, free }
 }
 
@@ -84,7 +86,7 @@ fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
         grid: &g,
         rheology: &rheology,
         settings: &settings,
-        dt: 1.0,
+        dt: DT,
         pressure: &zero,
         shock_viscosity: &zero,
         nodes: &f.nodes,
@@ -97,16 +99,16 @@ fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
     let worst = m.residual(&f.u, &f.v, &mut eta, &mut work);
     assert_eq!(
         (work.ru[f.free], work.rv[f.free]),
-        (AREA * (f.nodes.adv_u[f.free] - 0.875), AREA * (f.nodes.adv_v[f.free] + 0.5))
+        (AREA * (f.nodes.adv_u[f.free] + 0.125), AREA * (f.nodes.adv_v[f.free] + 3.5))
     );
     worst
 }
 
 /// The node's floor, 16 eps times the size of its terms:
-/// A [M/dt (|u| + |u^n| + |v| + |v^n|) + D (|u| + |v| + |U_w| + |V_w|)] = 64 (4 x 2.5 + 5 x 3.875).
-const NODE_TERMS: f64 = AREA * (MASS * 2.5 + 5.0 * 3.875);
+/// A [M/dt (|u| + |u^n| + |v| + |v^n|) + D (|u| + |v| + |U_w| + |V_w|)] = 64 (8 x 2.5 + 5 x 3.875).
+const NODE_TERMS: f64 = AREA * (MASS / DT * 2.5 + 5.0 * 3.875);
 /// The residual's scale A (M/dt + D) (N per m/s).
-const SCALE: f64 = AREA * (MASS + 5.0);
+const SCALE: f64 = AREA * (MASS / DT + 5.0);
 
 #[test]
 fn a_residual_reads_as_its_excess_over_the_round_off_of_its_terms() {
@@ -128,8 +130,8 @@ fn a_residual_within_the_round_off_of_its_terms_reads_zero() {
 
 #[test]
 fn the_floor_never_exceeds_the_allowance_times_the_tolerance() {
-    // At a tolerance of 5e-16 m/s the cap, 10 x tol x scale = 2.9e-12 N, is below the node's
-    // round-off bound (6.7e-12 N), so only the cap is subtracted.
+    // At a tolerance of 5e-16 m/s the cap, 10 x tol x scale = 4.2e-12 N, is below the node's
+    // round-off bound (9.0e-12 N), so only the cap is subtracted.
     let delta = 2f64.powi(-44);
     let f = free_node(delta);
     let tol = 5e-16;

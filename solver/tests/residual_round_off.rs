@@ -97,10 +97,10 @@ fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
     let mut eta = vec![0.0; g.cells()];
     let mut work = Work::new(&g);
     let worst = m.residual(&f.u, &f.v, &mut eta, &mut work);
-    assert_eq!(
-        (work.ru[f.free], work.rv[f.free]),
-        (AREA * (f.nodes.adv_u[f.free] + 0.125), AREA * (f.nodes.adv_v[f.free] + 3.5))
-    );
+    let (adv_u, adv_v) = (f.nodes.adv_u[f.free], f.nodes.adv_v[f.free]);
+    if adv_u.is_finite() && adv_v.is_finite() {
+        assert_eq!((work.ru[f.free], work.rv[f.free]), (AREA * (adv_u + 0.125), AREA * (adv_v + 3.5)));
+    }
     worst
 }
 
@@ -140,4 +140,16 @@ fn the_floor_never_exceeds_the_allowance_times_the_tolerance() {
     let (r, _) = residual(&f, tol);
     let rv = AREA * 3.0 * delta;
     assert!((r - (rv - cap) / SCALE).abs() <= 4.0 * EPS * rv / SCALE, "{r:e} vs {:e}", (rv - cap) / SCALE);
+}
+
+#[test]
+fn a_node_with_one_residual_component_not_finite_reads_nan() {
+    // f64::max drops a NaN: max(|NaN|, |rv|) is |rv|, so each component is tested on its own.
+    for component in [0, 1] {
+        let mut f = free_node(2f64.powi(-44));
+        let adv = if component == 0 { &mut f.nodes.adv_u } else { &mut f.nodes.adv_v };
+        adv[f.free] = f64::NAN;
+        let (r, node) = residual(&f, 1e-5);
+        assert!(r.is_nan() && node == f.free, "component {component}: {r:e} at node {node}");
+    }
 }

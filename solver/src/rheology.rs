@@ -10,8 +10,9 @@
 //! The paper's rate-independent law has no length scale, and on the grid study's channel its
 //! loaded force falls 10-15 % with every halving of the cell down to 2.5 m (README
 //! "Verification"): the localisation of rate-independent plasticity, which rate dependence
-//! regularises by giving the equations a length scale, about the compaction wave speed times
-//! tau (Needleman, Comput. Methods Appl. Mech. Eng. 67, 1988). It adds p tau |e|^2 / 2 per unit
+//! regularises by giving the equations a length scale that grows with tau (Needleman, Comput.
+//! Methods Appl. Mech. Eng. 67, 1988; on that channel: -3 to -4 % a halving at tau = 10 s,
+//! within 1.7 % at 20 s, with a force 20-25 % above the paper's). It adds p tau |e|^2 / 2 per unit
 //! area to the step's potential (convex, so Newton's method is unchanged; see
 //! [`crate::momentum::potential`]). It does not apply the tension cut-off to the rate part:
 //! above Delta = (1 - sin phi)/tau the largest principal stress -p + p (sin(phi) + tau Delta) is
@@ -58,8 +59,8 @@ impl MohrCoulomb {
     /// Stress (N/m, tension positive) from pressure, viscosity and strain rates, with the
     /// tension cut-off of section 2.2: if the larger principal stress -p + eta Delta would be
     /// tensile, eta is lowered to p / Delta so that it is zero. With eta evaluated from the same
-    /// velocities this never binds (eta Delta <= p sin phi < p); it acts when eta is lagged, as
-    /// in the iterations of App. B.
+    /// velocities and no relaxation time this never binds (eta Delta <= p sin phi < p); it acts
+    /// when eta is lagged, as in the iterations of App. B, and above Delta = (1 - sin phi)/tau.
     #[inline]
     pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
         let delta = g.delta_centre();

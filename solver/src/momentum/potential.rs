@@ -4,10 +4,10 @@
 //!            - tau_a . u ] + sum_cells A_c [ psi(Delta_c) + p_c tau Delta_c^2 / 2 - p_c div u
 //!            + zeta_c min(div u, 0)^2 / 2 ],
 //! with psi(D) = p sin(phi) D^2 / (2 f) for D < f and p sin(phi) (D - f/2) above, f the floor
-//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7; tau the relaxation time of
-//! [`crate::rheology`] (0 in the paper's law, whose term p tau is the rest of eta); zeta_c is the shock viscosity
-//! ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is zeta B_div^T B_div in
-//! compressed cells).
+//! max(e0, delta_min): psi'(D)/D is exactly eta of Eq. 2.6-2.7; tau is the relaxation time of
+//! [`crate::rheology`] (0 in the paper's law), whose term gives the p tau of eta; zeta_c is the
+//! shock viscosity ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is
+//! zeta B_div^T B_div in compressed cells).
 
 use super::Momentum;
 use crate::strain::{norm4, Gradients, AX, AY};

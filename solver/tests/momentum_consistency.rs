@@ -571,3 +571,42 @@ fn the_loop_stops_as_soon_as_its_residual_has_stalled_or_is_no_longer_finite() {
     let poisoned = run(true);
     assert_eq!((poisoned.stop, poisoned.pseudo_iterations), (NonlinearStop::NonFinite, 1), "{poisoned:?}");
 }
+
+#[test]
+fn a_newton_iteration_that_cannot_descend_is_counted_as_a_failed_line_search() {
+    // Open water drifting with the current, nothing else: the residual is exactly zero, so
+    // the Newton direction is zero, R.d = 0 is no descent, and each iteration (the tolerance
+    // is 0, so the loop goes on) is a line search that failed and takes the full (zero) step.
+    use icepic_solver::grid::Grid;
+    use icepic_solver::momentum::{Forcing, NodeData};
+    let g = Grid::new(2, 2, 10.0);
+    let mut nodes = NodeData::new(&g, &vec![false; g.nodes()]);
+    nodes.mass.iter_mut().for_each(|m| *m = 45.5);
+    let (u, v) = (vec![-0.5; g.nodes()], vec![0.0; g.nodes()]);
+    let rheology = icepic_solver::rheology::MohrCoulomb {
+        sin_phi: 0.64,
+        delta_floor: 1e-10,
+        tension_cutoff: true,
+        relaxation_time: 0.0,
+    };
+    let settings = SolverSettings { pseudo_tolerance: 0.0, max_pseudo_iterations: 3, ..SolverSettings::default() };
+    let zero = vec![0.0; g.cells()];
+    let m = Momentum {
+        grid: &g,
+        rheology: &rheology,
+        settings: &settings,
+        dt: 1.0,
+        pressure: &zero,
+        shock_viscosity: &zero,
+        nodes: &nodes,
+        forcing: Forcing { water: [-0.5, 0.0], water_drag: 5.643, air_stress: None },
+        u_old: &u,
+        v_old: &v,
+    };
+    let (mut u1, mut v1) = (u.clone(), v.clone());
+    let mut eta = vec![0.0; g.cells()];
+    let report = m.solve(&mut u1, &mut v1, &mut eta, &mut Work::new(&g)).unwrap();
+    assert_eq!(report.residual_history, vec![0.0; 4]);
+    assert_eq!((report.pseudo_iterations, report.line_search_failures, report.line_search_halvings), (3, 3, 0));
+    assert_eq!((u1, v1), (u, v), "a zero step leaves the velocities as they were");
+}

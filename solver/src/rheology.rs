@@ -12,7 +12,7 @@
 //! "Verification"): the localisation of rate-independent plasticity, which rate dependence
 //! regularises by giving the equations a length scale that grows with tau (Needleman, Comput.
 //! Methods Appl. Mech. Eng. 67, 1988; on that channel: -3 to -4 % a halving at tau = 10 s,
-//! within 1.7 % at 20 s, with a force 20-25 % above the paper's). It adds p tau |e|^2 / 2 per unit
+//! within 1.7 % at 20 s, with a force 23 % above the paper's on 20 m cells). It adds p tau |e|^2 / 2 per unit
 //! area to the step's potential (convex, so Newton's method is unchanged; see
 //! [`crate::momentum::potential`]). It does not apply the tension cut-off to the rate part:
 //! above Delta = (1 - sin phi)/tau the largest principal stress -p + p (sin(phi) + tau Delta) is

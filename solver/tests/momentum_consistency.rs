@@ -418,7 +418,8 @@ fn the_line_search_takes_the_first_halved_newton_step_that_decreases_the_potenti
     // Armijo backtracking (Nocedal & Wright 2006, Eq. 3.4): the step t d taken is the first of
     // t = 1, 1/2, 1/4, ... with Phi(u + t d) - Phi(u) <= c t R(u).d. From 0.03 m/s off the
     // state, the first Newton direction of a 50 s step overshoots: measured three halvings, the
-    // test's margin -2.3e4 J at t = 1/8 and +5.2e3 J at t = 1/4 (R.d = -5.0e5 W s).
+    // test's margin -2.3e4 W at t = 1/8 and +5.2e3 W at t = 1/4 (R.d = -5.0e5 W; the potential
+    // is a rate of work, N times m/s).
     let (sim, state) = deforming();
     let g = sim.grid;
     let settings = tight(&sim, NonlinearMethod::Newton, 1);
@@ -500,8 +501,8 @@ fn the_paper_paths_linear_residual_is_scaled_by_each_nodes_inertia_and_drag() {
 fn a_relaxation_time_enters_the_viscosity_the_residual_and_newtons_tangent_alike() {
     // eta = p sin(phi)/Delta + p tau and the potential's p tau Delta^2 / 2 must agree (the
     // residual is the potential's gradient), and Newton's tangent must carry the p tau I of its
-    // Hessian, or the last iterations stop squaring the residual. tau = 5 s: the rate term
-    // p tau Delta is then 5-50 % of p sin(phi) at the state's strain rates (1e-2 to 1e-1 1/s).
+    // Hessian, or the last iterations stop squaring the residual. tau = 5 s: at Delta = 1e-2 1/s
+    // the rate term p tau Delta is 8 % of p sin(phi), and some cells deform faster (asserted).
     let (mut sim, state) = deforming();
     sim.rheology.relaxation_time = 5.0;
     assert_residual_is_the_gradient(&sim, &state);

@@ -21,7 +21,7 @@ use crate::strain::{norm4, strain_operator, Gradients};
 /// Armijo sufficient-decrease factor (Nocedal & Wright 2006, Eq. 3.4; 1e-4 is their
 /// suggested value) and the most halvings of a step.
 pub const ARMIJO: f64 = 1e-4;
-pub const MAX_HALVINGS: u32 = 30;
+const MAX_HALVINGS: u32 = 30;
 
 /// Newton's state over one step: the dual variable of every cell and the search direction.
 pub struct Newton {
@@ -69,6 +69,9 @@ impl NonlinearIteration for Newton {
         let [wx, wy] = m.forcing.water;
         let cr = m.forcing.water_drag;
         let fixed = |dof: usize| if dof % 2 == 0 { nd.fixed_u[dof / 2] } else { nd.fixed_v[dof / 2] };
+        // The relaxation time's p tau |e|^2 / 2 adds p tau I to a cell's tangent, here in units of
+        // p sin(phi).
+        let rate_tangent = m.rheology.relaxation_time / sin_phi;
 
         let mut h = work.take_system(2);
         h.clear();
@@ -107,9 +110,8 @@ impl NonlinearIteration for Newton {
                 let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
                 let bdiv = shock_viscosity::divergence_operator(g.dx);
                 let mut t = tangent(&e, &self.dual[c], floor);
-                // The relaxation time's p tau |e|^2 / 2 adds p tau I, here in units of p sin(phi).
                 for (r, row) in t.iter_mut().enumerate() {
-                    row[r] += m.rheology.relaxation_time / sin_phi;
+                    row[r] += rate_tangent;
                 }
                 let mut tb = [[0.0; 8]; 4];
                 for r in 0..4 {

@@ -5,11 +5,18 @@
 //! and mirror symmetry: the scene mirrored about the channel's centre line y = width/2 gives the
 //! same Fx and the opposite Fy at every step.
 //!
+//! Each scene runs as `icepic run` runs it, through the step controller
+//! (`solver/src/step_control.rs`, adaptive by default): a drawn dt whose solve fails is retried
+//! halved, as it would be for a user. (Stepping with a fixed dt let a random scene stop on a
+//! 5 s step that diverged, a failure of the draw, not of the solver: a diamond, 15 x 7 cells,
+//! h = 0.1 m, A = 0.943, 1.54 m/s, phi = 40.5 deg, 2 particles per cell, diverged at step 2.)
+//!
 //! Scenes: 10 x 6 to 20 x 10 cells of 10 m, any shape, 3-15 steps, 2-8 particles per cell.
 //! PROPTEST_CASES (default 256) sets the number of scenes per property; failing cases are
 //! persisted in `properties.proptest-regressions` beside this file and replayed first.
 
 use icepic_solver::scene::{Shape, Structure, Structures};
+use icepic_solver::step_control::StepControl;
 use icepic_solver::{Scene, Simulation};
 use proptest::prelude::*;
 
@@ -120,20 +127,28 @@ fn mirrored(scene: &Scene) -> Scene {
     m
 }
 
-/// Forces (fx, fy) of every step and whether its nonlinear loop converged, after checking the
-/// per-step invariants.
-fn run_checked(scene: &Scene) -> Result<Vec<(f64, f64, bool)>, TestCaseError> {
+/// One accepted step: its forces, its dt and whether its nonlinear loop converged.
+#[derive(Debug, Clone, Copy)]
+struct Step {
+    fx: f64,
+    fy: f64,
+    dt: f64,
+    converged: bool,
+}
+
+/// Every accepted step of the scene's run, after checking the per-step invariants.
+fn run_checked(scene: &Scene) -> Result<Vec<Step>, TestCaseError> {
     let (mut sim, mut state) = Simulation::new(scene).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let initial = state.initial_volume;
-    let mut forces = Vec::new();
-    for _ in 0..scene.steps() {
-        let rec = sim.step(&mut state).map_err(|e| TestCaseError::fail(format!("run error: {e}")))?;
+    let mut control = StepControl::new(scene);
+    let mut steps = Vec::new();
+    while !control.done(&state) {
+        let rec = control.advance(&mut sim, &mut state).map_err(|e| TestCaseError::fail(format!("run error: {e}")))?;
         let d = &rec.diagnostics;
         let f = &rec.force;
-        // Convergence is not asserted here: about one random scene in 500 has a step whose
-        // Newton loop stalls a few times above the tolerance (6e-5 m/s against 1e-5, the seed
-        // kept in properties.proptest-regressions), the decompression stall of
-        // solver/src/step_control.rs; such a step is counted in Summary::unconverged_solves.
+        // Convergence is not asserted here: a step that fails even at time.dt_min but ends below
+        // the divergence bound is kept and counted in Summary::unconverged_solves (the
+        // decompression stall of solver/src/step_control.rs).
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let p = &state.particles;
         prop_assert!(finite(&state.u) && finite(&state.v), "velocity at step {}", d.step);
@@ -147,9 +162,9 @@ fn run_checked(scene: &Scene) -> Result<Vec<(f64, f64, bool)>, TestCaseError> {
         let drift = (d.particle_volume + d.outflow_volume - initial).abs();
         prop_assert!(drift <= VOLUME_TOLERANCE * initial, "volume drift {drift:e} of {initial:e} at step {}", d.step);
         prop_assert!(d.max_concentration <= 1.0, "concentration {} at step {}", d.max_concentration, d.step);
-        forces.push((f.fx, f.fy, d.momentum.converged));
+        steps.push(Step { fx: f.fx, fy: f.fy, dt: d.dt, converged: d.momentum.converged });
     }
-    Ok(forces)
+    Ok(steps)
 }
 
 proptest! {
@@ -199,9 +214,12 @@ fn assert_mirror_symmetric(scene: &Scene, tolerance: f64) -> Result<(), TestCase
     // the largest force component of the run if that is larger.
     let s = &scene.structures()[0];
     let strength = scene.rheology.p_star * scene.ice.thickness * s.width;
-    let scale = a.iter().flat_map(|(x, y, _)| [x.abs(), y.abs()]).fold(strength, f64::max);
-    let converged = a.iter().zip(&b).take_while(|((_, _, ca), (_, _, cb))| *ca && *cb);
-    for (k, ((fx, fy, _), (gx, gy, _))) in converged.enumerate() {
+    let scale = a.iter().flat_map(|s| [s.fx.abs(), s.fy.abs()]).fold(strength, f64::max);
+    // The same step in both runs: the controller chose the same dt (a retry in one run and not
+    // the other would compare different times) and both loops converged.
+    let comparable = a.iter().zip(&b).take_while(|(p, q)| p.converged && q.converged && p.dt == q.dt);
+    for (k, (p, q)) in comparable.enumerate() {
+        let (fx, fy, gx, gy) = (p.fx, p.fy, q.fx, q.fy);
         prop_assert!((fx - gx).abs() <= tolerance * scale, "step {}: Fx {fx:e} vs {gx:e} (scale {scale:e})", k + 1);
         prop_assert!((fy + gy).abs() <= tolerance * scale, "step {}: Fy {fy:e} vs {gy:e} (scale {scale:e})", k + 1);
     }

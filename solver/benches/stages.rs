@@ -192,7 +192,7 @@ fn stages(c: &mut Criterion) {
     }
     group.finish();
 
-    // One linear solve (fill, factorise, solve, residual) of the last Newton tangent of the
+    // One linear solve (fill, factorise, solve) of the last Newton tangent of the
     // fixture's step, by each direct solver (README, "Performance").
     let tangent = tangent.expect("Newton assembled a tangent");
     let mut group = c.benchmark_group("tangent");

@@ -79,7 +79,7 @@ fn point_sor_solves_a_small_app_b_system_to_its_tolerance() {
     let tol = 1e-10;
     let out = sor::solve(&sys, &mut x, 1.5, tol, 20_000, None);
     assert_eq!(out.reason, StopReason::Converged);
-    assert!(out.residual < tol);
+    assert!(out.residual.is_some_and(|r| r < tol), "{out:?}");
     // The scaled residual bounds the error by (scale / smallest eigenvalue); for this system
     // (diagonally dominant by the inertia term) that is a factor ~1, so 10x the tolerance.
     let err = x.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
@@ -114,4 +114,44 @@ fn max_update_test_would_stop_early_where_the_residual_test_does_not() {
     assert!(early < 10, "max|du| < 1e-6 after {early} sweeps");
     assert!(trace.residual[early] > 1e-3, "residual still {:e} m/s there", trace.residual[early]);
     assert!(out.iterations as usize > early + 1, "the residual test keeps sweeping");
+}
+
+/// `apply_row` (the residual's row product, explicit loops over the in-grid slots) is the sum
+/// over the free columns that `off_diagonal` lists, in the same order, to the last bit: on one-
+/// and two-dof systems with boundary rows and fixed dofs.
+#[test]
+fn a_row_product_sums_the_free_columns_of_its_stencil() {
+    let one = system(4.0);
+    let grid = Grid::new(5, 4, 10.0);
+    let mut two = SymmetricSystem::new(grid, 2);
+    for r in 0..two.dofs() {
+        let (i, j) = grid.node_ij(r / 2);
+        two.add(r, r, 10.0 + r as f64);
+        for (di, dj) in [(1, 0), (0, 1), (1, 1), (1, -1)] {
+            let (ni, nj) = (i as i32 + di, j as i32 + dj);
+            if ni < 0 || nj < 0 || ni > grid.nx as i32 || nj > grid.ny as i32 {
+                continue;
+            }
+            let c = 2 * grid.node(ni as usize, nj as usize) + (r + 1) % 2;
+            two.add_symmetric(r, c, 0.1 * ((r * 31 + c * 17) % 11) as f64 - 0.5);
+        }
+        two.fixed[r] = (r * 7) % 9 == 0;
+    }
+    for sys in [&one, &two] {
+        let x: Vec<f64> = (0..sys.dofs()).map(|r| 1.0 + 0.37 * ((r * 13) % 7) as f64).collect();
+        for r in 0..sys.dofs() {
+            let mut expected = sys.diagonal(r) * x[r];
+            for (c, a) in sys.off_diagonal(r) {
+                if !sys.fixed[c] {
+                    expected += a * x[c];
+                }
+            }
+            assert_eq!(
+                sys.apply_row(r, &x).to_bits(),
+                expected.to_bits(),
+                "row {r} of a {}-dof system",
+                sys.dofs_per_node
+            );
+        }
+    }
 }

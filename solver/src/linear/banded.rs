@@ -342,8 +342,7 @@ impl LinearSolver for BandedCholesky {
             }
             a.solve_in_place(y);
         }
-        let residual = sys.scaled_residual(x).0;
-        Ok(LinearOutcome { iterations: 0, residual, reason: StopReason::Direct })
+        Ok(LinearOutcome { iterations: 0, residual: None, reason: StopReason::Direct })
     }
 }
 

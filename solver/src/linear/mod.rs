@@ -56,8 +56,12 @@ pub enum StopReason {
 pub struct LinearOutcome {
     /// Iterations (sweeps) of an iterative solver; 0 for a direct one.
     pub iterations: u32,
-    /// Largest scaled residual at the end (m/s).
-    pub residual: f64,
+    /// Largest scaled residual at the end (m/s) of an iterative solver, which stops on it. None
+    /// for a direct one: it solves to round-off and does not evaluate the residual, a pass over
+    /// the whole system that cost as much as a sparse factorisation (13 % of the base case's
+    /// time when it was computed after every Newton solve and never read);
+    /// [`SymmetricSystem::scaled_residual`] gives it where a report wants it.
+    pub residual: Option<f64>,
     pub reason: StopReason,
 }
 
@@ -213,13 +217,32 @@ impl SymmetricSystem {
         })
     }
 
-    /// (A x)_r over the free columns.
+    /// (A x)_r over the free columns: the diagonal term, then the off-diagonal ones in the order
+    /// of [`SymmetricSystem::off_diagonal`], as explicit loops over the in-grid slots.
     #[inline]
     pub fn apply_row(&self, r: usize, x: &[f64]) -> f64 {
+        let d = self.dofs_per_node;
+        let g = self.grid;
+        let (i, j) = g.node_ij(r / d);
         let mut acc = self.diagonal(r) * x[r];
-        for (c, a) in self.off_diagonal(r) {
-            if !self.fixed[c] {
-                acc += a * x[c];
+        for di in -1i32..=1 {
+            let ni = i as i32 + di;
+            if ni < 0 || ni > g.nx as i32 {
+                continue;
+            }
+            for dj in -1i32..=1 {
+                let nj = j as i32 + dj;
+                if nj < 0 || nj > g.ny as i32 {
+                    continue;
+                }
+                let node = g.node(ni as usize, nj as usize);
+                let base = (r * 9 + slot(di, dj)) * d;
+                for c in 0..d {
+                    let col = node * d + c;
+                    if col != r && !self.fixed[col] {
+                        acc += self.entries[base + c] * x[col];
+                    }
+                }
             }
         }
         acc

@@ -41,7 +41,7 @@ pub fn solve(
 ) -> LinearOutcome {
     let mut residual = sys.scaled_residual(x).0;
     if residual < tolerance {
-        return LinearOutcome { iterations: 0, residual, reason: StopReason::Converged };
+        return LinearOutcome { iterations: 0, residual: Some(residual), reason: StopReason::Converged };
     }
     for sweep in 1..=max_sweeps {
         let max_update = self::sweep(sys, x, omega);
@@ -54,13 +54,13 @@ pub fn solve(
             t.residual.push(residual);
         }
         if check && residual < tolerance {
-            return LinearOutcome { iterations: sweep, residual, reason: StopReason::Converged };
+            return LinearOutcome { iterations: sweep, residual: Some(residual), reason: StopReason::Converged };
         }
         if !residual.is_finite() {
             break;
         }
     }
-    LinearOutcome { iterations: max_sweeps, residual, reason: StopReason::IterationLimit }
+    LinearOutcome { iterations: max_sweeps, residual: Some(residual), reason: StopReason::IterationLimit }
 }
 
 /// One point-SOR sweep over the free nodes in index order; returns the largest update (m/s).

@@ -181,8 +181,7 @@ impl LinearSolver for SparseCholesky {
                 x[r as usize] = *y;
             }
         }
-        let residual = sys.scaled_residual(x).0;
-        Ok(LinearOutcome { iterations: 0, residual, reason: StopReason::Direct })
+        Ok(LinearOutcome { iterations: 0, residual: None, reason: StopReason::Direct })
     }
 }
 

@@ -92,10 +92,11 @@ fn level(
         };
         match linear.solve(&sys, x) {
             Ok(out) => {
+                let residual = out.residual.unwrap_or_else(|| sys.scaled_residual(x).0);
                 report.linear_solves += 1;
                 report.max_sweeps = report.max_sweeps.max(out.iterations);
                 report.total_sweeps += out.iterations as u64;
-                report.max_linear_residual = report.max_linear_residual.max(out.residual);
+                report.max_linear_residual = report.max_linear_residual.max(residual);
                 if out.reason == StopReason::IterationLimit {
                     report.linear_unconverged += 1;
                 }

@@ -26,15 +26,16 @@ pub enum Factorisation {
 #[serde(rename_all = "snake_case")]
 pub enum LinearMethod {
     /// Banded Cholesky factorisation of the symmetric positive definite system: solves to
-    /// round-off, so the pseudo-time loop alone decides convergence. Default.
+    /// round-off, so the pseudo-time loop alone decides convergence. Plain SSE2, so the same
+    /// bits on every x86-64 machine.
     Direct,
     /// The paper's point successive over-relaxation (App. B), stopped on the scaled residual.
     Sor,
     /// Sparse Cholesky factorisation with a nested-dissection ordering
     /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
     /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5): the
-    /// base case takes a third less CPU time than with `direct` for the same forces to 1e-13
-    /// (README, "Performance").
+    /// base case takes 45 % less time than with `direct` for the same peak force to the last
+    /// bit (README, "Performance"). Default.
     SparseCholesky,
 }
 
@@ -104,7 +105,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
             nonlinear: NonlinearMethod::Newton,
-            linear: LinearMethod::Direct,
+            linear: LinearMethod::SparseCholesky,
             max_pseudo_iterations: 60,
             pseudo_tolerance: 1e-5,
             sor_omega: 1.5,

@@ -1,7 +1,7 @@
 //! Speed against error: the work-precision report of `icepic bench speed-error`.
 //!
 //! The base case is run at a list of settings of the resolution knobs (cell size, particles per
-//! cell, time step, nonlinear tolerance and iteration cap, nonlinear method, factorisation).
+//! cell, time step, nonlinear tolerance and iteration cap, nonlinear method, linear solver).
 //! For each, the wall time is the minimum over repeated runs (after a warm-up run, on a machine
 //! that may be shared: the minimum is the least disturbed), and the error is measured against a
 //! reference run, the finest setting of the plan (stated in the report): the relative error of
@@ -70,7 +70,7 @@ impl Plan {
             ),
             settings: vec![
                 s("10 m, 30 ppc, dt 1 (default)", &[]),
-                s("10 m, 30 ppc, dt 1, row_dot (old default)", &["solver.factorisation=\"row_dot\""]),
+                s("10 m, 30 ppc, dt 1, banded (old default)", &["solver.linear=\"direct\""]),
                 s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
                 s("10 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
                 s("10 m, 15 ppc, dt 2", &["ice.particles_per_cell=15", "time.dt=2"]),
@@ -115,7 +115,7 @@ impl Plan {
             reference: s("reference 20 m, 30 ppc, dt 0.5, tol 1e-6", &["time.dt=0.5", "solver.pseudo_tolerance=1e-6"]),
             settings: vec![
                 s("20 m, 30 ppc, dt 1", &[]),
-                s("20 m, 30 ppc, dt 1, row_dot", &["solver.factorisation=\"row_dot\""]),
+                s("20 m, 30 ppc, dt 1, banded", &["solver.linear=\"direct\""]),
                 s("20 m, 30 ppc, dt 2", &["time.dt=2"]),
                 s("20 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
                 s("20 m, 8 ppc, dt 2", &["ice.particles_per_cell=8", "time.dt=2"]),

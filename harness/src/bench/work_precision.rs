@@ -80,24 +80,28 @@ impl Plan {
                     "10 m, 15 ppc, dt 2, tol 1e-3",
                     &["ice.particles_per_cell=15", "time.dt=2", "solver.pseudo_tolerance=1e-3"],
                 ),
-                s("10 m, 30 ppc, dt 1, cap 6", &["solver.max_pseudo_iterations=6"]),
+                // An iteration cap is a fixed-step setting: the adaptive step retries every
+                // capped (unconverged) solve with dt halved, down to dt_min, which measured
+                // nothing but the retries (the 10 m cap-6 run had not ended after 4 minutes).
+                s("10 m, 30 ppc, dt 1, cap 6, fixed step", &["solver.max_pseudo_iterations=6", "time.adaptive=false"]),
                 s(
-                    "10 m, 15 ppc, dt 2, cap 4",
-                    &["ice.particles_per_cell=15", "time.dt=2", "solver.max_pseudo_iterations=4"],
+                    "10 m, 15 ppc, dt 2, cap 4, fixed step",
+                    &[
+                        "ice.particles_per_cell=15",
+                        "time.dt=2",
+                        "solver.max_pseudo_iterations=4",
+                        "time.adaptive=false",
+                    ],
                 ),
                 s("20 m, 30 ppc, dt 1", &["domain.cell_size=20"]),
                 s("20 m, 30 ppc, dt 2", &["domain.cell_size=20", "time.dt=2"]),
                 s("20 m, 8 ppc, dt 2", &["domain.cell_size=20", "ice.particles_per_cell=8", "time.dt=2"]),
                 s("20 m, 8 ppc, dt 4", &["domain.cell_size=20", "ice.particles_per_cell=8", "time.dt=4"]),
+                // The paper's scheme at the paper's resolution, at the floor where its loop
+                // converges (as in the quick plan; at the default floor it stalls).
                 s(
-                    "20 m, 8 ppc, dt 2, zhang_hibler",
-                    &[
-                        "domain.cell_size=20",
-                        "ice.particles_per_cell=8",
-                        "time.dt=2",
-                        "solver.nonlinear=\"zhang_hibler\"",
-                        "solver.max_pseudo_iterations=200",
-                    ],
+                    "10 m, 30 ppc, dt 1, zhang_hibler, delta_min 1e-4",
+                    &["solver.nonlinear=\"zhang_hibler\"", "solver.delta_min=1e-4", "solver.max_pseudo_iterations=200"],
                 ),
             ],
             repeats: 2,
@@ -122,8 +126,8 @@ impl Plan {
                 s("20 m, 8 ppc, dt 4", &["ice.particles_per_cell=8", "time.dt=4"]),
                 s("20 m, 30 ppc, dt 1, tol 1e-4", &["solver.pseudo_tolerance=1e-4"]),
                 s(
-                    "20 m, 8 ppc, dt 2, cap 4",
-                    &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4"],
+                    "20 m, 8 ppc, dt 2, cap 4, fixed step",
+                    &["ice.particles_per_cell=8", "time.dt=2", "solver.max_pseudo_iterations=4", "time.adaptive=false"],
                 ),
                 s("50 m, 8 ppc, dt 2", &["domain.cell_size=50", "ice.particles_per_cell=8", "time.dt=2"]),
                 // The paper's scheme beside Newton. At the default floor its loop stalls far from

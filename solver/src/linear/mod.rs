@@ -58,9 +58,9 @@ pub struct LinearOutcome {
     pub iterations: u32,
     /// Largest scaled residual at the end (m/s) of an iterative solver, which stops on it. None
     /// for a direct one: it solves to round-off and does not evaluate the residual, a pass over
-    /// the whole system that cost as much as a sparse factorisation (13 % of the base case's
-    /// time when it was computed after every Newton solve and never read);
-    /// [`SymmetricSystem::scaled_residual`] gives it where a report wants it.
+    /// the whole system that took 13 % of the base case's time when it was computed after
+    /// every Newton solve and never read; [`SymmetricSystem::scaled_residual`] gives it where a
+    /// report wants it.
     pub residual: Option<f64>,
     pub reason: StopReason,
 }

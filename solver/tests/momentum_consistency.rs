@@ -611,3 +611,25 @@ fn a_newton_iteration_that_cannot_descend_is_counted_as_a_failed_line_search() {
     assert_eq!((report.pseudo_iterations, report.line_search_failures, report.line_search_halvings), (3, 3, 0));
     assert_eq!((u1, v1), (u, v), "a zero step leaves the velocities as they were");
 }
+
+/// Newton's iteration count on a loaded channel: the base case on 20 m cells, 8 particles per
+/// cell, 30 fixed steps of 1 s. With the symmetrised primal-dual tangent for every plastic cell
+/// and the dual damped with the line search, these steps took 169 iterations, the first 29
+/// (measured); with the secant tangent for cells whose dual is inside the yield surface and
+/// the dual's full step (`solver/src/momentum/newton.rs`), 137 and at most 15. Bounds between
+/// the two, so that the secant undone shows: at most 150 in all and 20 in a step, every step
+/// converged. (The dual's full step matters only where the line search shortens a step, which
+/// it does not here: damping the dual again leaves this count as it is; on 10 m cells over
+/// 200 s, measured with an earlier form of the secant aimed at e* = 0, it took the mean from
+/// 9.69 to 9.46 iterations a step and the largest from 36 to 29.)
+#[test]
+fn newton_takes_at_most_twenty_iterations_a_step_on_the_loaded_channel() {
+    let scene = Scene::default()
+        .with_overrides(&["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30", "time.adaptive=false"])
+        .unwrap();
+    let out = Simulation::run(&scene, |_, _| {}).unwrap();
+    let its: Vec<u32> = out.diagnostics.iter().map(|d| d.momentum.pseudo_iterations).collect();
+    assert!(out.diagnostics.iter().all(|d| d.momentum.converged), "{its:?}");
+    let total: u32 = its.iter().sum();
+    assert!(total <= 150 && its.iter().all(|&k| k <= 20), "{total} iterations: {its:?}");
+}

@@ -29,15 +29,17 @@ fn fixed_steps_are_what_step_gives() {
     assert_eq!(out.summary.rejected_steps, 0);
 }
 
-/// A nonlinear iteration limit of 18, too low for some steps at dt = 1 s (the base case needs
-/// 5-30 Newton iterations), makes them fail (8 of 83 attempts, measured); each is retried from the saved state with half the step
+/// A nonlinear iteration limit of 9, too low for some steps at dt = 1 s (this scene's fixed
+/// steps need 2-15 Newton iterations, the first one 15), makes them fail (10 rejected attempts beside 101 kept steps,
+/// measured: the first step down to 1/512 s, one more at 13 s); each is retried from the
+/// saved state with half the step
 /// until it converges. Claims: every kept step converged; each rejection halves the attempt
 /// before it and the kept step is half the last rejected one; the step never exceeds dt_max
 /// and grows by at most GROWTH after GROW_AFTER kept steps; the steps sum to the duration
-/// (to round-off of 30 additions); the run is bit-reproducible.
+/// (to round-off of the additions); the run is bit-reproducible.
 #[test]
 fn a_failed_step_is_retried_with_half_the_step() {
-    let s = scene(&["time.adaptive=true", "solver.max_pseudo_iterations=18"]);
+    let s = scene(&["time.adaptive=true", "solver.max_pseudo_iterations=9"]);
     let out = run(&s);
     assert!(out.summary.rejected_steps > 0, "the limit should make some steps fail");
     assert_eq!(out.summary.unconverged_solves, 0);

@@ -72,6 +72,11 @@ impl Plan {
                 s("10 m, 30 ppc, dt 1 (default)", &[]),
                 s("10 m, 30 ppc, dt 1, banded (old default)", &["solver.linear=\"direct\""]),
                 s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
+                // The step controller sized by the splitting error (README, "Convergence").
+                s(
+                    "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.06",
+                    &["time.dt_max=10", "time.max_pressure_change=0.06"],
+                ),
                 s("10 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
                 s("10 m, 15 ppc, dt 2", &["ice.particles_per_cell=15", "time.dt=2"]),
                 s("10 m, 8 ppc, dt 2", &["ice.particles_per_cell=8", "time.dt=2"]),

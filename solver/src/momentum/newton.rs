@@ -23,6 +23,10 @@ use crate::strain::{norm4, strain_operator, Gradients};
 pub const ARMIJO: f64 = 1e-4;
 const MAX_HALVINGS: u32 = 30;
 
+/// A dual with |w| below 1 - INSIDE_MARGIN is strictly inside the yield surface (the
+/// projection in [`update_dual`] leaves |w| = 1 to a few roundings).
+const INSIDE_MARGIN: f64 = 1e-12;
+
 /// Newton's state over one step: the dual variable of every cell and the search direction.
 pub struct Newton {
     /// Strain-rate operator B of a cell ([`strain_operator`]).
@@ -169,7 +173,12 @@ impl NonlinearIteration for Newton {
             report.line_search_failures += 1;
             step = 1.0;
         }
-        update_dual(m, u, v, d, step, b, floor, &mut self.dual);
+        // The dual takes the whole Newton step whatever the line search did to the primal one
+        // (the primal and dual step lengths of Chan, Golub & Mulet are separate): damped by a
+        // short step t, w = (1 - t) n + t w_Newton drifts back to the yield surface, and a cell
+        // on its way to rigid then looks nearly plastic to the next tangent, which overshoots
+        // it (the backtracking then halved the step once more each iteration).
+        update_dual(m, u, v, d, 1.0, b, floor, &mut self.dual);
         for n in 0..nn {
             u[n] += step * d[2 * n];
             v[n] += step * d[2 * n + 1];
@@ -183,12 +192,40 @@ impl NonlinearIteration for Newton {
 /// dual variable, the normalised deviatoric stress (|w| <= 1, = 1 on the yield surface).
 /// With w = n this is the primal tangent (I - n n^T) / |e|; with the dual it keeps the
 /// stiffness of a cell whose stress direction is known but whose strain rate is near zero.
+///
+/// A plastic cell whose dual is strictly inside the yield surface (|w| < 1) is one the last
+/// step found below yield, i.e. on its way to rigid, where its strain rate is e* = f w (the
+/// stress w on the viscous branch). For it T is the symmetric secant
+/// (I - s s^T / |s|^2) / |e| + y y^T / (y . s) with s = e - f w and y = n - w, so that
+/// T s = y: the linear model's stress n - T s at e* is exactly w, and a cell whose dual has
+/// settled reaches the viscous branch in one step. The symmetrised CGM tangent gives
+/// n - T s = (w + (w . n) n) / 2 there (for f << |e|), short of w unless w is parallel to n, so
+/// such a cell's strain rate fell by only a factor 2-5 an iteration (on 10 m cells at t = 30 s,
+/// two cells went from 1.2e-6 to 8e-11 over ten iterations while the residual stayed near
+/// 3e-3; 13 iterations that step, 5 with the secant). T is positive semidefinite:
+/// y . s = |e| (1 - n.w) - f (n.w - |w|^2) >= f |n - w|^2 >= 0 for |e| >= f, |w| <= 1.
 fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
     let norm = norm4(e);
     let mut t = [[0.0; 4]; 4];
     if norm < floor {
         for (r, row) in t.iter_mut().enumerate() {
             row[r] = 1.0 / floor;
+        }
+        return t;
+    }
+    if norm4(w) < 1.0 - INSIDE_MARGIN {
+        let n: [f64; 4] = e.map(|x| x / norm);
+        let s: [f64; 4] = std::array::from_fn(|r| e[r] - floor * w[r]);
+        let y: [f64; 4] = std::array::from_fn(|r| n[r] - w[r]);
+        let s_norm = norm4(&s);
+        let ys: f64 = (0..4).map(|r| y[r] * s[r]).sum();
+        for r in 0..4 {
+            for q in 0..4 {
+                t[r][q] = (f64::from(u8::from(r == q)) - s[r] * s[q] / (s_norm * s_norm)) / norm;
+                if ys > 0.0 {
+                    t[r][q] += y[r] * y[q] / ys;
+                }
+            }
         }
         return t;
     }
@@ -203,7 +240,7 @@ fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
 }
 
 /// The dual update after a step t d: w = e/max(|e|, f) + T B (t d) at the old e, projected
-/// onto |w| <= 1 (the yield condition).
+/// onto |w| <= 1 (the yield condition). [`Newton`] calls it with t = 1, the full Newton step.
 #[allow(clippy::too_many_arguments)]
 fn update_dual(
     m: &Momentum,
@@ -240,5 +277,93 @@ fn update_dual(
             }
             dual[c] = w;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn apply(t: &[[f64; 4]; 4], x: &[f64; 4]) -> [f64; 4] {
+        std::array::from_fn(|r| (0..4).map(|q| t[r][q] * x[q]).sum())
+    }
+
+    /// Strain rates and duals of plastic cells (|e| >= f): strictly inside the yield surface,
+    /// at several angles to n, and near the rigid limit |e| ~ f.
+    fn inside_cases() -> Vec<([f64; 4], [f64; 4], f64)> {
+        let f = 1e-10;
+        let mut cases = Vec::new();
+        for (k, scale) in [1e-3, 1e-6, 3e-10, 1.0000001e-10].into_iter().enumerate() {
+            let e = [scale * 0.6, -scale * 0.3, scale * 0.2 * k as f64, scale * 0.7];
+            for w in [[0.5, 0.1, -0.2, 0.3], [-0.9, 0.0, 0.3, 0.1], [0.0, 0.0, 0.0, 0.0], [0.3, -0.15, 0.1, 0.35]] {
+                cases.push((e, w, f));
+            }
+        }
+        cases
+    }
+
+    /// For a dual inside the yield surface the tangent is the secant to the viscous branch:
+    /// T s = y with s = e - f w and y = n - w, so the linear model's normalised stress at
+    /// e* = f w is w. Tolerance: the entries are ~1/|e| and y ~ 1, so 1e-12 of |y| covers the
+    /// rounding of 16-term sums.
+    #[test]
+    fn an_inside_dual_gets_the_secant_to_the_viscous_branch() {
+        for (e, w, f) in inside_cases() {
+            let t = tangent(&e, &w, f);
+            let norm = norm4(&e);
+            let s: [f64; 4] = std::array::from_fn(|r| e[r] - f * w[r]);
+            let y: [f64; 4] = std::array::from_fn(|r| e[r] / norm - w[r]);
+            let ts = apply(&t, &s);
+            let err = (0..4).map(|r| (ts[r] - y[r]).abs()).fold(0.0, f64::max);
+            assert!(err <= 1e-12 * norm4(&y).max(1e-300), "T s - y = {err:e} for e {e:?}, w {w:?}");
+        }
+    }
+
+    /// The secant tangent is symmetric and positive semidefinite (so the Newton matrix, with
+    /// M/dt > 0 on its diagonal, stays positive definite for the Cholesky solves): x^T T x >= 0
+    /// for the unit vectors, their pairwise sums and differences, and s, to round-off.
+    #[test]
+    fn the_secant_tangent_is_symmetric_and_positive_semidefinite() {
+        for (e, w, f) in inside_cases() {
+            let t = tangent(&e, &w, f);
+            let scale = 1.0 / norm4(&e);
+            for r in 0..4 {
+                for q in 0..4 {
+                    assert_eq!(t[r][q].to_bits(), t[q][r].to_bits(), "T[{r}][{q}] for e {e:?}");
+                }
+            }
+            let mut probes: Vec<[f64; 4]> = Vec::new();
+            for a in 0..4 {
+                probes.push(std::array::from_fn(|r| f64::from(u8::from(r == a))));
+                for b in a + 1..4 {
+                    for sign in [1.0, -1.0] {
+                        probes.push(std::array::from_fn(|r| {
+                            f64::from(u8::from(r == a)) + sign * f64::from(u8::from(r == b))
+                        }));
+                    }
+                }
+            }
+            probes.push(std::array::from_fn(|r| e[r] - f * w[r]));
+            for x in probes {
+                let xtx: f64 = (0..4).map(|r| x[r] * apply(&t, &x)[r]).sum();
+                let size = norm4(&x).powi(2) * scale;
+                assert!(xtx >= -1e-12 * size, "x^T T x = {xtx:e} for x {x:?}, e {e:?}, w {w:?}");
+            }
+        }
+    }
+
+    /// On the yield surface (|w| = 1) and for w = n the tangent is Chan, Golub & Mulet's, the
+    /// primal (I - n n^T)/|e| for w = n: T n = 0, T x = x/|e| for x orthogonal to n.
+    #[test]
+    fn a_dual_on_the_yield_surface_keeps_the_primal_dual_tangent() {
+        let e = [3e-4, -1e-4, 2e-4, 5e-4];
+        let norm = norm4(&e);
+        let n = e.map(|x| x / norm);
+        let t = tangent(&e, &n, 1e-10);
+        let tn = apply(&t, &n);
+        assert!(tn.iter().all(|x| x.abs() <= 1e-12 / norm), "T n = {tn:?}");
+        let x = [n[1], -n[0], n[3], -n[2]];
+        let tx = apply(&t, &x);
+        assert!((0..4).all(|r| (tx[r] - x[r] / norm).abs() <= 1e-12 / norm), "T x = {tx:?}");
     }
 }

@@ -60,8 +60,8 @@ pub struct SolverSettings {
     /// `sparse_cholesky`).
     pub linear: LinearMethod,
     /// Nonlinear iterations (App. B's pseudo-time iterations, or Newton iterations) at most per
-    /// step. Newton needs 5-30 on the base case; the Zhang-Hibler loop needs more than 200 at
-    /// small `delta_min` and is best run with a larger limit.
+    /// step. Newton needs up to 24 on the base case (9 on average); the Zhang-Hibler loop
+    /// needs more than 200 at small `delta_min` and is best run with a larger limit.
     pub max_pseudo_iterations: u32,
     /// The nonlinear loop stops when the residual of Eq. 2.1 at the current velocities and
     /// viscosities, scaled to a velocity by the node's inertia and drag (|R| / (A (M/dt + D)),

@@ -181,7 +181,7 @@ impl Rheology {
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
     /// Time step (s). Not in the paper; 1 s: 0.5 s moves the base case's peak by 0.08 %, while
-    /// at 5 s every step converges but the peak comes 26 s early and the late force is 7-17 %
+    /// at 5 s every step converges but the peak comes 22 s early and the late force is 8-17 %
     /// low (README, "Convergence").
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,

@@ -80,16 +80,6 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "On 20 m cells (the same runs at every level) the largest loaded-phase force is 0.253, 0.270, 0.268, 0.266 MN at 8, 16, 32, 64 particles per cell: the finest three agree within 1.5 %, but their differences (0.7 %, 0.7 %) do not shrink (R = e21/e32 = 0.98), so Richardson's estimate puts the error at GCI_fine = 55 %. At this level the differences are the particles' noise, not a trend; the study's 8 particles per cell are 5 % low.",
     },
     KnownFailure {
-        id: "threshold_rate.insensitive_below",
-        levels: ALL,
-        reason: "With the shock viscosity and the semi-Lagrangian momentum advection the floors below the default delta_min = 1e-10 no longer converge at every step: on the reduced base case of the test and quick levels (10 and 20 s) none does (e0 = 1e-12 with no delta_min: 1 step at 8e-5 m/s; 1e-16: 10-14 steps; 1e-20 and below stop on a tangent that is not positive definite), so there is no reference and the claim cannot be checked; at the standard level (60 s) the reference is 1e-14, but 1e-12 leaves one step at 8e-5 m/s, so the converged range ends at 1e-14, below the default. The peaks agree to 3e-7 wherever the runs complete; the fix is a momentum solve that converges at small floors, not the check.",
-    },
-    KnownFailure {
-        id: "threshold_rate.default_floor",
-        levels: &[Level::Test, Level::Quick],
-        reason: "Cannot be checked at the test and quick levels: no floor below the default delta_min = 1e-10 converges at every step (see threshold_rate.insensitive_below), so there is no reference to compare the default with. At the standard level (reference 1e-14) it passes.",
-    },
-    KnownFailure {
         id: "stress_ratio.balanced",
         levels: &[Level::Test],
         reason: "At the test level's last step (t = 10 s) Newton stops after 2 iterations with the residual (5.2e-6 m/s) below the 1e-5 tolerance, so eta lagged one iterate is that of the first Newton iterate: the ratio is more than 1 % off Kp in 7 % of the plastic cells (99th percentile 6 %, worst 12 %). The residual test is met before the viscosity field has settled to 1 % everywhere; the stress of the converged solution is checked by stress_ratio.yield_surface. At the quick and standard levels the last step takes 3 iterations and the claim passes.",

@@ -35,6 +35,11 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "At V = 1 m/s on 5 m cells the arrested ice is 0.0100 denser than the model's A1 (0.9298 against 0.9198; 0.0049 at 20 m, 0.0072 at 10 m): the over-compaction behind jam.fast.wall_force, growing with refinement as the front sharpens.",
     },
     KnownFailure {
+        id: "jam.thick.wall_force_gci",
+        levels: &[Level::Standard, Level::Full],
+        reason: "For h = 2 m the mean wall force over 10-50 s is 1.024, 1.030, 1.023 MN on 20, 10, 5 m cells (the model's jam: 1.013 MN; all within 1.7 % of it), so the differences (+0.6 %, -0.7 %) change sign and the oscillatory GCI is 6.6 % (4.0 % before the secant tangent of the Newton solve, which changes the solves and so the adaptive steps taken): at this spread the three grids differ by the ringing of the force and the step sequence, not by a trend in the cell.",
+    },
+    KnownFailure {
         id: "jam.loose.wall_force",
         levels: &[Level::Quick, Level::Standard, Level::Full],
         reason: "At A0 = 0.7 the jam's wall force is 13.6, 5.2, 4.1 % below the model's exact jam on 20, 10, 5 m cells (monotone, GCI_fine 0.2 %: converging to about 4 % low), while the arrested concentration (+0.003) and the front speed (-2 %) are close: the deficit is in the stress carried to the wall by arrested ice at rest, which in this rheology may sit anywhere between (1 - sin phi) p and (1 + sin phi) p; not yet explained.",

@@ -161,9 +161,8 @@ fn stages(c: &mut Criterion) {
         let mut settings = f.sim.scene.solver.clone();
         settings.nonlinear = nonlinear;
         settings.factorisation = factorisation;
-        if name == sparse.0 {
-            settings.linear = LinearMethod::SparseCholesky;
-        }
+        // The banded rows name their solver: the default is the sparse one.
+        settings.linear = if name == sparse.0 { LinearMethod::SparseCholesky } else { LinearMethod::Direct };
         let m = Momentum {
             grid: &g,
             rheology: &f.sim.rheology,

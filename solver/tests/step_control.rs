@@ -30,10 +30,9 @@ fn fixed_steps_are_what_step_gives() {
 }
 
 /// A nonlinear iteration limit of 9, too low for some steps at dt = 1 s (this scene's fixed
-/// steps need 2-15 Newton iterations, the first one 15), makes them fail (10 rejected attempts beside 101 kept steps,
-/// measured: the first step down to 1/512 s, one more at 13 s); each is retried from the
-/// saved state with half the step
-/// until it converges. Claims: every kept step converged; each rejection halves the attempt
+/// steps need 2-15 Newton iterations, the first one 15), makes them fail (10 rejected attempts
+/// beside 101 kept steps, measured: the first step down to 1/512 s, one more at 13 s); each is
+/// retried from the saved state with half the step until it converges. Claims: every kept step converged; each rejection halves the attempt
 /// before it and the kept step is half the last rejected one; the step never exceeds dt_max
 /// and grows by at most GROWTH after GROW_AFTER kept steps; the steps sum to the duration
 /// (to round-off of the additions); the run is bit-reproducible.

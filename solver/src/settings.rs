@@ -34,8 +34,9 @@ pub enum LinearMethod {
     /// Sparse Cholesky factorisation with a nested-dissection ordering
     /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
     /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5): the
-    /// base case takes 45 % less time than with `direct` for the same peak force to the last
-    /// bit (README, "Performance"). Default.
+    /// base case takes a third less time than with `direct` (30.7 against 45.2 s of CPU in the
+    /// work-precision report; 45.9 against 73.7 s wall before the secant tangent) for the same
+    /// peak force to the last bits (README, "Performance"). Default.
     SparseCholesky,
 }
 

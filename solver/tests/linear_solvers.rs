@@ -46,11 +46,12 @@ fn dense_solve(sys: &SymmetricSystem) -> Vec<f64> {
             continue;
         }
         a[r][r] = sys.diagonal(r);
-        for (m, v) in sys.off_diagonal(r) {
+        let row = &mut a[r];
+        sys.for_each_off_diagonal(r, |m, v| {
             if !sys.fixed[m] {
-                a[r][m] = v;
+                row[m] = v;
             }
-        }
+        });
         a[r][n] = sys.rhs[r];
     }
     for c in 0..n {
@@ -116,9 +117,10 @@ fn max_update_test_would_stop_early_where_the_residual_test_does_not() {
     assert!(out.iterations as usize > early + 1, "the residual test keeps sweeping");
 }
 
-/// `apply_row` (the residual's row product, explicit loops over the in-grid slots) is the sum
-/// over the free columns that `off_diagonal` lists, in the same order, to the last bit: on one-
-/// and two-dof systems with boundary rows and fixed dofs.
+/// `for_each_off_diagonal` lists every in-grid neighbour dof but the row's own, in slot then
+/// component order, with the entry `get` reads by its own index arithmetic; and `apply_row`
+/// (the residual's row product) is the sum over the free ones in that order, to the last bit:
+/// on one- and two-dof systems with boundary rows and fixed dofs.
 #[test]
 fn a_row_product_sums_the_free_columns_of_its_stencil() {
     let one = system(4.0);
@@ -140,12 +142,32 @@ fn a_row_product_sums_the_free_columns_of_its_stencil() {
     for sys in [&one, &two] {
         let x: Vec<f64> = (0..sys.dofs()).map(|r| 1.0 + 0.37 * ((r * 13) % 7) as f64).collect();
         for r in 0..sys.dofs() {
+            let d = sys.dofs_per_node;
+            let g = sys.grid;
+            let (i, j) = g.node_ij(r / d);
+            let mut listed = Vec::new();
+            sys.for_each_off_diagonal(r, |c, a| listed.push((c, a.to_bits())));
+            let mut reference = Vec::new();
             let mut expected = sys.diagonal(r) * x[r];
-            for (c, a) in sys.off_diagonal(r) {
-                if !sys.fixed[c] {
-                    expected += a * x[c];
+            for di in -1i32..=1 {
+                for dj in -1i32..=1 {
+                    let (ni, nj) = (i as i32 + di, j as i32 + dj);
+                    if ni < 0 || nj < 0 || ni > g.nx as i32 || nj > g.ny as i32 {
+                        continue;
+                    }
+                    for k in 0..d {
+                        let c = g.node(ni as usize, nj as usize) * d + k;
+                        if c == r {
+                            continue;
+                        }
+                        reference.push((c, sys.get(r, c).to_bits()));
+                        if !sys.fixed[c] {
+                            expected += sys.get(r, c) * x[c];
+                        }
+                    }
                 }
             }
+            assert_eq!(listed, reference, "row {r} of a {d}-dof system");
             assert_eq!(
                 sys.apply_row(r, &x).to_bits(),
                 expected.to_bits(),

@@ -55,7 +55,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The paper's base case (300 s) over the knobs: 815 s wall (671 s CPU) on one core beside other jobs.
+    /// The paper's base case (300 s) over the knobs: 815 s wall (671 s CPU) on one core,
+    /// measured beside other jobs.
     /// The reference is 10 m cells, 60 particles per cell, dt = 0.5 s, tolerance 1e-6 m/s: finer
     /// in every knob than the settings, except the cell size (5 m cells would take hours), so
     /// the cell-size errors are against 10 m.

@@ -329,11 +329,11 @@ impl LinearSolver for BandedCholesky {
                     continue;
                 }
                 a.add(r, r, sys.diagonal(dof));
-                for (c, v) in sys.off_diagonal(dof) {
+                sys.for_each_off_diagonal(dof, |c, v| {
                     if c < dof && c >= start && !sys.fixed[c] {
                         a.add(r, c - start, v);
                     }
-                }
+                });
             }
             a.factor_with(self.method).map_err(|r| LinearError::NotPositiveDefinite { dof: start + r })?;
             let y = &mut x[start..end];

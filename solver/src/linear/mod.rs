@@ -197,34 +197,16 @@ impl SymmetricSystem {
         self.entries[(r * 9 + CENTRE) * d + r % d]
     }
 
-    /// The off-diagonal entries of row r as (column dof, value), in-grid neighbours only, in
-    /// slot order then component order.
+    /// Call `f(column dof, value)` for each off-diagonal entry of row r, in-grid neighbours
+    /// only, in slot order then component order. Explicit loops rather than an iterator of
+    /// nested `flat_map`s: the row product built on that took 13 % of the base case when the
+    /// direct solves evaluated their residual, and the SOR sweep and the band fill walk every
+    /// row the same way.
     #[inline]
-    pub fn off_diagonal(&self, r: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+    pub fn for_each_off_diagonal(&self, r: usize, mut f: impl FnMut(usize, f64)) {
         let d = self.dofs_per_node;
         let g = self.grid;
         let (i, j) = g.node_ij(r / d);
-        (-1i32..=1).flat_map(move |di| {
-            (-1i32..=1).flat_map(move |dj| {
-                let (ni, nj) = (i as i32 + di, j as i32 + dj);
-                let inside = ni >= 0 && nj >= 0 && ni <= g.nx as i32 && nj <= g.ny as i32;
-                let node = if inside { g.node(ni as usize, nj as usize) } else { 0 };
-                (0..d).filter_map(move |c| {
-                    let col = node * d + c;
-                    (inside && col != r).then(|| (col, self.entries[(r * 9 + slot(di, dj)) * d + c]))
-                })
-            })
-        })
-    }
-
-    /// (A x)_r over the free columns: the diagonal term, then the off-diagonal ones in the order
-    /// of [`SymmetricSystem::off_diagonal`], as explicit loops over the in-grid slots.
-    #[inline]
-    pub fn apply_row(&self, r: usize, x: &[f64]) -> f64 {
-        let d = self.dofs_per_node;
-        let g = self.grid;
-        let (i, j) = g.node_ij(r / d);
-        let mut acc = self.diagonal(r) * x[r];
         for di in -1i32..=1 {
             let ni = i as i32 + di;
             if ni < 0 || ni > g.nx as i32 {
@@ -239,12 +221,24 @@ impl SymmetricSystem {
                 let base = (r * 9 + slot(di, dj)) * d;
                 for c in 0..d {
                     let col = node * d + c;
-                    if col != r && !self.fixed[col] {
-                        acc += self.entries[base + c] * x[col];
+                    if col != r {
+                        f(col, self.entries[base + c]);
                     }
                 }
             }
         }
+    }
+
+    /// (A x)_r over the free columns: the diagonal term, then the off-diagonal ones in the order
+    /// of [`SymmetricSystem::for_each_off_diagonal`].
+    #[inline]
+    pub fn apply_row(&self, r: usize, x: &[f64]) -> f64 {
+        let mut acc = self.diagonal(r) * x[r];
+        self.for_each_off_diagonal(r, |c, a| {
+            if !self.fixed[c] {
+                acc += a * x[c];
+            }
+        });
         acc
     }
 

@@ -71,11 +71,11 @@ pub fn sweep(sys: &SymmetricSystem, x: &mut [f64], omega: f64) -> f64 {
             continue;
         }
         let mut off = 0.0;
-        for (m, a) in sys.off_diagonal(n) {
+        sys.for_each_off_diagonal(n, |m, a| {
             if !sys.fixed[m] {
                 off += a * x[m];
             }
-        }
+        });
         let new = (1.0 - omega) * x[n] + omega * (sys.rhs[n] - off) / sys.diagonal(n);
         max_update = max_update.max((new - x[n]).abs());
         x[n] = new;

@@ -13,19 +13,19 @@ fn run(overrides: &[&str]) -> JamComparison {
 #[test]
 fn jam_wall_force_and_concentration_match_the_model_jam_with_shock_viscosity() {
     let c = run(&[]);
-    // Measured -0.2 % (20 m), +1.1 % (10 m), +0.8 % (5 m): 3 % leaves room for the particle
-    // arrangement without admitting the 8.5 % deficit of the scheme without shock viscosity.
+    // Measured -1.1 % (20 m), +0.6 % (10 m), +0.4 % (5 m): 3 % leaves room for the particle
+    // arrangement without admitting the 9 % deficit of the scheme without shock viscosity.
     assert!(c.force_error().abs() <= 0.03, "mean force {:.4e} N vs model {:.4e} N", c.mean_force, c.mean_model_force);
-    // Arrested ice: measured 0.878 against the model's 0.8745 (the consolidation behind the
-    // front, left out of the exact solution, adds about 0.005); without shock viscosity 0.897.
+    // Arrested ice: measured 0.8775 against the model's mean 0.8795; without shock viscosity
+    // 0.8946. 0.008 is between the two.
     assert!(
         (c.jam_concentration - c.model_jam_concentration).abs() <= 0.008,
         "jam concentration {:.4} vs model {:.4}",
         c.jam_concentration,
         c.model_jam_concentration
     );
-    // Ringing (std of computed minus exact force over the window, relative): measured 5.4 %
-    // at 20 m (18.6 % without shock viscosity).
+    // Ringing (std of computed minus exact force over the window, relative): measured 5.9 %
+    // at 20 m (17.0 % without shock viscosity).
     assert!(c.ringing <= 0.08, "ringing {:.3}", c.ringing);
 }
 
@@ -33,7 +33,8 @@ fn jam_wall_force_and_concentration_match_the_model_jam_with_shock_viscosity() {
 fn jam_without_shock_viscosity_over_compacts_and_falls_short() {
     // The finding the shock viscosity fixes: the paper's scheme stops each node by the yield
     // stress of one cell, which compacts it past the jump conditions (module docs of
-    // solver/src/shock_viscosity.rs). Measured at 20 m: A 0.897, force -8.6 %, ringing 18.6 %.
+    // solver/src/shock_viscosity.rs). Measured at 20 m: A 0.8946 (the model's mean 0.8795),
+    // force -9.2 %, ringing 17.0 %.
     let c = run(&["solver.shock_viscosity=0"]);
     assert!(c.jam_concentration - c.model_jam_concentration >= 0.015, "A {:.4}", c.jam_concentration);
     assert!(c.force_error() <= -0.05, "force error {:.3}", c.force_error());

@@ -15,6 +15,7 @@ pub mod force;
 pub mod grid;
 pub mod linear;
 pub mod momentum;
+pub mod particle_momentum;
 pub mod particle_to_grid;
 pub mod particles;
 pub mod planted;
@@ -34,7 +35,7 @@ pub mod weights;
 pub use error::{RunError, SceneError};
 pub use force::ForceSample;
 pub use scene::Scene;
-pub use settings::{LinearMethod, NonlinearMethod, SolverSettings};
+pub use settings::{LinearMethod, MomentumTransport, NonlinearMethod, SolverSettings};
 pub use simulation::{RunOutput, RunStopped, Simulation, State, StepDiagnostics, StepRecord, Summary};
 
 /// The solver's version, recorded with every result.

@@ -12,6 +12,11 @@ pub struct Particles {
     pub area: Vec<f64>,
     /// Volume (m^3); constant for the life of a particle.
     pub volume: Vec<f64>,
+    /// Velocity (m/s) the particle carries as momentum when the scene transports momentum on
+    /// the particles (`solver.momentum_transport = "particles"`, see
+    /// [`crate::particle_momentum`]); empty otherwise.
+    pub u: Vec<f64>,
+    pub v: Vec<f64>,
 }
 
 impl Particles {
@@ -104,6 +109,10 @@ impl Particles {
                 self.y[k] = self.y[n];
                 self.area[k] = self.area[n];
                 self.volume[k] = self.volume[n];
+                if !self.u.is_empty() {
+                    self.u[k] = self.u[n];
+                    self.v[k] = self.v[n];
+                }
                 k += 1;
             }
         }
@@ -111,6 +120,10 @@ impl Particles {
         self.y.truncate(k);
         self.area.truncate(k);
         self.volume.truncate(k);
+        if !self.u.is_empty() {
+            self.u.truncate(k);
+            self.v.truncate(k);
+        }
     }
 }
 

@@ -52,6 +52,28 @@ pub enum NonlinearMethod {
     Newton,
 }
 
+/// Which velocity a node's ice brings into the step, the u^n of the inertia term
+/// M (u^{n+1} - u^n) / dt once the momentum advection of App. B is added (see
+/// [`crate::momentum::advection`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MomentumTransport {
+    /// The node's own velocity at its departure point, u^n(x_d), the grid-side reading of the
+    /// paper's lagged advection terms.
+    SemiLagrangian,
+    /// The mass-weighted velocity of the particles around the node: each particle carries a
+    /// velocity, deposited with its volume by the weights of Eq. A.6 and updated by the grid's
+    /// increment after the solve, so the transport conserves momentum
+    /// ([`crate::particle_momentum`]). On the one-dimensional jam (harness `jam`, 5 m cells)
+    /// the wall force is then 0.5 % below the model's exact jam for loose ice (2.1 % with
+    /// `semi_lagrangian`) and 2.4 % below for a fast current (3.3 %); on the grid study's
+    /// channel it raises the 2-D force by 17, 12, 8 % on 20, 10, 5 m cells, with the same
+    /// decline under refinement (README, "Verification: the one-dimensional jam"). Not the
+    /// default: the paper's scheme is the grid-side one, and this does not make the 2-D force
+    /// converge.
+    Particles,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverSettings {
@@ -88,6 +110,14 @@ pub struct SolverSettings {
     pub delta_min: f64,
     /// Keep the momentum advection terms of App. B (u du/dx + v du/dy, lagged on u^n).
     pub momentum_advection: bool,
+    /// How the advection terms carry momentum: `semi_lagrangian` or `particles` (see
+    /// [`MomentumTransport`]).
+    pub momentum_transport: MomentumTransport,
+    /// With `momentum_transport = "particles"`: the FLIP fraction of the particles' velocity
+    /// update, in [0, 1] (1 pure FLIP, 0 pure PIC; see [`crate::particle_momentum`]). Default 1:
+    /// each step of PIC's share smooths the velocity by the two maps (on the grid study's
+    /// channel 0.95 raised the mean force on 20 m cells by 9 % over pure FLIP).
+    pub flip: f64,
     /// Coefficient c_q of the shock viscosity in compressing cells (see
     /// [`crate::shock_viscosity`]), >= 0; 0 is the paper's scheme without it. Default 1: on
     /// the one-dimensional jam (harness `jam`) it brings the mean wall force from 8.5 % below
@@ -115,6 +145,8 @@ impl Default for SolverSettings {
             min_thickness: 0.05,
             delta_min: 1e-10,
             momentum_advection: true,
+            momentum_transport: MomentumTransport::SemiLagrangian,
+            flip: 1.0,
             shock_viscosity: 1.0,
             factorisation: Factorisation::Tiled,
         }
@@ -136,6 +168,7 @@ impl SolverSettings {
         positive("solver.min_thickness", self.min_thickness)?;
         non_negative("solver.delta_min", self.delta_min)?;
         non_negative("solver.shock_viscosity", self.shock_viscosity)?;
+        within("solver.flip", self.flip, 0.0, 1.0)?;
         // Newton's tangent couples u and v and is solved to round-off; an iterative linear solve
         // with its own tolerance would make the Newton step inexact without a rule for how
         // inexact (the paper's point SOR belongs to the decoupled levels of App. B).

@@ -6,6 +6,9 @@
 //! 5. momentum solve (Eq. 2.1 by App. B) for the new grid velocity;
 //! 6. the force on the structure (see [`crate::force`]).
 //! Step 1 of the next step maps the new velocities back to the particles (Eq. A.3).
+//! With `solver.momentum_transport = "particles"` step 2 also maps the particles' momentum to
+//! the cells and step 5 ends by updating the particles' velocities
+//! ([`crate::particle_momentum`]).
 //!
 //! [`State`] is plain data (time, particles, velocities, tallies); [`Simulation`] holds the
 //! scene, what is derived from it, and scratch buffers.
@@ -18,6 +21,7 @@ use crate::error::RunError;
 use crate::force::{self, ForceSample};
 use crate::grid::Grid;
 use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Work};
+use crate::particle_momentum;
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
 use crate::planted::{self, Bug};
@@ -25,6 +29,7 @@ use crate::pressure::{pressure, relative_change};
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
+use crate::settings::MomentumTransport;
 use crate::shock_viscosity;
 pub use crate::step_control::RejectedAttempt;
 use crate::step_control::StepControl;
@@ -120,6 +125,9 @@ pub struct Simulation {
     pub shock_viscosity: Vec<f64>,
     /// Viscosity from the latest velocities (N s/m).
     pub eta: Vec<f64>,
+    /// With `MomentumTransport::Particles`: the momentum the particles carry to the cells
+    /// (h A u, m^2/s), see [`crate::particle_momentum`].
+    carried: (Vec<f64>, Vec<f64>),
     work: Work,
 }
 
@@ -139,7 +147,11 @@ impl Simulation {
         });
         let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
         let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
-        let particles = Particles::initial(scene);
+        let mut particles = Particles::initial(scene);
+        if scene.solver.momentum_advection && scene.solver.momentum_transport == MomentumTransport::Particles {
+            particles.u = vec![-scene.drift.speed; particles.len()];
+            particles.v = vec![0.0; particles.len()];
+        }
         let u = (0..n).map(|k| if mask[k] { 0.0 } else { -d.speed }).collect();
         let state = State {
             step: 0,
@@ -161,6 +173,7 @@ impl Simulation {
             pressure: vec![0.0; grid.cells()],
             shock_viscosity: vec![0.0; grid.cells()],
             eta: vec![0.0; grid.cells()],
+            carried: (vec![0.0; grid.cells()], vec![0.0; grid.cells()]),
             work: Work::new(&grid),
             grid,
         };
@@ -183,6 +196,8 @@ impl Simulation {
             |stage, quantity, location: String| RunError::NonFinite { stage, step, time: t, quantity, location };
 
         let clock = Instant::now();
+        let carry = self.scene.solver.momentum_advection
+            && self.scene.solver.momentum_transport == MomentumTransport::Particles;
         state.outflow_volume += advection::advect(&g, &state.u, &state.v, dt, &mut state.particles);
         if let Some(k) = (0..state.particles.len())
             .find(|&k| !(state.particles.x[k].is_finite() && state.particles.y[k].is_finite()))
@@ -193,6 +208,9 @@ impl Simulation {
 
         let clock = Instant::now();
         particles_to_grid(&g, &state.particles, &mut self.fields);
+        if carry {
+            particle_momentum::momentum_to_cells(&g, &state.particles, &mut self.carried.0, &mut self.carried.1);
+        }
         times.particles_to_grid = clock.elapsed().as_secs_f64();
 
         let clock = Instant::now();
@@ -228,6 +246,7 @@ impl Simulation {
             self.scene.ice.density,
             solver.min_thickness,
             solver.momentum_advection,
+            carry.then_some((&self.carried.0[..], &self.carried.1[..])),
             &u_old,
             &v_old,
             dt,
@@ -270,6 +289,15 @@ impl Simulation {
         if !report.residual.is_finite() {
             let (i, j) = g.node_ij(report.residual_node);
             return Err(nonfinite("momentum", "residual", format!("node ({i}, {j})")));
+        }
+        if carry {
+            particle_momentum::update_particle_velocities(
+                &g,
+                &mut state.particles,
+                (&state.u, &state.v),
+                (&self.nodes.start_u, &self.nodes.start_v),
+                solver.flip,
+            );
         }
         times.momentum = clock.elapsed().as_secs_f64();
 

@@ -29,6 +29,7 @@ fn particles(at: &[(f64, f64)]) -> Particles {
         y: at.iter().map(|p| p.1).collect(),
         area: vec![10.0; n],
         volume: (0..n).map(|k| 10.0 + k as f64).collect(),
+        ..Particles::default()
     }
 }
 

@@ -168,7 +168,7 @@ fn advection_terms() -> Result<(), String> {
         v[n] = 0.1 + b * y;
     }
     let dt = 1.0;
-    nodes.update(&grid, &fields, 910.0, 0.05, true, &u, &v, dt);
+    nodes.update(&grid, &fields, 910.0, 0.05, true, None, &u, &v, dt);
     for i in 1..grid.nx {
         for j in 1..grid.ny {
             let n = grid.node(i, j);

@@ -27,12 +27,7 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "jam.fast.wall_force",
         levels: &[Level::Quick, Level::Standard, Level::Full],
-        reason: "At V = 1 m/s the jam's wall force is 4.7, 3.7, 4.2 % below the model's exact jam on 20, 10, 5 m cells (grid-converged: GCI_fine 0.4 %), so the gap is the scheme's, not the grid's. The arrested ice is 0.005-0.010 denser than A1, so by the area balance U_s = A0 w / (A1 - A0) the front runs 5 % slower (5.72 against 6.03 m/s) and the momentum flux rho_i h A0 w (w + U_s) it destroys, most of the front stress at this speed, is 4 % smaller. The over-compaction at the front that the shock viscosity reduced (from +0.04) is not gone; its cause is open.",
-    },
-    KnownFailure {
-        id: "jam.fast.jam_concentration",
-        levels: &[Level::Standard, Level::Full],
-        reason: "At V = 1 m/s on 5 m cells the arrested ice is 0.0100 denser than the model's A1 (0.9298 against 0.9198; 0.0049 at 20 m, 0.0072 at 10 m): the over-compaction behind jam.fast.wall_force, growing with refinement as the front sharpens.",
+        reason: "At V = 1 m/s the jam's wall force is 3.9, 2.9, 3.3 % below the model's exact jam on 20, 10, 5 m cells (GCI_fine 0.4 %: the gap is the scheme's, not the grid's). The arrested ice has the model's mean concentration (within 0.005) and the incoming ice its speed (within 0.5 % until t = 30 s), but the front runs 4.7 % slower (5.72 against 6.00 m/s on 5 m cells): at t = 30 s the front is smeared over about six 5 m cells, in which the ice slows from 0.91 to 0.3 m/s, and the ice behind it creeps toward the wall at 0.008-0.019 m/s. With the momentum carried on the particles (solver.momentum_transport = \"particles\", solver/src/particle_momentum.rs) the gap is 2.4 %; its cause is open.",
     },
     KnownFailure {
         id: "jam.thick.wall_force_gci",
@@ -42,27 +37,27 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "jam.loose.wall_force",
         levels: &[Level::Quick, Level::Standard, Level::Full],
-        reason: "At A0 = 0.7 the jam's wall force is 13.6, 5.2, 4.1 % below the model's exact jam on 20, 10, 5 m cells (monotone, GCI_fine 0.2 %: converging to about 4 % low), while the arrested concentration (+0.003) and the front speed (-2 %) are close: the deficit is in the stress carried to the wall by arrested ice at rest, which in this rheology may sit anywhere between (1 - sin phi) p and (1 + sin phi) p; not yet explained.",
+        reason: "At A0 = 0.7 the jam's wall force is 11.8, 3.2, 2.1 % below the model's exact jam on 20, 10, 5 m cells (monotone, GCI_fine 0.2 %), while the arrested concentration (within 0.0015) and the front speed (within 1 %) match: the area balance holds and the momentum balance does not. The grid-side (semi-Lagrangian) momentum advection lets the ice arriving at the nodes behind the front lose its momentum without a stress (solver/src/particle_momentum.rs, module docs); with the momentum carried on the particles (solver.momentum_transport = \"particles\") the force is 1.1 % (10 m) and 0.5 % (5 m) low. That option is not the default: on the grid study's channel it raises the 2-D force by 8-17 % and does not change its grid dependence (README, \"Verification: the one-dimensional jam\").",
     },
     KnownFailure {
         id: "jam.slow.wall_force",
         levels: &[Level::Full],
-        reason: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.2 % above the model's exact jam on 20, 10, 5 m cells (oscillatory; GCI_fine 0.5 %): the shock viscosity's stress at the front is a larger share of the small front stress at this speed; without it the over-compaction and the force error nearly cancel here.",
+        reason: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.0 % above the model's exact jam on 20, 10, 5 m cells (oscillatory; GCI_fine 0.6 %), with the arrested concentration within 0.001 of the model's: the shock viscosity's stress at the front is a larger share of the small front stress at this speed.",
     },
     KnownFailure {
         id: "jam.dense.wall_force",
         levels: &[Level::Full],
-        reason: "At A0 = 0.85 the incoming ice's yield stress (1 + sin phi) p(A0) is 45 % of the front stress, so the strip decelerates strongly and the jam is far from the textbook one; the force is 9.6, 6.4, 3.8 % above the model's jam on 20, 10, 5 m cells (monotone but not in the asymptotic range, GCI_fine 6.7 %), the arrested ice 0.019 denser and the front 28 % slower than the model's: the rigid-block model of the incoming strip (jam.rs, ModelJam) does not hold when the strip itself yields.",
+        reason: "At A0 = 0.85 the incoming ice's yield stress (1 + sin phi) p(A0) is 45 % of the front stress, so the strip decelerates strongly and the jam is far from the textbook one; the force is 9.5, 6.3, 4.0 % above the model's jam on 20, 10, 5 m cells (monotone but not in the asymptotic range, GCI_fine 6.6 %) and the front 28 % slower than the model's (4.36 against 6.09 m/s), with the arrested concentration within 0.003: the rigid-block model of the incoming strip (jam.rs, ModelJam) does not hold when the strip itself yields.",
     },
     KnownFailure {
-        id: "jam.dense.jam_concentration",
+        id: "jam.dense.front_speed",
         levels: &[Level::Full],
-        reason: "See jam.dense.wall_force: at A0 = 0.85 the arrested ice is 0.019 denser than the model's A1 on 5 m cells.",
+        reason: "See jam.dense.wall_force: at A0 = 0.85 the front runs 28 % slower than the model's on 5 m cells (bound 19 %), the rigid incoming block of the model being the part that does not hold.",
     },
     KnownFailure {
         id: "jam.dense.wall_force_gci",
         levels: &[Level::Full],
-        reason: "See jam.dense.wall_force: 9.6, 6.4, 3.8 % above on 20, 10, 5 m cells, monotone but not yet asymptotic (GCI_fine 6.7 %).",
+        reason: "See jam.dense.wall_force: 9.5, 6.3, 4.0 % above on 20, 10, 5 m cells, monotone but not yet asymptotic (GCI_fine 6.6 %).",
     },
     KnownFailure {
         id: "jam.paper.steady_force",

@@ -44,12 +44,16 @@
 //! Global check while the front runs: the ice's momentum balance, -F + drag on the arrested
 //! ice + rate at which moving ice is stopped (rho_i h A0 V (V + U_s)), gives the same F.
 //!
-//! What the exact solution leaves out, all small against what it keeps:
+//! Where the model's jam ([`ModelJam`]) departs from this textbook jam ([`Jam`]):
 //! - Consolidation: the stress behind the front grows toward the wall (by tau L, up to 20 % of
-//!   sigma_1 for the paper's values), above the yield stress (1 + sin phi) p(A1) of the ice
-//!   compacted at the front, so the ice near the wall creeps to A up to A1 + ln(1 + tau L /
-//!   sigma_1) / K (0.010 above A1 for the paper's values). That shortens L by well under 1 %
-//!   and does not change sigma_1.
+//!   sigma_1 for the paper's values). Where it rises above the yield stress (1 + sin phi) p(A)
+//!   of the ice there, that ice compacts and draws the ice behind the front toward the wall,
+//!   which changes the jump (see [`ModelJam`]). It happens while the stress along the jam
+//!   rises, d(sigma_1)/dt + tau dL/dt > 0: at V = 1 m/s it lowers the mean wall force over
+//!   10-50 s by 0.9 %, for the loose ice (A0 0.7) by 2.1 %; for the paper's values sigma_1
+//!   falls faster than the drag adds and nothing consolidates. The arrested ice is anyway
+//!   denser than the current A1 (0.8795 against 0.8744 on average over 10-50 s for the
+//!   paper's values): it was compacted earlier, at the higher A1 of the faster incoming ice.
 //! - The incoming ice's stress. The model's pressure is not zero at A0 (p(A0) = 275 N/m for
 //!   the paper's values): ice in free drift is rigid and may carry any compressive stress up
 //!   to its yield stress (1 + sin phi) p(A0) (451 N/m, 22 % of sigma_1) without deforming. So
@@ -61,6 +65,8 @@
 //!   the strip's deceleration integrated in time. For the paper's values its mean wall force
 //!   over 10-50 s is 4 % below the textbook jam's and falls in time where the textbook one
 //!   rises (the incoming ice slows from 0.50 to 0.43 m/s by t = 30 s).
+//!
+//! What both leave out, small against what they keep:
 //! - The structure's nodes: the model's force leaves out the drag on the half cell beside the
 //!   face that belongs to the masked nodes (c_w rho_w V^2 dx / 2, 0.3 % of F at 10 m).
 
@@ -249,24 +255,40 @@ pub struct ModelJamState {
     pub edge: f64,
     /// Speed w of the incoming ice toward the wall (m/s).
     pub speed: f64,
-    /// A1, U_s and sigma_1 of the jump at this instant.
+    /// A1 and sigma_1 of the jump at this instant, and dL/dt, the front's speed from the wall
+    /// (m/s).
     pub jam_concentration: f64,
     pub front_speed: f64,
     pub front_stress: f64,
+    /// Mean concentration of the arrested ice, its area over L (A1 without consolidation).
+    pub mean_concentration: f64,
 }
 
 /// The jam as the model has it: the incoming ice carries its yield stress (1 + sin phi) p(A0)
 /// into the front (see the module docs: the ice in free drift is rigid below yield, so the
 /// front's stress reaches through it at once, as the precursor of an elastic-plastic shock
-/// does), which decelerates the whole incoming strip. The strip is a rigid block of mass
-/// rho_i h A0 B per unit width, B = E - L, between the front and its free upstream end (stress
-/// 0; the thin spreading zone there is counted in the block):
-///   rho_i h A0 B dw/dt = -(1 + sin phi) p(A0) + c_w rho_w |V - w| (V - w) B,
-///   dE/dt = -w,  dL/dt = U_s(w),
-/// with A1(w), U_s(w) from the jump conditions at w and sigma_0 = (1 + sin phi) p(A0). The
-/// wall force is sigma_1(w) + c_w rho_w V^2 L while the front runs (the arrested ice is at
-/// rest, whatever A1 it was compacted to), c_w rho_w V^2 L* once the block is used up.
-/// Integrated by classical Runge-Kutta at `STEP` s (w changes on the scale of tens of seconds).
+/// does), which decelerates the whole incoming strip; and the arrested ice consolidates under
+/// the drag it holds. The strip is a rigid block of mass rho_i h A0 B per unit width,
+/// B = E - L, between the front and its free upstream end (stress 0; the thin spreading zone
+/// there is counted in the block):
+///   rho_i h A0 B dw/dt = -(1 + sin phi) p(A0) + c_w rho_w |V - w| (V - w) B,   dE/dt = -w.
+/// Consolidation. The arrested ice is quasi-static, so its stress rises from sigma_1 at the
+/// front to sigma_1 + tau L at the wall (tau = c_w rho_w V^2, the drag on ice at rest). Ice
+/// compressed along x with no strain across the channel yields at (1 + sin phi) p(A) (module
+/// docs), so wherever the stress exceeds the yield stress of the ice there it compacts until
+/// they are equal, A = A_y(sigma) with (1 + sin phi) p(A_y) = sigma, and it never expands
+/// while it stays in compression above (1 - sin phi) p: each parcel of the jam keeps the
+/// largest A_y of its history. That compaction draws the ice behind the front toward the wall
+/// at the creep speed c (the rate at which the jam's length shrinks), so the ice arrives at
+/// the front at w - c relative to the ice behind it, the jump conditions hold in that frame
+/// (A1, sigma_1 and the front's speed U relative to the ice behind, [`jump`] at w - c), and
+/// the front runs at dL/dt = U - c. The creep is solved with the jump in each step (a larger
+/// creep lowers the relative speed, so sigma_1, so the consolidation that makes the creep):
+/// lagged by a step instead, the two ring with a period of half a second.
+/// The wall force is sigma_1 + tau L while the front runs, tau L_relaxed once the block is
+/// used up. Integrated at `STEP` s: the block by the midpoint rule (w changes on the scale of
+/// tens of seconds), the jam as one parcel per step (area A1 U STEP) whose concentrations are
+/// brought to their yield concentration after each step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelJam {
     pub parameters: JamParameters,
@@ -278,57 +300,140 @@ pub struct ModelJam {
     pub final_length: f64,
     /// Its length in the relaxed steady state ([`relaxed_length`]) (m).
     pub relaxed_length: f64,
+    /// The arrested ice at the arrival as (area per unit width, concentration) parcels from
+    /// the wall outward, the block last if it stopped.
+    profile: Vec<(f64, f64)>,
 }
 
 impl ModelJam {
-    const STEP: f64 = 0.01;
+    const STEP: f64 = 0.05;
 
     pub fn solve(p: &JamParameters, duration: f64) -> Result<ModelJam, JamError> {
         Jam::solve(p)?;
         let s0 = p.incoming_yield_stress();
         let mass = p.ice_density * p.thickness * p.concentration;
         let cr = p.water_drag * p.water_density;
-        let state = |t: f64, [l, e, w]: [f64; 3]| -> Result<ModelJamState, JamError> {
-            let (a1, us) = jump(p, w.max(0.0), s0)?;
-            let front_stress = (1.0 + p.sin_phi()) * p.pressure(a1);
-            Ok(ModelJamState { t, front: l, edge: e, speed: w, jam_concentration: a1, front_speed: us, front_stress })
-        };
-        let rate = |y: [f64; 3]| -> Result<[f64; 3], JamError> {
-            let (l, e, w) = (y[0], y[1], y[2].max(0.0));
-            let (_, us) = jump(p, w, s0)?;
-            let b = (e - l).max(1e-9);
-            let dw = (-s0 + cr * (p.speed - w).abs() * (p.speed - w) * b) / (mass * b);
-            Ok([us, -w, dw])
-        };
-        let mut y = [0.0, p.strip_length, p.speed];
-        let mut t = 0.0;
-        let mut history = vec![state(0.0, y)?];
+        let tau = p.drag_on_arrested_ice();
+        let yield_stress = |a: f64| (1.0 + p.sin_phi()) * p.pressure(a);
+        let dw = |w: f64, b: f64| (-s0 + cr * (p.speed - w).abs() * (p.speed - w) * b) / (mass * b.max(1e-9));
+        let h = Self::STEP;
+        let (mut length, mut edge, mut w) = (0.0, p.strip_length, p.speed);
+        let mut parcels: Vec<(f64, f64)> = Vec::new();
+        let (a1, us) = jump(p, w, s0)?;
+        let mut history = vec![ModelJamState {
+            t: 0.0,
+            front: 0.0,
+            edge,
+            speed: w,
+            jam_concentration: a1,
+            front_speed: us,
+            front_stress: yield_stress(a1),
+            mean_concentration: a1,
+        }];
         let mut arrival_time = f64::INFINITY;
-        let steps = (duration / Self::STEP).ceil() as usize;
+        let steps = (duration / h).ceil() as usize;
         for k in 1..=steps {
-            let h = Self::STEP;
-            let add = |y: [f64; 3], d: [f64; 3], f: f64| [y[0] + f * d[0], y[1] + f * d[1], y[2] + f * d[2]];
-            let k1 = rate(y)?;
-            let k2 = rate(add(y, k1, 0.5 * h))?;
-            let k3 = rate(add(y, k2, 0.5 * h))?;
-            let k4 = rate(add(y, k3, h))?;
-            let next: [f64; 3] = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
-            t = k as f64 * h;
+            // The creep over the step and the jump it shapes, solved together: a larger creep
+            // lowers the relative speed, so sigma_1, so the consolidation that makes the creep
+            // (the map is decreasing, the fixed point unique; bisection).
+            let consolidated =
+                |creep: f64, commit: Option<&mut Vec<(f64, f64)>>| -> Result<(f64, f64, f64, f64), JamError> {
+                    let (a1, u_rel) = jump(p, (w - creep).max(0.0), s0)?;
+                    let sigma1 = yield_stress(a1);
+                    let fresh = (a1 * u_rel * h, a1);
+                    let before: f64 = parcels.iter().map(|&(m, a)| m / a).sum::<f64>() + fresh.0 / fresh.1;
+                    let mut x = 0.0;
+                    let mut out = commit;
+                    for (i, &(m, a)) in parcels.iter().chain(std::iter::once(&fresh)).enumerate() {
+                        let centre = x + 0.5 * m / a;
+                        let a_new = a.max(yield_concentration(p, sigma1 + tau * (before - centre)));
+                        x += m / a_new;
+                        if let Some(o) = out.as_deref_mut() {
+                            if i < o.len() {
+                                o[i].1 = a_new;
+                            } else {
+                                o.push((m, a_new));
+                            }
+                        }
+                    }
+                    Ok(((before - x) / h, a1, u_rel, x))
+                };
+            // f(c) = creep(c) - c is decreasing, f(0) >= 0, f(w) <= 0: the Illinois variant of
+            // regula falsi to 1e-9 m/s.
+            let f = |c: f64| consolidated(c, None).map(|r| r.0 - c);
+            let (mut lo, mut hi, mut f_lo) = (0.0, 0.1 * w, f(0.0)?);
+            let mut creep = 0.0;
+            if f_lo > 0.0 {
+                let mut f_hi = f(hi)?;
+                if f_hi > 0.0 {
+                    hi = 0.999 * w;
+                    f_hi = f(hi)?;
+                }
+                let mut side = 0;
+                for _ in 0..100 {
+                    creep = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+                    let fc = f(creep)?;
+                    if fc > 0.0 {
+                        (lo, f_lo) = (creep, fc);
+                        if side == 1 {
+                            f_hi *= 0.5
+                        }
+                        side = 1;
+                    } else {
+                        (hi, f_hi) = (creep, fc);
+                        if side == -1 {
+                            f_lo *= 0.5
+                        }
+                        side = -1;
+                    }
+                    if hi - lo < 1e-9 || fc.abs() < 1e-12 {
+                        break;
+                    }
+                }
+            }
+            let (_, a1, u_rel, x) = consolidated(creep, None)?;
+            let mut next = parcels.clone();
+            consolidated(creep, Some(&mut next))?;
+            parcels = next;
+            let front_speed = u_rel - creep;
+            let front_stress = yield_stress(a1);
+            let (w_mid, e_mid, l_mid) =
+                (w + 0.5 * h * dw(w, edge - length), edge - 0.5 * h * w, length + 0.5 * h * front_speed);
+            let (w_new, e_new) = (w + h * dw(w_mid, e_mid - l_mid), edge - h * w_mid);
+            let t = k as f64 * h;
             // The block is used up (the front has reached its upstream end) or stopped by the
             // stress it carries (dense ice: its yield stress exceeds what the drag and its
             // momentum can push through); either way all the ice is at rest from then on.
-            if next[1] - next[0] <= 0.0 || next[2] <= 0.0 {
+            if e_new - x <= 0.0 || w_new <= 0.0 {
                 arrival_time = t;
                 break;
             }
-            y = next;
-            history.push(state(t, y)?);
+            (length, edge, w) = (x, e_new, w_new);
+            let area: f64 = parcels.iter().map(|&(m, _)| m).sum();
+            history.push(ModelJamState {
+                t,
+                front: length,
+                edge,
+                speed: w,
+                jam_concentration: a1,
+                front_speed,
+                front_stress,
+                mean_concentration: area / length,
+            });
         }
-        let _ = t;
-        let final_length = y[1].max(y[0]);
-        let mut jam = ModelJam { parameters: *p, history, arrival_time, final_length, relaxed_length: final_length };
-        jam.relaxed_length = relaxed_length(p, &jam.compacted_profile());
-        Ok(jam)
+        let block = p.concentration * (edge - length).max(0.0);
+        if block > 0.0 {
+            parcels.push((block, p.concentration));
+        }
+        let final_length = edge.max(length);
+        let relaxed = relaxed_length(p, &parcels);
+        Ok(ModelJam { parameters: *p, history, arrival_time, final_length, relaxed_length: relaxed, profile: parcels })
+    }
+
+    /// The arrested ice at the arrival (or at the end of the duration), as (area per unit
+    /// width, concentration) parcels from the wall outward.
+    pub fn profile(&self) -> &[(f64, f64)] {
+        &self.profile
     }
 
     /// The state at time t, linearly interpolated (the last state after the arrival).
@@ -348,6 +453,7 @@ impl ModelJam {
             jam_concentration: mix(a.jam_concentration, b.jam_concentration),
             front_speed: mix(a.front_speed, b.front_speed),
             front_stress: mix(a.front_stress, b.front_stress),
+            mean_concentration: mix(a.mean_concentration, b.mean_concentration),
         }
     }
 
@@ -364,26 +470,21 @@ impl ModelJam {
         }
     }
 
-    /// The ice at rest after the arrival as (ice area per unit width from the wall, compacted
-    /// concentration) segments: the jam in the order it was arrested (A1 at the time), then
-    /// the block at A0 if it was stopped before being used up.
-    fn compacted_profile(&self) -> Vec<(f64, f64)> {
-        let mut out = Vec::with_capacity(self.history.len() + 1);
-        for w in self.history.windows(2) {
-            let area = 0.5 * (w[0].jam_concentration + w[1].jam_concentration) * (w[1].front - w[0].front);
-            out.push((area, w[1].jam_concentration));
-        }
-        if let Some(last) = self.history.last() {
-            let block = self.parameters.concentration * (last.edge - last.front).max(0.0);
-            if block > 0.0 {
-                out.push((block, self.parameters.concentration));
-            }
-        }
-        out
-    }
-
     pub fn wall_force(&self, t: f64) -> f64 {
         self.wall_force_per_width(t) * self.parameters.width
+    }
+}
+
+/// The concentration at which compressed ice yields at the stress `sigma` (N/m), the inverse of
+/// (1 + sin phi) p(A) with p of [`JamParameters::pressure`] (0 for no stress).
+pub fn yield_concentration(p: &JamParameters, sigma: f64) -> f64 {
+    let full = (1.0 + p.sin_phi()) * p.p_star * p.thickness;
+    if sigma <= 0.0 {
+        0.0
+    } else if sigma <= full {
+        1.0 + (sigma / full).ln() / p.k
+    } else {
+        sigma / full
     }
 }
 
@@ -588,7 +689,7 @@ pub fn compare(
     let jam_concentration = jams.iter().sum::<f64>() / jams.len().max(1) as f64;
     Ok(JamComparison {
         exact,
-        model_jam_concentration: mean(&|q| model.at(q.t).jam_concentration),
+        model_jam_concentration: mean(&|q| model.at(q.t).mean_concentration),
         model,
         samples,
         window,
@@ -673,16 +774,60 @@ mod tests {
     }
 
     #[test]
-    fn model_jam_is_the_textbook_jam_when_the_incoming_ice_has_no_strength() {
+    fn model_jam_is_the_textbook_jam_when_the_incoming_ice_has_no_strength_and_no_drag() {
         // K = 200: p(A0) = P* h exp(-40), some 1e-14 of sigma_1, so sigma_0 and the strip's
-        // deceleration vanish; the two must agree to the integration's accuracy (RK4 at 0.01 s
-        // on a smooth problem: far below 1e-9 relative).
-        let p = JamParameters { k: 200.0, ..JamParameters::paper() };
+        // deceleration vanish; without drag the arrested ice holds sigma_1 everywhere, so
+        // nothing consolidates. Then the model's jam is the textbook one: the same jump at the
+        // same speed every step, so the two agree to the bisection's last bits (1e-9).
+        let p = JamParameters { k: 200.0, water_drag: 0.0, ..JamParameters::paper() };
         let (j, m) = (Jam::solve(&p).unwrap(), ModelJam::solve(&p, 40.0).unwrap());
         for t in [0.0, 10.0, 25.0, 40.0] {
             let (a, b) = (j.wall_force(t), m.wall_force(t));
             assert!((a - b).abs() <= 1e-9 * a, "t {t}: textbook {a} vs model {b}");
+            let (l, lm) = (j.front_distance(t), m.at(t).front);
+            assert!((l - lm).abs() <= 1e-9 * l.max(1.0), "t {t}: front {l} vs {lm}");
         }
+    }
+
+    #[test]
+    fn the_consolidating_jam_keeps_all_the_ice_it_started_with() {
+        // Jam and block together hold the strip's area A0 L0. The block's end moves by the
+        // midpoint rule and the jam grows by A1 U dt a step with A1, U taken at the step's start,
+        // so the two balances differ by O(dt^2) a step: 1e-4 relative over 40 s (measured
+        // 7.1e-6 for the paper's set, 9.3e-6 for the fast one).
+        for p in [JamParameters::paper(), JamParameters { speed: 1.0, ..JamParameters::paper() }] {
+            let m = ModelJam::solve(&p, 40.0).unwrap();
+            let area: f64 = m.profile().iter().map(|&(a, _)| a).sum();
+            let start = p.concentration * p.strip_length;
+            assert!((area / start - 1.0).abs() <= 1e-4, "V {}: area {area} vs {start}", p.speed);
+        }
+    }
+
+    #[test]
+    fn no_arrested_ice_carries_more_than_its_yield_stress() {
+        // The consolidation rule: wherever the quasi-static stress sigma_1 + tau (L - x)
+        // exceeds (1 + sin phi) p(A), the ice compacts until it does not. At V = 1 m/s the drag
+        // over the first 20 s raises the stress along the jam faster than sigma_1 falls, so all
+        // of it is at yield. The solve evaluates each step's stress on the layout before that
+        // step's compaction (a shift of the creep times the step), so "at yield" holds to 1e-6
+        // (measured: every parcel within 5.8e-7 below); "not above" to 1e-9.
+        let p = JamParameters { speed: 1.0, ..JamParameters::paper() };
+        let m = ModelJam::solve(&p, 20.0).unwrap();
+        let last = m.history.last().unwrap();
+        let tau = p.drag_on_arrested_ice();
+        let jam = &m.profile()[..m.profile().len() - 1]; // the block is last
+        let mut x = 0.0;
+        let mut compacted = 0;
+        for &(area, a) in jam {
+            let centre = x + 0.5 * area / a;
+            x += area / a;
+            let stress = last.front_stress + tau * (last.front - centre);
+            let strength = (1.0 + p.sin_phi()) * p.pressure(a);
+            assert!(stress <= strength * (1.0 + 1e-9), "x {centre}: stress {stress} above {strength}");
+            compacted += usize::from(stress >= strength * (1.0 - 1e-6));
+        }
+        assert!((x - last.front).abs() <= 1e-9 * x, "length {x} vs front {}", last.front);
+        assert_eq!(compacted, jam.len(), "parcels below yield: the consolidation was not exercised");
     }
 
     #[test]

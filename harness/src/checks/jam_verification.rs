@@ -6,17 +6,17 @@
 //! - `jam.<set>.wall_force`: the mean wall force over the window (10-50 s: the front is running,
 //!   before it meets the strip's upstream end in every set) within 2 % of the model's jam. 2 %
 //!   is the accuracy a design force needs and well above what the exact solution leaves out
-//!   (module docs of [`super::jam`]: the consolidation shortens the arrested length by well
-//!   under 1 %, the drag on the masked half cell is 0.3 % of F at 10 m).
-//! - `jam.<set>.jam_concentration`: the arrested concentration within 0.01 of the model's A1:
-//!   the consolidation behind the front, left out of the exact solution, raises A toward the
-//!   wall by up to ln(1 + tau L / sigma_1) / K = 0.010 for the paper's values.
+//!   (module docs of [`super::jam`]: the drag on the masked half cell is 0.3 % of F at 10 m).
+//! - `jam.<set>.jam_concentration`: the mean concentration of the arrested ice within 0.01 of
+//!   the model's (its arrested area over its length: the ice compacted early, at the higher A1
+//!   of the faster incoming ice, and consolidated under the drag, so above the current A1 by
+//!   0.005 for the paper's values). 0.01 is twice the cell-to-cell pattern that the front leaves
+//!   in the arrested ice as it crosses a cell in a few steps (+-0.005 on 5 m cells at V = 1 m/s).
 //! - `jam.<set>.front_speed`: the front's speed (least-squares over the window) against the
 //!   model's. The area balance U_s = A0 w / (A1 - A0) makes the speed as sensitive to the
-//!   arrested concentration as 1 / (A1 - A0) (13 for the paper's values), so the consolidation
-//!   that the concentration's tolerance admits, 0.01, admits a relative error of
-//!   0.01 / (A1 - A0) in the speed (13 % for the paper's values, 7 % for the loose ice): that
-//!   is the bound, per set.
+//!   arrested concentration as 1 / (A1 - A0) (13 for the paper's values), so the concentration's
+//!   tolerance, 0.01, admits a relative error of 0.01 / (A1 - A0) in the speed (13 % for the
+//!   paper's values, 7 % for the loose ice): that is the bound, per set.
 //! - `jam.<set>.wall_force_gci` (three grids only): GCI_fine of the mean wall force <= 5 %, the
 //!   bound the project asks of the base case.
 //!

@@ -26,10 +26,16 @@
 //!
 //! A departure point beyond an open edge or a wall is clamped to the domain: water arriving
 //! through the upstream edge carries that edge's velocity, and the walls are full slip.
+//!
+//! It is not conservative: a node behind a compaction front is at rest, u^n(x_d) = 0, while
+//! its mass grows by ice that arrived at the drift speed, and that momentum is lost without a
+//! stress. [`carried_momentum_advection`] is the conservative alternative
+//! (`solver.momentum_transport = "particles"`, [`crate::particle_momentum`]).
 
 use super::nodes::NodeData;
 use crate::advection::velocity_at;
 use crate::grid::Grid;
+use crate::particle_to_grid::IceFields;
 
 /// Per node, the advection force per unit area (N/m^2) M (u^n(x) - u^n(x_d)) / dt for u and v
 /// (module docs); zero at fixed nodes. Writes `nodes.adv_u`, `nodes.adv_v` from `nodes.mass`.
@@ -52,6 +58,45 @@ pub fn momentum_advection(g: &Grid, nodes: &mut NodeData, u: &[f64], v: &[f64], 
             let k = nodes.mass[n] / dt;
             nodes.adv_u[n] = if nodes.fixed_u[n] { 0.0 } else { k * (u[n] - ud) };
             nodes.adv_v[n] = if nodes.fixed_v[n] { 0.0 } else { k * (v[n] - vd) };
+        }
+    }
+}
+
+/// The advection force with the momentum the particles carry (`MomentumTransport::Particles`):
+/// per node, M (u^n - u_c) / dt, with u_c the mass-weighted velocity of the ice in the node's
+/// cells, sum over its cells of `carried` (h A u, from
+/// [`crate::particle_momentum::momentum_to_cells`]) over the sum of h A. Added to the inertia
+/// term it makes the node's acceleration M (u^{n+1} - u_c) / dt: the momentum the ice brought
+/// into the node's cells is the momentum it starts the step with, so where ice runs into
+/// arrested ice the momentum it brings is what the stress has to stop (Rankine-Hugoniot at a
+/// compaction front), not the velocity of the node's departure point times the node's new,
+/// larger mass. A node with no ice around it keeps u^n (no term). Writes u_c to
+/// `nodes.start_u`, `nodes.start_v` for the particles' update after the solve.
+pub fn carried_momentum_advection(
+    g: &Grid,
+    nodes: &mut NodeData,
+    fields: &IceFields,
+    carried: (&[f64], &[f64]),
+    u: &[f64],
+    v: &[f64],
+    dt: f64,
+) {
+    for i in 0..=g.nx {
+        for j in 0..=g.ny {
+            let n = g.node(i, j);
+            let (mut hu, mut hv, mut h) = (0.0, 0.0, 0.0);
+            for (ci, cj) in g.cells_around(i, j) {
+                let c = g.cell(ci, cj);
+                hu += carried.0[c];
+                hv += carried.1[c];
+                h += fields.mean_thickness(c);
+            }
+            let (uc, vc) = if h > 0.0 { (hu / h, hv / h) } else { (u[n], v[n]) };
+            nodes.start_u[n] = uc;
+            nodes.start_v[n] = vc;
+            let k = nodes.mass[n] / dt;
+            nodes.adv_u[n] = if nodes.fixed_u[n] { 0.0 } else { k * (u[n] - uc) };
+            nodes.adv_v[n] = if nodes.fixed_v[n] { 0.0 } else { k * (v[n] - vc) };
         }
     }
 }

@@ -1,7 +1,7 @@
 //! What each velocity node brings to the momentum equation: its dual area, its ice mass, which
 //! components are held at zero, and the lagged momentum advection.
 
-use super::advection::momentum_advection;
+use super::advection::{carried_momentum_advection, momentum_advection};
 use crate::grid::Grid;
 use crate::particle_to_grid::IceFields;
 use crate::planted::{self, Bug};
@@ -20,6 +20,10 @@ pub struct NodeData {
     /// semi-Lagrangian form of [`super::advection`].
     pub adv_u: Vec<f64>,
     pub adv_v: Vec<f64>,
+    /// With momentum carried by the particles: the mass-weighted particle velocity u_c the
+    /// step starts from (m/s; [`super::advection::carried_momentum_advection`]).
+    pub start_u: Vec<f64>,
+    pub start_v: Vec<f64>,
 }
 
 impl NodeData {
@@ -38,13 +42,23 @@ impl NodeData {
                 grid.node_area(i, j)
             })
             .collect();
-        NodeData { area, mass: vec![0.0; n], fixed_u: mask.to_vec(), fixed_v, adv_u: vec![0.0; n], adv_v: vec![0.0; n] }
+        NodeData {
+            area,
+            mass: vec![0.0; n],
+            fixed_u: mask.to_vec(),
+            fixed_v,
+            adv_u: vec![0.0; n],
+            adv_v: vec![0.0; n],
+            start_u: vec![0.0; n],
+            start_v: vec![0.0; n],
+        }
     }
 
     /// Node mass from the mean thickness h A of the adjacent cells, floored at `min_thickness`
     /// (section 2.3: open-water nodes need "a minimum value of ice thickness"), times rho_i; and,
     /// if `advection`, the advection terms at u^n over a step of `dt` (App. B; see
-    /// [`super::advection`]).
+    /// [`super::advection`]): semi-Lagrangian, or with `carried` (the cells' h A u from
+    /// [`crate::particle_momentum::momentum_to_cells`]) the momentum the particles carry.
     #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
@@ -53,6 +67,7 @@ impl NodeData {
         density: f64,
         min_thickness: f64,
         advection: bool,
+        carried: Option<(&[f64], &[f64])>,
         u: &[f64],
         v: &[f64],
         dt: f64,
@@ -69,7 +84,10 @@ impl NodeData {
             }
         }
         if advection && !planted::is(Bug::NoMomentumAdvection) {
-            momentum_advection(g, self, u, v, dt);
+            match carried {
+                Some(c) => carried_momentum_advection(g, self, fields, c, u, v, dt),
+                None => momentum_advection(g, self, u, v, dt),
+            }
         }
     }
 }

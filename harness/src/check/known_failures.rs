@@ -62,7 +62,7 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "jam.paper.steady_force",
         levels: &[Level::Standard, Level::Full],
-        reason: "After the whole strip is arrested (t* = 72 s) the wall force passes the relaxed steady value (0.1175 MN) at 240 s and goes on falling: 0.113-0.115 MN over 260-300 s (mean 3.3 % low), so the ice at rest holds less than the least stress the rheology allows it at rest, (1 - sin phi) p, integrated over the relaxed length. Either the ice is not at rest (drifting back under the pressure at the free upstream end) or the relaxed profile of jam.rs is not the model's; not yet measured.",
+        reason: "After the whole strip is arrested (t* = 72 s) the wall force passes the relaxed steady value (0.1175 MN) at 240 s and goes on falling: 0.113-0.115 MN over 260-300 s (mean 3.3 % low), so the ice at rest holds less than the least stress the rheology allows it at rest, (1 - sin phi) p, integrated over the relaxed length. Measured at t = 300 s (20 m cells): the ice is not at rest. Within 70 m of the wall it is, but beyond that it still spreads away from the wall against the current, at 0.0006 m/s 100 m out rising to 0.024 m/s at its upstream end, and it has reached the channel's upstream end, 360 m from the wall, beyond the relaxed length of 347 m, with a tail at A = 0.2-0.7 over the last 50 m. The relaxed steady state of jam.rs assumes ice at rest in an unbounded channel; the run has neither, and why its force falls below that state's is not explained.",
     },
     KnownFailure {
         id: "grid_convergence.grid.plateau_mean_fx",

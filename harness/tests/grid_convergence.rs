@@ -1,9 +1,11 @@
 //! Check 4 at test size: convergence of the force of the loaded phase (t in [50, 100] s, after
-//! the impact) under grid (40, 20, 10 m), time-step and particle refinement. Every claim either
+//! the impact) under grid (40, 20, 10 m, 30 particles per cell), time-step (on 20 m) and particle
+//! refinement (13, 30, 60 per cell on 10 m). Every claim either
 //! passes or is a known failure that must still fail (`check::known_failures`: when it starts
 //! to pass, remove its entry). The GCI formulas are unit-tested against Celik et al.'s worked
 //! example in harness/src/check/gci.rs (`gci_matches_celik_worked_example`). The standard level
-//! (20, 10, 5 m, dt study on 10 m) runs with `icepic verify` (about 2 minutes of CPU in release).
+//! (20, 10, 5 m, dt study on 10 m, particles on 5 m) runs with `icepic verify` (46 s of CPU in
+//! release).
 
 mod common;
 
@@ -50,11 +52,12 @@ fn loaded_force_converges_under_time_step_refinement() {
     assert_pass(claim(results(), "grid_convergence.time_step.plateau_mean_fx"));
 }
 
-/// As above, for 8 to 64 particles per cell.
+/// As above, for 13, 30 and 60 particles per cell on 10 m cells (the finest of this level's
+/// grids). Measured: GCI_fine 0.48 % (peak) and 0.06 % (mean), monotone.
 #[test]
-fn loaded_force_converges_under_particle_refinement_or_is_a_known_failure() {
-    assert_pass_or_known(claim(results(), "grid_convergence.particles_per_cell.loaded_peak_fx"), Level::Test);
-    assert_pass_or_known(claim(results(), "grid_convergence.particles_per_cell.plateau_mean_fx"), Level::Test);
+fn loaded_force_converges_under_particle_refinement() {
+    assert_pass(claim(results(), "grid_convergence.particles_per_cell.loaded_peak_fx"));
+    assert_pass(claim(results(), "grid_convergence.particles_per_cell.plateau_mean_fx"));
 }
 
 /// As above, on 40, 20 and 10 m cells: a known failure (the force falls with every halving of

@@ -67,17 +67,17 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "grid_convergence.grid.plateau_mean_fx",
         levels: ALL,
-        reason: "The loaded-phase force is not grid-converged: its mean over t in [50, 100] s falls with the cell, 0.253, 0.244, 0.219 MN on 40, 20, 10 m cells (test and quick levels) and 0.244, 0.219, 0.193 MN on 20, 10, 5 m (standard), -10 to -12 % a halving below 20 m, so the differences do not shrink (R = e21/e32 = 2.8 and 1.04: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error (the time step moves the force by < 0.1 %, particles by < 2 %; dt 0.5 s against 1 s: +0.1 % on 10 m and +0.6 % on 5 m cells); on 2.5 m cells the mean is 0.163 MN, so the decline grows, and the finer the grid the earlier the force falls (the grids agree within 3 % until 40 s): the signature of an ill-posed problem (rate-independent Coulomb friction with zeta = 0). The fix is a regularised rheology, not the check. At the standard level one step of the 5 m run also ends above the solver tolerance (residual 4.9e-3 m/s).",
+        reason: "The loaded-phase force is not grid-converged: with 30 particles per cell on every grid its mean over t in [50, 100] s falls with the cell, 0.259, 0.257, 0.238 MN on 40, 20, 10 m cells (test and quick levels) and 0.257, 0.238, 0.218 MN on 20, 10, 5 m (standard), -7 and -8 % a halving below 20 m (and 0.192 MN on 2.5 m cells, -12 %), so the differences do not shrink (R = e21/e32 = 10.4 and 1.08: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error: on 10 m cells the time step moves it by < 0.1 % (dt 0.25-1 s) and the particles by 0.2 % between 30 and 60 per cell (1.9 % at 13; on 5 m cells 0.2 % and 3.7 %). At 8 particles per cell, the study's earlier count, the decline looked steeper (0.244, 0.219, 0.193 MN) because the particles' own error grows under refinement (5, 8, 12 % low on 20, 10, 5 m). The finer the grid the earlier the force falls (the grids agree within 3 % until 40 s): the signature of an ill-posed problem (rate-independent Coulomb friction with zeta = 0). The fix is a regularised rheology, not the check.",
     },
     KnownFailure {
         id: "grid_convergence.grid.loaded_peak_fx",
         levels: ALL,
-        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.274, 0.253, 0.227 MN on 40, 20, 10 m cells (divergent, R = 1.2) and 0.253, 0.227, 0.205 MN on 20, 10, 5 m (monotone, R = 0.88, GCI_fine 100 %).",
+        reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.270, 0.268, 0.249 MN on 40, 20, 10 m cells (divergent, R = 7.5) and 0.268, 0.249, 0.228 MN on 20, 10, 5 m (divergent, R = 1.15), with 30 particles per cell.",
     },
     KnownFailure {
-        id: "grid_convergence.particles_per_cell.loaded_peak_fx",
-        levels: ALL,
-        reason: "On 20 m cells (the same runs at every level) the largest loaded-phase force is 0.253, 0.270, 0.268, 0.266 MN at 8, 16, 32, 64 particles per cell: the finest three agree within 1.5 %, but their differences (0.7 %, 0.7 %) do not shrink (R = e21/e32 = 0.98), so Richardson's estimate puts the error at GCI_fine = 55 %. At this level the differences are the particles' noise, not a trend; the study's 8 particles per cell are 5 % low.",
+        id: "grid_convergence.time_step.loaded_peak_fx",
+        levels: &[Level::Standard, Level::Full],
+        reason: "On 10 m cells the largest loaded-phase force is 0.24944, 0.24936, 0.24928 MN at dt = 0.25, 0.5, 1 s: the three agree within 0.07 %, but the differences (0.034 %, 0.032 %) do not shrink (R = e21/e32 = 1.07), which the procedure calls divergent; the claim fails on that classification, not on the size (GCI-style estimate 0.6 %). The mean over the same window converges (monotone, 0.02 %). Why the peak's differences stay flat at this level is not known.",
     },
     KnownFailure {
         id: "stress_ratio.balanced",

@@ -21,11 +21,16 @@
 //! - grid: cells 40, 20, 10 m at `Test`/`Quick` (what `cargo test` affords), 20, 10, 5 m at
 //!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid (the CFL number
 //!   V dt/dx stays <= 0.2, so dt is not refined with dx: the grid study isolates the spatial
-//!   error and the dt study measures the temporal one); 8 particles per cell at concentration 1
-//!   on every grid (the particle noise per cell stays comparable);
+//!   error and the dt study measures the temporal one); 30 particles per cell at concentration 1
+//!   on every grid (the paper's "approximately 30", section 3), enough that the particles' error
+//!   stays small on every grid: at 8 per cell, the earlier choice, the mean force over the
+//!   loaded phase is 5, 8, 12 % below its 30-per-cell value on 20, 10, 5 m cells, an error that
+//!   grows under refinement and was read as part of the grid's;
 //! - time step: dt = 1, 0.5, 0.25 s (halved twice) on the 20 m grid (10 m at `Standard`/`Full`);
-//! - particles per cell: 8, 16, 32, 64 on the 20 m grid, with h = ppc^(-1/2) (the particle
-//!   spacing in cell sizes); the GCI uses the finest three.
+//! - particles per cell: 60, 30, 13 on the finest grid of the level's grid study (10 m at
+//!   `Test`/`Quick`, 5 m at `Standard`, 2.5 m at `Full`), with h = ppc^(-1/2) (the particle
+//!   spacing in cell sizes); 13 and 30 are not squares (at A = 0.8, 10.4 and 24 a cell), so the
+//!   placement's per-cell pattern is exercised as well.
 //!
 //! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 %, or
 //! oscillate within a band whose range (times Celik's 1.25) is <= 5 %, and every run completed
@@ -48,7 +53,7 @@ pub const GCI_BOUND: f64 = 0.05;
 /// the module docs).
 pub const DURATION: f64 = 100.0;
 
-/// The reduced channel at 20 m cells, dt = 1 s, 8 particles per cell, [`DURATION`] at every level.
+/// The reduced channel at 20 m cells, dt = 1 s, 30 particles per cell, [`DURATION`] at every level.
 pub fn scene(_level: Level) -> Scene {
     let s = runner::scene_with(|s| {
         s.domain.length = 600.0;
@@ -57,7 +62,7 @@ pub fn scene(_level: Level) -> Scene {
         s.structure = Structures::One(Structure { shape: Shape::Square, width: 80.0, center: [160.0, 120.0] });
         s.ice.x_min = 200.0;
         s.ice.x_max = 600.0;
-        s.ice.particles_per_cell = 8.0;
+        s.ice.particles_per_cell = 30.0;
         s.time.duration = DURATION;
     });
     s
@@ -73,13 +78,18 @@ pub struct Study {
     pub runs: Vec<Run>,
 }
 
-pub fn grid_study(level: Level) -> Study {
-    let base = scene(level);
-    let cells: &[f64] = match level {
+/// The grid study's cells at a level, finest first.
+fn cells(level: Level) -> &'static [f64] {
+    match level {
         Level::Test | Level::Quick => &[10.0, 20.0, 40.0],
         Level::Standard => &[5.0, 10.0, 20.0],
         Level::Full => &[2.5, 5.0, 10.0, 20.0],
-    };
+    }
+}
+
+pub fn grid_study(level: Level) -> Study {
+    let base = scene(level);
+    let cells = cells(level);
     let runs = cells.iter().map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}")))).collect();
     Study { name: "grid", step_name: "cell_size_m", h: cells.to_vec(), runs }
 }
@@ -96,8 +106,8 @@ pub fn dt_study(level: Level) -> Study {
 }
 
 pub fn ppc_study(level: Level) -> Study {
-    let base = scene(level);
-    let ppcs = [64.0, 32.0, 16.0, 8.0];
+    let base = runner::set(&scene(level), &format!("domain.cell_size={}", cells(level)[0]));
+    let ppcs = [60.0, 30.0, 13.0];
     let runs = ppcs.iter().map(|n| runner::run(&runner::set(&base, &format!("ice.particles_per_cell={n}")))).collect();
     Study {
         name: "particles_per_cell",

@@ -53,3 +53,23 @@ fn jam_claims_of_icepic_verify_pass_at_the_test_level_and_fail_only_where_known(
         panic!("{}", problems.join("\n"));
     }
 }
+
+#[test]
+fn carrying_momentum_on_the_particles_closes_the_loose_ice_gap() {
+    // Loose ice (A0 0.7) on 10 m cells: the grid-side momentum advection loses the momentum of
+    // the ice arriving behind the front, the particle transport (FLIP, solver/src/
+    // particle_momentum.rs) keeps it. Measured -3.2 % and -1.1 % of the model's jam; the
+    // bounds are the claim's 2 % for the particle form and a 2.5 % deficit for the grid-side
+    // one (the finding this test keeps in view; the area balance is right in both).
+    let p = JamParameters { concentration: 0.7, ..JamParameters::paper() };
+    let r = JamResolution { cell_size: 10.0, particles_per_cell: 20.0, dt: 1.0, duration: 50.0 };
+    let window = (10.0, 50.0);
+    let grid_side = compare(&p, &r, &["time.adaptive=true"], window).unwrap();
+    let carried = compare(&p, &r, &["time.adaptive=true", "solver.momentum_transport=\"particles\""], window).unwrap();
+    assert!(grid_side.error.is_none() && carried.error.is_none());
+    assert!(grid_side.force_error() <= -0.025, "grid-side: {:+.4}", grid_side.force_error());
+    assert!(carried.force_error().abs() <= 0.02, "particles: {:+.4}", carried.force_error());
+    for c in [&grid_side, &carried] {
+        assert!((c.jam_concentration - c.model_jam_concentration).abs() <= 0.005, "A {:.4}", c.jam_concentration);
+    }
+}

@@ -270,6 +270,8 @@ fn other_out_of_range_values_are_rejected_naming_the_key() {
     assert_range_error("[rheology]\nk = -1.0\n", "rheology.k", ">= 0");
     assert_range_error("[solver]\nsor_omega = 2.0\n", "solver.sor_omega", "(0, 2)");
     assert_range_error("[solver]\nmax_pseudo_iterations = 0\n", "solver.max_pseudo_iterations", ">= 1");
+    assert_range_error("[solver]\nflip = 1.5\n", "solver.flip", "[0, 1]");
+    assert_range_error("[solver]\nflip = nan\n", "solver.flip", "[0, 1]");
     assert_range_error("[structure]\ncenter = [nan, 250.0]\n", "structure.center", "finite");
 }
 

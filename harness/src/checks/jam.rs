@@ -260,7 +260,8 @@ pub struct ModelJamState {
     pub jam_concentration: f64,
     pub front_speed: f64,
     pub front_stress: f64,
-    /// Mean concentration of the arrested ice, its area over L (A1 without consolidation).
+    /// Mean concentration of the arrested ice, its area over L (above the current A1: ice
+    /// arrested earlier was compacted at the A1 of a faster incoming ice, and consolidated).
     pub mean_concentration: f64,
 }
 
@@ -335,7 +336,7 @@ impl ModelJam {
         for k in 1..=steps {
             // The creep over the step and the jump it shapes, solved together: a larger creep
             // lowers the relative speed, so sigma_1, so the consolidation that makes the creep
-            // (the map is decreasing, the fixed point unique; bisection).
+            // (the map is decreasing, so the fixed point is unique).
             let consolidated =
                 |creep: f64, commit: Option<&mut Vec<(f64, f64)>>| -> Result<(f64, f64, f64, f64), JamError> {
                     let (a1, u_rel) = jump(p, (w - creep).max(0.0), s0)?;
@@ -391,9 +392,8 @@ impl ModelJam {
                     }
                 }
             }
-            let (_, a1, u_rel, x) = consolidated(creep, None)?;
             let mut next = parcels.clone();
-            consolidated(creep, Some(&mut next))?;
+            let (_, a1, u_rel, x) = consolidated(creep, Some(&mut next))?;
             parcels = next;
             let front_speed = u_rel - creep;
             let front_stress = yield_stress(a1);
@@ -404,11 +404,11 @@ impl ModelJam {
             // The block is used up (the front has reached its upstream end) or stopped by the
             // stress it carries (dense ice: its yield stress exceeds what the drag and its
             // momentum can push through); either way all the ice is at rest from then on.
-            if e_new - x <= 0.0 || w_new <= 0.0 {
+            (length, edge, w) = (x, e_new, w_new);
+            if edge - length <= 0.0 || w <= 0.0 {
                 arrival_time = t;
                 break;
             }
-            (length, edge, w) = (x, e_new, w_new);
             let area: f64 = parcels.iter().map(|&(m, _)| m).sum();
             history.push(ModelJamState {
                 t,

@@ -29,8 +29,8 @@
 //! for the semi-Lagrangian form), pure FLIP keeps velocity noise the grid cannot see.
 //!
 //! Measured (README, "Verification: the one-dimensional jam"): on the jam it brings the loose
-//! ice's wall force from 2.1 % to 0.5 % below the exact jam; in 2-D it raises the force by
-//! 8-17 % without changing its grid dependence, so it is an option, not the default.
+//! ice's wall force from 2.1 % to 0.5 % below the exact jam; in 2-D (the grid study's channel at
+//! 8 particles per cell) it raises the force by 8-17 % without changing its grid dependence, so it is an option, not the default.
 
 use crate::grid::Grid;
 use crate::particles::Particles;

@@ -67,7 +67,7 @@ pub enum MomentumTransport {
     /// ([`crate::particle_momentum`]). On the one-dimensional jam (harness `jam`, 5 m cells)
     /// the wall force is then 0.5 % below the model's exact jam for loose ice (2.1 % with
     /// `semi_lagrangian`) and 2.4 % below for a fast current (3.3 %); on the grid study's
-    /// channel it raises the 2-D force by 17, 12, 8 % on 20, 10, 5 m cells, with the same
+    /// channel (8 particles per cell) it raises the 2-D force by 17, 12, 8 % on 20, 10, 5 m cells, with the same
     /// decline under refinement (README, "Verification: the one-dimensional jam"). Not the
     /// default: the paper's scheme is the grid-side one, and this does not make the 2-D force
     /// converge.
@@ -116,7 +116,8 @@ pub struct SolverSettings {
     /// With `momentum_transport = "particles"`: the FLIP fraction of the particles' velocity
     /// update, in [0, 1] (1 pure FLIP, 0 pure PIC; see [`crate::particle_momentum`]). Default 1:
     /// each step of PIC's share smooths the velocity by the two maps (on the grid study's
-    /// channel 0.95 raised the mean force on 20 m cells by 9 % over pure FLIP).
+    /// channel at 8 particles per cell 0.95 raised the mean force on 20 m cells by 9 % over
+    /// pure FLIP).
     pub flip: f64,
     /// Coefficient c_q of the shock viscosity in compressing cells (see
     /// [`crate::shock_viscosity`]), >= 0; 0 is the paper's scheme without it. Default 1: on
@@ -154,6 +155,11 @@ impl Default for SolverSettings {
 }
 
 impl SolverSettings {
+    /// Whether the particles carry momentum (the advection terms on, in the `particles` form).
+    pub fn carries_momentum_on_particles(&self) -> bool {
+        self.momentum_advection && self.momentum_transport == MomentumTransport::Particles
+    }
+
     pub fn validate(&self) -> Result<(), SceneError> {
         use crate::error::check::*;
         if self.max_pseudo_iterations == 0 {

@@ -29,7 +29,6 @@ use crate::pressure::{pressure, relative_change};
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
 use crate::scene::Scene;
-use crate::settings::MomentumTransport;
 use crate::shock_viscosity;
 pub use crate::step_control::RejectedAttempt;
 use crate::step_control::StepControl;
@@ -148,7 +147,7 @@ impl Simulation {
         let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
         let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let mut particles = Particles::initial(scene);
-        if scene.solver.momentum_advection && scene.solver.momentum_transport == MomentumTransport::Particles {
+        if scene.solver.carries_momentum_on_particles() {
             particles.u = vec![-scene.drift.speed; particles.len()];
             particles.v = vec![0.0; particles.len()];
         }
@@ -196,8 +195,7 @@ impl Simulation {
             |stage, quantity, location: String| RunError::NonFinite { stage, step, time: t, quantity, location };
 
         let clock = Instant::now();
-        let carry = self.scene.solver.momentum_advection
-            && self.scene.solver.momentum_transport == MomentumTransport::Particles;
+        let carry = self.scene.solver.carries_momentum_on_particles();
         state.outflow_volume += advection::advect(&g, &state.u, &state.v, dt, &mut state.particles);
         if let Some(k) = (0..state.particles.len())
             .find(|&k| !(state.particles.x[k].is_finite() && state.particles.y[k].is_finite()))

@@ -5,6 +5,7 @@
 //! 4. pressure (Eq. 2.5);
 //! 5. momentum solve (Eq. 2.1 by App. B) for the new grid velocity;
 //! 6. the force on the structure (see [`crate::force`]).
+//!
 //! Step 1 of the next step maps the new velocities back to the particles (Eq. A.3).
 //! With `solver.momentum_transport = "particles"` step 2 also maps the particles' momentum to
 //! the cells and step 5 ends by updating the particles' velocities

@@ -9,6 +9,17 @@
 //! e_a21 = |(f1 - f2)/f1|, e_ext21 = |(f_ext - f1)/f_ext|, GCI_fine = 1.25 e_a21/(r21^p - 1) and
 //! GCI_32 = 1.25 e_a32/(r32^p - 1); the solutions are in the asymptotic range when
 //! GCI_32 / (r21^p GCI_21) is close to 1.
+//!
+//! The uncertainty a claim bounds ([`Gci::uncertainty`]) depends on how the solutions converge.
+//! Monotone: GCI_fine. Oscillatory (the differences change sign): the observed order of the
+//! formula above is then no order of convergence (with |e21| close to |e32| it tends to 0 and
+//! the GCI grows without bound however close the three solutions are), so the uncertainty is
+//! taken from the range of the three, as Stern, Wilson, Coleman & Paterson (2001, "Comprehensive
+//! approach to verification and validation of CFD simulations", J. Fluids Eng. 123, 793) do for
+//! oscillatory convergence (their U = (max - min) / 2), here with Celik's safety factor on the
+//! whole range: 1.25 (max - min) / |f1|, 2.5 times theirs. Divergent (the differences do not
+//! shrink): no estimate; the formula's GCI_fine is reported, and a claim must fail whatever
+//! its size.
 
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +73,33 @@ pub struct Gci {
     pub asymptotic_ratio: f64,
     /// Fixed-point iterations used for p.
     pub iterations: u32,
+    /// 1.25 (max - min) / |f1| over the three solutions: the uncertainty of oscillatory
+    /// convergence (module docs).
+    pub oscillation: f64,
+}
+
+impl Gci {
+    /// The discretisation uncertainty of the finest solution (relative) by the rule of the
+    /// module docs: GCI_fine if monotone, [`Gci::oscillation`] if oscillatory, 0 if exact. If
+    /// divergent it is the formula's GCI_fine, which estimates nothing: a claim must also
+    /// require `convergence != Divergent`.
+    pub fn uncertainty(&self) -> f64 {
+        match self.convergence {
+            Convergence::Monotone | Convergence::Divergent => self.gci_fine,
+            Convergence::Oscillatory => self.oscillation,
+            Convergence::Exact => 0.0,
+        }
+    }
+
+    /// How [`Gci::uncertainty`] was formed, for reports.
+    pub fn uncertainty_rule(&self) -> &'static str {
+        match self.convergence {
+            Convergence::Monotone => "GCI_fine",
+            Convergence::Oscillatory => "1.25 x range / |f_fine| (oscillatory)",
+            Convergence::Exact => "0 (the three solutions coincide)",
+            Convergence::Divergent => "GCI_fine (divergent: no estimate)",
+        }
+    }
 }
 
 /// Safety factor of Celik et al. for three grids.
@@ -105,6 +143,7 @@ pub fn gci(h: [f64; 3], f: [f64; 3]) -> Gci {
     let ea32 = ((f[1] - f[2]) / f[1]).abs();
     let gci_fine = SAFETY_FACTOR * approx_rel_error / (rp21 - 1.0);
     let gci_coarse = SAFETY_FACTOR * ea32 / (rp32 - 1.0);
+    let range = f.iter().copied().fold(f64::MIN, f64::max) - f.iter().copied().fold(f64::MAX, f64::min);
     Gci {
         r21,
         r32,
@@ -120,6 +159,7 @@ pub fn gci(h: [f64; 3], f: [f64; 3]) -> Gci {
         gci_coarse,
         asymptotic_ratio: gci_coarse / (rp21 * gci_fine),
         iterations,
+        oscillation: SAFETY_FACTOR * range / f[0].abs(),
     }
 }
 
@@ -162,6 +202,23 @@ mod tests {
         assert_relative_eq!(g.extrapolated, 1.0, max_relative = 1e-12);
         assert_relative_eq!(g.asymptotic_ratio, f(h[0]) / f(h[1]), max_relative = 1e-10);
         assert_eq!(g.iterations, 0, "no iteration for constant r");
+    }
+
+    /// Three solutions within 0.7 % whose differences change sign with near-equal size (the
+    /// thick jam's 1.023, 1.030, 1.024 MN): the formula's order is 0.2 and its GCI_fine 6 %,
+    /// the range rule 0.86 %. A divergent sequence can have a small GCI_fine: only its class
+    /// says that it estimates nothing.
+    #[test]
+    fn oscillatory_uncertainty_is_the_range_and_divergent_has_none() {
+        let g = gci([5.0, 10.0, 20.0], [1.023, 1.030, 1.024]);
+        assert_eq!(g.convergence, Convergence::Oscillatory);
+        assert!(g.gci_fine > 0.05, "the formula's GCI_fine {}", g.gci_fine);
+        assert_relative_eq!(g.uncertainty(), 1.25 * 0.007 / 1.023, max_relative = 1e-12);
+        // Differences growing under refinement: the formula alone would give GCI_fine 2.5 %.
+        let d = gci([1.0, 2.0, 4.0], [1.0, 1.1, 1.12]);
+        assert_eq!(d.convergence, Convergence::Divergent);
+        assert!(d.uncertainty() < 0.05, "small, yet no estimate: {}", d.uncertainty());
+        assert_eq!(gci([1.0, 2.0, 4.0], [2.0, 2.0, 2.0]).uncertainty(), 0.0);
     }
 
     #[test]

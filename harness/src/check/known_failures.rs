@@ -27,12 +27,7 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "jam.fast.wall_force",
         levels: &[Level::Quick, Level::Standard, Level::Full],
-        reason: "At V = 1 m/s the jam's wall force is 3.9, 2.9, 3.3 % below the model's exact jam on 20, 10, 5 m cells (GCI_fine 0.4 %: the gap is the scheme's, not the grid's). The arrested ice has the model's mean concentration (within 0.005) and the incoming ice its speed (within 0.5 % until t = 30 s), but the front runs 4.7 % slower (5.72 against 6.00 m/s on 5 m cells): at t = 30 s the front is smeared over about six 5 m cells, in which the ice slows from 0.91 to 0.3 m/s, and the ice behind it creeps toward the wall at 0.008-0.019 m/s. Not the splitting error: on 10 m cells a step of 1, 0.5, 0.25, 0.125 s gives -2.9, -2.7, -2.6, -2.5 % with the arrested concentration converging to the model's (+0.0018 to +0.0001), the front still 3.2 % slow. With the momentum carried on the particles (solver.momentum_transport = \"particles\", solver/src/particle_momentum.rs) the gap is 2.4 %; its cause is open.",
-    },
-    KnownFailure {
-        id: "jam.thick.wall_force_gci",
-        levels: &[Level::Standard, Level::Full],
-        reason: "For h = 2 m the mean wall force over 10-50 s is 1.024, 1.030, 1.023 MN on 20, 10, 5 m cells (the model's jam: 1.013 MN; all within 1.7 % of it), so the differences (+0.6 %, -0.7 %) change sign and the oscillatory GCI is 6.6 % (4.0 % before the secant tangent of the Newton solve, which changes the solves and so the adaptive steps taken): at this spread the three grids differ by the ringing of the force and the step sequence, not by a trend in the cell.",
+        reason: "At V = 1 m/s the jam's wall force is 3.9, 2.9, 3.3 % below the model's exact jam on 20, 10, 5 m cells (oscillatory, uncertainty 1.25 x range = 1.3 %: the gap is the scheme's, not the grid's). The arrested ice has the model's mean concentration (within 0.005) and the incoming ice its speed (within 0.5 % until t = 30 s), but the front runs 4.7 % slower (5.72 against 6.00 m/s on 5 m cells): at t = 30 s the front is smeared over about six 5 m cells, in which the ice slows from 0.91 to 0.3 m/s, and the ice behind it creeps toward the wall at 0.008-0.019 m/s. Not the splitting error: on 10 m cells a step of 1, 0.5, 0.25, 0.125 s gives -2.9, -2.7, -2.6, -2.5 % with the arrested concentration converging to the model's (+0.0018 to +0.0001), the front still 3.2 % slow. With the momentum carried on the particles (solver.momentum_transport = \"particles\", solver/src/particle_momentum.rs) the gap is 2.4 %; its cause is open.",
     },
     KnownFailure {
         id: "jam.loose.wall_force",
@@ -42,7 +37,12 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     KnownFailure {
         id: "jam.slow.wall_force",
         levels: &[Level::Full],
-        reason: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.0 % above the model's exact jam on 20, 10, 5 m cells (oscillatory; GCI_fine 0.6 %), with the arrested concentration within 0.001 of the model's: the shock viscosity's stress at the front is a larger share of the small front stress at this speed.",
+        reason: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.0 % above the model's exact jam on 20, 10, 5 m cells (oscillatory), with the arrested concentration within 0.001 of the model's: the shock viscosity's stress at the front is a larger share of the small front stress at this speed.",
+    },
+    KnownFailure {
+        id: "jam.slow.wall_force_gci",
+        levels: &[Level::Full],
+        reason: "See jam.slow.wall_force: 1.8, 6.4, 5.0 % above the model's on 20, 10, 5 m cells, oscillatory, so the uncertainty is 1.25 x the range, 5.5 % (Celik's formula alone gives GCI_fine 0.6 % from an order that means nothing for oscillating solutions: check/gci.rs).",
     },
     KnownFailure {
         id: "jam.dense.wall_force",

@@ -41,7 +41,7 @@
 use icepic_solver::scene::{Shape, Structure, Structures};
 use icepic_solver::Scene;
 
-use crate::check::gci::{gci, Convergence, Gci, SAFETY_FACTOR};
+use crate::check::gci::{gci, Convergence, Gci};
 use crate::check::runner::{self, Level, Run};
 use crate::check::{CheckResult, Expected, Table};
 use crate::force_metrics;
@@ -160,16 +160,7 @@ fn claim(study: &Study, qname: &str, qdesc: &str, value: fn(&Run) -> f64) -> Che
     let coarse = (f.len() >= 4).then(|| gci([study.h[1], study.h[2], study.h[3]], [f[1], f[2], f[3]]));
     let unconverged: usize = study.runs.iter().map(|r| r.summary.unconverged_solves).sum();
     let completed = study.runs.iter().all(Run::completed);
-    // Oscillatory convergence has no Richardson estimate; its uncertainty is bounded by the
-    // range of the three solutions (Roache's practice for oscillatory data), with Celik's
-    // safety factor: U = 1.25 (max - min) / |f1|.
-    let range = [f[0], f[1], f[2]].iter().fold(f64::MIN, |a, &b| a.max(b))
-        - [f[0], f[1], f[2]].iter().fold(f64::MAX, |a, &b| a.min(b));
-    let oscillation = SAFETY_FACTOR * range / f[0].abs();
-    let (measured, how) = match g.convergence {
-        Convergence::Oscillatory => (oscillation, "1.25 x range / |f_fine| (oscillatory)"),
-        _ => (g.gci_fine, "GCI_fine"),
-    };
+    let (measured, how) = (g.uncertainty(), g.uncertainty_rule());
     let mut r = CheckResult::new(
         CHECK,
         &format!("grid_convergence.{}.{}", study.name, qname),
@@ -187,7 +178,7 @@ fn claim(study: &Study, qname: &str, qdesc: &str, value: fn(&Run) -> f64) -> Che
     .require(g.convergence != Convergence::Divergent, "divergent: the differences do not shrink")
     .require(completed, "a run stopped early")
     .require(unconverged == 0, format!("{unconverged} unconverged steps over the study's runs"));
-    r = r.metric("oscillation_uncertainty", oscillation);
+    r = r.metric("oscillation_uncertainty", g.oscillation);
     r = add_metrics(r, "", &g);
     if let Some(c) = coarse {
         r = add_metrics(r, "coarse_", &c).note(format!("coarsest three: {}", c.convergence.name()));

@@ -17,8 +17,10 @@
 //!   arrested concentration as 1 / (A1 - A0) (13 for the paper's values), so the concentration's
 //!   tolerance, 0.01, admits a relative error of 0.01 / (A1 - A0) in the speed (13 % for the
 //!   paper's values, 7 % for the loose ice): that is the bound, per set.
-//! - `jam.<set>.wall_force_gci` (three grids only): GCI_fine of the mean wall force <= 5 %, the
-//!   bound the project asks of the base case.
+//! - `jam.<set>.wall_force_gci` (three grids only): the discretisation uncertainty of the mean
+//!   wall force <= 5 %, the bound the project asks of the base case: GCI_fine if the three
+//!   converge monotonically, 1.25 x their range if they oscillate, never divergent
+//!   ([`crate::check::gci`], the rule the grid study uses too).
 //!
 //! And for the paper's set, `jam.paper.steady_force`: after the front has met the upstream end
 //! (t* = 72 s) the ice comes to rest and the wall force tends to the drag on all the ice at rest
@@ -35,7 +37,7 @@
 //! three sets on 20 m; standard, the three sets on 20, 10 and 5 m (with the GCI) and the steady
 //! run on 20 m; full, as standard plus three more sets (thin, slow, dense).
 
-use crate::check::gci::gci;
+use crate::check::gci::{gci, Convergence};
 use crate::check::runner::Level;
 use crate::check::{Cell, CheckResult, Expected, Table};
 use crate::checks::jam::{compare, JamComparison, JamParameters, JamResolution};
@@ -210,16 +212,24 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
                 CHECK,
                 &id("wall_force_gci"),
                 &format!("For {}, the jam's wall force is grid-converged.", set.words),
-                &format!("GCI_fine of the mean Fx over {}-{} s on {:?} m cells", WINDOW.0, WINDOW.1, cells),
-                g.gci_fine,
+                &format!(
+                    "{} of the mean Fx over {}-{} s on {:?} m cells",
+                    g.uncertainty_rule(),
+                    WINDOW.0,
+                    WINDOW.1,
+                    cells
+                ),
+                g.uncertainty(),
                 Expected::AtMost { bound: GCI_BOUND },
                 "5 %, the bound asked of the base case",
             )
             .with_evidence(table)
             .metric("observed_order", g.order)
             .metric("extrapolated_fx_n", g.extrapolated)
+            .metric("gci_fine", g.gci_fine)
             .note(format!("convergence: {}", g.convergence.name()))
-            .require(all, "a run of the three stopped"),
+            .require(all, "a run of the three stopped")
+            .require(g.convergence != Convergence::Divergent, "divergent: the differences do not shrink"),
         );
     }
     out

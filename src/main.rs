@@ -14,5 +14,14 @@ mod cmd_verify;
 mod cmd_verify_hard;
 
 fn main() {
+    // Output piped into a reader that stops early (`icepic study --list | head`) ends the
+    // process quietly, as it does other Unix tools, instead of panicking in `println!`: Rust
+    // ignores SIGPIPE by default, so the write fails and `println!` panics. Only writes to a
+    // pipe or socket raise it; result files are regular files.
+    #[cfg(unix)]
+    // SAFETY: called first in main, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     std::process::exit(cli::main());
 }

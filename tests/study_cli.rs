@@ -68,3 +68,30 @@ fn emit_slurm_writes_an_array_of_one_task_per_shard_and_a_dependent_merge() {
     assert!(submit.contains("--dependency=afterok:"), "{submit}");
     assert!(std::fs::read_to_string(t.path().join("merge.sbatch")).unwrap().contains("study merge"));
 }
+
+/// A plan listed into a pipe whose reader has gone (`icepic study --list | head -1` once head
+/// has exited) ends by the pipe's signal, as other Unix tools do, not by a panic in the
+/// printing code. The read end is closed before the process starts, so its first write fails.
+#[cfg(unix)]
+#[test]
+fn listing_into_a_closed_pipe_ends_by_sigpipe_without_a_panic() {
+    use std::os::fd::{FromRawFd, OwnedFd};
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut fds = [0; 2];
+    // SAFETY: fds has room for the two descriptors pipe() writes.
+    assert_eq!(unsafe { libc::pipe(fds.as_mut_ptr()) }, 0);
+    // SAFETY: both descriptors were just opened by pipe() and are owned here alone.
+    let (read_end, write_end) = unsafe { (OwnedFd::from_raw_fd(fds[0]), OwnedFd::from_raw_fd(fds[1])) };
+    drop(read_end);
+    let out = Command::new(env!("CARGO_BIN_EXE_icepic"))
+        .args(["study", "--design", "full", "--list"])
+        .stdout(Stdio::from(write_end))
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr:\n{stderr}");
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "status {:?}", out.status);
+}

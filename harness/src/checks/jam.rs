@@ -40,7 +40,10 @@
 //! A_c its compacted concentration, with the total ice area fixed: L_f = s at the wall
 //! ([`relaxed_length`]; the paper's values: L_f = 347 m against L* = 329 m, F 5.6 % above
 //! tau L*). [`ModelJam`] gives that relaxed steady value after the arrival; the relaxation
-//! itself (drag-limited, slow) is not modelled.
+//! itself (drag-limited, slow) is not modelled. Since ice at rest has A(s) <= A_y(s) (and no
+//! more than its compacted A_c), the relaxed state is the least-expanded jam at rest: its
+//! length, and so the steady force, is a lower bound; a relaxation that overshoots leaves the
+//! tail more expanded, the jam longer and the force higher.
 //! Global check while the front runs: the ice's momentum balance, -F + drag on the arrested
 //! ice + rate at which moving ice is stopped (rho_i h A0 V (V + U_s)), gives the same F.
 //!

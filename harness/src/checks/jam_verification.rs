@@ -24,9 +24,14 @@
 //!
 //! And for the paper's set, `jam.paper.steady_force`: after the front has met the upstream end
 //! (t* = 72 s) the ice comes to rest and the wall force tends to the drag on all the ice at rest
-//! in its relaxed state (0.1175 MN); the mean over the last 40 s of a 300 s run within 3 % of it
-//! (the relaxation is drag-limited and still running at 300 s; measured on 20 m cells: 0.128 MN
-//! at 180 s, 0.117 at 240 s, 0.113-0.115 over 260-300 s).
+//! in its relaxed state (0.1175 MN); the mean over the last 40 s of a 600 s run, in a channel
+//! with 400 m of open water upstream of the strip, within 3 % of it, the force constant over
+//! that window (the ice at rest). Measured (20 m cells): 0.139 MN at 120 s, 0.117 at 240 s,
+//! 0.112 at 360 s, then 0.1153 MN from 420 s to 1200 s (-1.8 %); on 10 and 5 m cells 0.1197
+//! and 0.1207 MN (+1.9, +2.8 %: the relaxed state is the least-expanded jam at rest, a lower
+//! bound on the force, which the run's relaxation exceeds by expanding the tail further). In the
+//! channel that ends at the strip (the window runs' scene) the tail reaches the boundary and
+//! the ice is still spreading at 300 s (0.113-0.115 MN over 260-300 s).
 //!
 //! The runs use the adaptive step (`time.adaptive = true`, dt = 1 s at most): on 5 m cells the
 //! paper's set stops at t = 14 s with a fixed 1 s step (momentum solve diverged in the arrested
@@ -48,9 +53,19 @@ const CHECK: &str = "jam";
 const WINDOW: (f64, f64) = (10.0, 50.0);
 /// Length of a window run (s).
 const DURATION: f64 = 50.0;
-/// The steady-state run: its length and the window at its end (s).
-const STEADY_DURATION: f64 = 300.0;
-const STEADY_WINDOW: (f64, f64) = (260.0, 300.0);
+/// The steady-state run: its length and the window at its end (s). The paper's jam comes to
+/// rest by about 420 s on 20 m cells (its force then constant to four digits up to 1200 s);
+/// at 300 s the ice was still spreading upstream.
+const STEADY_DURATION: f64 = 600.0;
+const STEADY_WINDOW: (f64, f64) = (560.0, 600.0);
+/// Open water upstream of the strip in the steady-state run (m). The exact relaxed state holds
+/// in an unbounded channel; in a channel that ends at the strip's upstream end the spreading
+/// tail reaches the boundary (it did, at 360 m from the wall, against a relaxed length of
+/// 347 m) and the ice is not at rest at 300 s.
+const STEADY_OPEN_WATER: f64 = 400.0;
+/// The largest relative change of the wall force over the steady window for the ice to count
+/// as at rest.
+const AT_REST: f64 = 1e-3;
 
 const FORCE_TOLERANCE: f64 = 0.02;
 const CONCENTRATION_TOLERANCE: f64 = 0.01;
@@ -238,33 +253,42 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
 fn steady_claim() -> CheckResult {
     let p = JamParameters::paper();
     let dx = 20.0;
-    let r = run(&p, dx, STEADY_DURATION, STEADY_WINDOW);
+    let length = format!("domain.length={}", p.width + p.strip_length + STEADY_OPEN_WATER);
+    let r = compare(&p, &resolution(dx, STEADY_DURATION), &["time.adaptive=true", &length], STEADY_WINDOW)
+        .map_err(|e| e.to_string());
     let mut table = Table::new(&["t_s", "fx_mn", "model_mn"]);
-    let (measured, ok, why) = match &r {
+    let (measured, ok, why, drift) = match &r {
         Ok(c) => {
-            for q in c.samples.iter().filter(|q| (q.t as usize) % 20 == 0) {
+            for q in c.samples.iter().filter(|q| q.t.fract() == 0.0 && (q.t as usize) % 40 == 0) {
                 table.push(vec![q.t.into(), (q.fx / 1e6).into(), (c.model.wall_force(q.t) / 1e6).into()]);
             }
+            let window: Vec<f64> =
+                c.samples.iter().filter(|q| q.t >= STEADY_WINDOW.0 && q.t <= STEADY_WINDOW.1).map(|q| q.fx).collect();
+            let (lo, hi) = window.iter().fold((f64::MAX, f64::MIN), |(a, b), &f| (a.min(f), b.max(f)));
+            let drift = (hi - lo) / c.mean_force.abs();
             (
                 c.force_error().abs(),
                 c.error.is_none(),
                 format!("the run stopped: {}", c.error.clone().unwrap_or_default()),
+                drift,
             )
         }
-        Err(e) => (f64::NAN, false, format!("no exact jam: {e}")),
+        Err(e) => (f64::NAN, false, format!("no exact jam: {e}"), f64::NAN),
     };
     CheckResult::new(
         CHECK,
         "jam.paper.steady_force",
-        "Once the whole strip is arrested, the wall force is the drag on all the ice at rest in its relaxed steady state.",
+        "Once the whole strip is arrested and at rest, the wall force is the drag on all the ice in its relaxed steady state.",
         &format!(
-            "|mean Fx / exact - 1| over {}-{} s ({dx} m cells, {} s run)",
-            STEADY_WINDOW.0, STEADY_WINDOW.1, STEADY_DURATION
+            "|mean Fx / exact - 1| over {}-{} s ({dx} m cells, {} s run, {} m of open water upstream)",
+            STEADY_WINDOW.0, STEADY_WINDOW.1, STEADY_DURATION, STEADY_OPEN_WATER
         ),
         measured,
         Expected::AtMost { bound: STEADY_TOLERANCE },
-        "3 %: the relaxation toward the steady state is drag-limited and not over at 300 s",
+        "3 %: the relaxed state is the least-expanded jam at rest (ice at rest has A <= A_y(s), jam.rs), so its drag is a lower bound that the run's relaxation may exceed by expanding its tail further (+1.9 and +2.8 % on 10 and 5 m cells), and 20 m cells resolve the tail to -1.8 %",
     )
     .with_evidence(table)
+    .metric("window_force_range", drift)
     .require(ok, why)
+    .require(drift <= AT_REST, format!("not at rest: the force moves by {:.2e} of its mean over the window", drift))
 }

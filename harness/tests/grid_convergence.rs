@@ -67,3 +67,12 @@ fn loaded_force_converges_under_grid_refinement_or_is_a_known_failure() {
     assert_pass_or_known(claim(results(), "grid_convergence.grid.loaded_peak_fx"), Level::Test);
     assert_pass_or_known(claim(results(), "grid_convergence.grid.plateau_mean_fx"), Level::Test);
 }
+
+/// `scenes/grid_channel.toml`, the file the README's grid pictures are made from, is the
+/// study's scene, so the pictures show what the claims measure.
+#[test]
+fn the_grid_channel_scene_file_is_the_grid_studys_scene() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/grid_channel.toml");
+    let file = icepic_solver::Scene::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(file, grid_convergence::scene(Level::Standard));
+}

@@ -21,9 +21,11 @@ fn results() -> &'static [CheckResult] {
     R.get_or_init(|| grid_convergence::check(Level::Test))
 }
 
-const IDS: [&str; 6] = [
+const IDS: [&str; 8] = [
     "grid_convergence.grid.loaded_peak_fx",
     "grid_convergence.grid.plateau_mean_fx",
+    "grid_convergence.grid_viscoplastic.loaded_peak_fx",
+    "grid_convergence.grid_viscoplastic.plateau_mean_fx",
     "grid_convergence.time_step.loaded_peak_fx",
     "grid_convergence.time_step.plateau_mean_fx",
     "grid_convergence.particles_per_cell.loaded_peak_fx",
@@ -66,6 +68,15 @@ fn loaded_force_converges_under_particle_refinement() {
 fn loaded_force_converges_under_grid_refinement_or_is_a_known_failure() {
     assert_pass_or_known(claim(results(), "grid_convergence.grid.loaded_peak_fx"), Level::Test);
     assert_pass_or_known(claim(results(), "grid_convergence.grid.plateau_mean_fx"), Level::Test);
+}
+
+/// With the viscoplastic regularisation (tau = 40 s) the loaded force converges on 40, 20, 10 m
+/// cells where the paper's law does not (the claim above): measured GCI_fine 4.2 % (peak) and
+/// 4.6 % (mean), monotone, observed order about 1 (release runs of the check's scenes).
+#[test]
+fn loaded_force_converges_under_grid_refinement_with_the_viscoplastic_regularisation() {
+    assert_pass(claim(results(), "grid_convergence.grid_viscoplastic.loaded_peak_fx"));
+    assert_pass(claim(results(), "grid_convergence.grid_viscoplastic.plateau_mean_fx"));
 }
 
 /// `scenes/grid_channel.toml`, the file the README's grid pictures are made from, is the

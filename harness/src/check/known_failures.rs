@@ -70,6 +70,11 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.270, 0.268, 0.249 MN on 40, 20, 10 m cells (divergent, R = 7.5) and 0.268, 0.249, 0.228 MN on 20, 10, 5 m (divergent, R = 1.15), with 30 particles per cell.",
     },
     KnownFailure {
+        id: "grid_convergence.grid_viscoplastic.loaded_peak_fx",
+        levels: &[Level::Standard],
+        reason: "With the viscoplastic regularisation (tau = 40 s) the largest loaded force converges, but slowly: 0.357, 0.370, 0.380 MN on 20, 10, 5 m cells, monotone with observed order 0.48, so GCI_fine is 8.0 % (on 40, 20, 10 m 4.2 %; with 2.5 m, 0.385 MN, the finest three give 2.0 %); its mean over the loaded phase converges at every level (3.1 % here). On the base case the same regularisation leaves the peak growing under refinement (0.505, 0.538, 0.562 MN on 20, 10, 5 m cells, GCI_fine 14 %; run with `icepic run --set rheology.relaxation_time=40`): no formulation here has yet both the base case's peak and its late force grid-converged.",
+    },
+    KnownFailure {
         id: "grid_convergence.time_step.loaded_peak_fx",
         levels: &[Level::Standard, Level::Full],
         reason: "On 10 m cells the largest loaded-phase force is 0.24944, 0.24936, 0.24928 MN at dt = 0.25, 0.5, 1 s: the three agree within 0.07 %, but the differences (0.034 %, 0.032 %) do not shrink (R = e21/e32 = 1.07), which the procedure calls divergent; the claim fails on that classification, not on the size (GCI-style estimate 0.6 %). The mean over the same window converges (monotone, 0.02 %). Why the peak's differences stay flat at this level is not known.",

@@ -32,6 +32,17 @@
 //!   spacing in cell sizes); 13 and 30 are not squares (at A = 0.8, 10.4 and 24 a cell), so the
 //!   placement's per-cell pattern is exercised as well.
 //!
+//! - grid, viscoplastic: the grid study with `rheology.relaxation_time` = 40 s
+//!   ([`RELAXATION_TIME`]), the regularisation that gives the paper's rate-independent law a
+//!   rate and so a length scale (Needleman 1988). The paper's law is not grid-converged in the
+//!   loaded phase (its mean falls 7-12 % a halving with no asymptotic range: a known failure, the
+//!   signature of the localisation of a non-associated pressure-dependent law, Rudnicki & Rice
+//!   1975); with tau = 5, 10, 20 s the decline shrinks but does not converge (-6 to -7 %, -3 to
+//!   -4 %, then +1.3, -1.6, -1.7 % a halving on 20 to 2.5 m at 8 particles per cell), with
+//!   40 s the mean converges monotonically (0.320, 0.345, 0.358, 0.365, 0.370 MN on 40 to 2.5 m
+//!   cells, observed order 0.8-1) at a force 34-92 % above the paper's law's. Both are
+//!   reported, the default stays the paper's (README, "Verification").
+//!
 //! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 %, or
 //! oscillate within a band whose range (times Celik's 1.25) is <= 5 %, and every run completed
 //! with every step converged. A divergent triple fails. The 5 % is below the 6 % gaps between
@@ -94,6 +105,19 @@ pub fn grid_study(level: Level) -> Study {
     Study { name: "grid", step_name: "cell_size_m", h: cells.to_vec(), runs }
 }
 
+/// Relaxation time (s) of the viscoplastic grid study: the smallest of those tried (5, 10, 20,
+/// 40 s) whose loaded-phase mean converges under refinement on this channel (module docs).
+pub const RELAXATION_TIME: f64 = 40.0;
+
+/// The grid study with the viscoplastic regularisation `rheology.relaxation_time` =
+/// [`RELAXATION_TIME`] (Needleman 1988; [`icepic_solver::rheology`]), everything else the same.
+pub fn viscoplastic_grid_study(level: Level) -> Study {
+    let base = runner::set(&scene(level), &format!("rheology.relaxation_time={RELAXATION_TIME}"));
+    let cells = cells(level);
+    let runs = cells.iter().map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}")))).collect();
+    Study { name: "grid_viscoplastic", step_name: "cell_size_m", h: cells.to_vec(), runs }
+}
+
 pub fn dt_study(level: Level) -> Study {
     let base = scene(level);
     let base = match level {
@@ -127,7 +151,7 @@ pub fn loaded_peak(r: &Run) -> f64 {
 
 pub fn check(level: Level) -> Vec<CheckResult> {
     let mut out = Vec::new();
-    for study in [grid_study(level), dt_study(level), ppc_study(level)] {
+    for study in [grid_study(level), viscoplastic_grid_study(level), dt_study(level), ppc_study(level)] {
         out.push(claim(&study, "loaded_peak_fx", "largest Fx over t in [T/2, T] (N)", loaded_peak));
         out.push(claim(&study, "plateau_mean_fx", "mean Fx over t in [T/2, T] (N)", |r| r.plateau_mean_fx()));
     }

@@ -30,8 +30,7 @@
 //! - particles per cell: 60, 30, 13 on the finest grid of the level's grid study (10 m at
 //!   `Test`/`Quick`, 5 m at `Standard`, 2.5 m at `Full`), with h = ppc^(-1/2) (the particle
 //!   spacing in cell sizes); 13 and 30 are not squares (at A = 0.8, 10.4 and 24 a cell), so the
-//!   placement's per-cell pattern is exercised as well.
-//!
+//!   placement's per-cell pattern is exercised as well;
 //! - grid, viscoplastic: the grid study with `rheology.relaxation_time` = 40 s
 //!   ([`RELAXATION_TIME`]), the regularisation that gives the paper's rate-independent law a
 //!   rate and so a length scale (Needleman 1988). The paper's law is not grid-converged in the
@@ -99,10 +98,14 @@ fn cells(level: Level) -> &'static [f64] {
 }
 
 pub fn grid_study(level: Level) -> Study {
-    let base = scene(level);
+    cell_study("grid", &scene(level), level)
+}
+
+/// Runs of `base` on the level's cells.
+fn cell_study(name: &'static str, base: &Scene, level: Level) -> Study {
     let cells = cells(level);
-    let runs = cells.iter().map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}")))).collect();
-    Study { name: "grid", step_name: "cell_size_m", h: cells.to_vec(), runs }
+    let runs = cells.iter().map(|dx| runner::run(&runner::set(base, &format!("domain.cell_size={dx}")))).collect();
+    Study { name, step_name: "cell_size_m", h: cells.to_vec(), runs }
 }
 
 /// Relaxation time (s) of the viscoplastic grid study: the smallest of those tried (5, 10, 20,
@@ -113,9 +116,7 @@ pub const RELAXATION_TIME: f64 = 40.0;
 /// [`RELAXATION_TIME`] (Needleman 1988; [`icepic_solver::rheology`]), everything else the same.
 pub fn viscoplastic_grid_study(level: Level) -> Study {
     let base = runner::set(&scene(level), &format!("rheology.relaxation_time={RELAXATION_TIME}"));
-    let cells = cells(level);
-    let runs = cells.iter().map(|dx| runner::run(&runner::set(&base, &format!("domain.cell_size={dx}")))).collect();
-    Study { name: "grid_viscoplastic", step_name: "cell_size_m", h: cells.to_vec(), runs }
+    cell_study("grid_viscoplastic", &base, level)
 }
 
 pub fn dt_study(level: Level) -> Study {

@@ -23,6 +23,34 @@ use crate::strain::{norm4, strain_operator, Gradients};
 pub const ARMIJO: f64 = 1e-4;
 const MAX_HALVINGS: u32 = 30;
 
+/// The local dof pairs (a, b) of a cell with global dof b <= dof a: the lower triangle of its
+/// 8 x 8 block, each global entry once. Local dof k is component k / 4 of corner k % 4 of
+/// [`crate::grid::Grid::corners`], whose node numbers rank (0,0) < (0,1) < (1,0) < (1,1), i.e.
+/// corner k % 4 has rank [0, 2, 1, 3][k % 4], the same in every cell; global dofs interleave
+/// (u, v) per node. Taken once at compile time so that the assembly does not compare global
+/// dofs per pair (a cell touches each of its entries once, so the order of the pairs does not
+/// change a bit of the sum over cells).
+const LOWER_PAIRS: [(usize, usize); 36] = lower_pairs();
+
+const fn lower_pairs() -> [(usize, usize); 36] {
+    const RANK: [usize; 4] = [0, 2, 1, 3];
+    let mut pairs = [(0, 0); 36];
+    let (mut a, mut n) = (0, 0);
+    while a < 8 {
+        let mut b = 0;
+        while b < 8 {
+            if 2 * RANK[b % 4] + b / 4 <= 2 * RANK[a % 4] + a / 4 {
+                pairs[n] = (a, b);
+                n += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    assert!(n == 36, "8 dofs have 36 lower pairs");
+    pairs
+}
+
 /// A dual with |w| below 1 - INSIDE_MARGIN is strictly inside the yield surface (the
 /// projection in [`update_dual`] leaves |w| = 1 to a few roundings).
 const INSIDE_MARGIN: f64 = 1e-12;
@@ -76,6 +104,7 @@ impl NonlinearIteration for Newton {
         // The relaxation time's p tau |e|^2 / 2 adds p tau I to a cell's tangent, here in units of
         // p sin(phi).
         let rate_tangent = m.rheology.relaxation_time / sin_phi;
+        let bdiv = shock_viscosity::divergence_operator(g.dx);
 
         let mut h = work.take_system(2);
         h.clear();
@@ -112,7 +141,6 @@ impl NonlinearIteration for Newton {
                 // Shock viscosity: zeta B_div^T B_div where the cell is compressed.
                 let zq = m.shock_viscosity[c];
                 let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
-                let bdiv = shock_viscosity::divergence_operator(g.dx);
                 let mut t = tangent(&e, &self.dual[c], floor);
                 for (r, row) in t.iter_mut().enumerate() {
                     row[r] += rate_tangent;
@@ -124,19 +152,14 @@ impl NonlinearIteration for Newton {
                     }
                 }
                 let scale = area * p * sin_phi;
-                for a in 0..8 {
-                    if fixed(dofs[a]) {
+                let free: [bool; 8] = std::array::from_fn(|k| !fixed(dofs[k]));
+                for &(a, bb) in &LOWER_PAIRS {
+                    if !(free[a] && free[bb]) {
                         continue;
                     }
-                    for bb in 0..8 {
-                        if fixed(dofs[bb]) || dofs[bb] > dofs[a] {
-                            continue;
-                        }
-                        let val: f64 =
-                            scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
-                        if val != 0.0 {
-                            h.add_cell_pair(&corners, a, bb, val);
-                        }
+                    let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
+                    if val != 0.0 {
+                        h.add_cell_pair(&corners, a, bb, val);
                     }
                 }
             }
@@ -348,6 +371,27 @@ mod tests {
                 let xtx: f64 = (0..4).map(|r| x[r] * apply(&t, &x)[r]).sum();
                 let size = norm4(&x).powi(2) * scale;
                 assert!(xtx >= -1e-12 * size, "x^T T x = {xtx:e} for x {x:?}, e {e:?}, w {w:?}");
+            }
+        }
+    }
+
+    /// The fixed pair table is, in every cell of a grid (the narrowest, ny = 1, included), the
+    /// set of local pairs whose global dofs satisfy b <= a, each once.
+    #[test]
+    fn the_lower_pairs_are_each_cells_lower_triangle() {
+        for (nx, ny) in [(1, 1), (3, 1), (4, 5)] {
+            let g = crate::grid::Grid::new(nx, ny, 10.0);
+            for i in 0..nx {
+                for j in 0..ny {
+                    let corners = g.corners(i, j);
+                    let dof = |k: usize| 2 * corners[k % 4] + k / 4;
+                    let mut expected: Vec<(usize, usize)> =
+                        (0..8).flat_map(|a| (0..8).map(move |b| (a, b))).filter(|&(a, b)| dof(b) <= dof(a)).collect();
+                    let mut table = LOWER_PAIRS.to_vec();
+                    expected.sort_unstable();
+                    table.sort_unstable();
+                    assert_eq!(table, expected, "cell ({i}, {j}) of {nx} x {ny}");
+                }
             }
         }
     }

@@ -8,7 +8,8 @@
 //! thirds of that). `cargo test` runs the base case and the three time-step runs (four runs on
 //! two threads); the other four shapes of Table 1 are the full tier, `cargo test --workspace
 //! -- --ignored` (README, "On a fresh machine"), kept out of CI's run for its time limit and
-//! run whenever the README's results are re-measured.
+//! run whenever the README's results are re-measured. The five shapes' 20 m peaks of the same
+//! table (its grid-uncertainty columns) are cheap and run in `cargo test`.
 //!
 //! Bands: half a unit of the last digit the README quotes (0.0005 MN for three digits, 0.00005
 //! for four, 0.5 s for a whole second, 0.05 s for a tenth); the mean Newton count is quoted as a
@@ -200,6 +201,28 @@ fn table_1_diamond_matches_the_readme() {
 #[ignore = "full tier (a full-size run): cargo test --workspace -- --ignored"]
 fn table_1_rotated_square_matches_the_readme() {
     assert_table1_row("rotated square (141 m)", &run(&scene_file("rotated_square")));
+}
+
+/// The 20 m peak of every Table 1 row (the first number of its "20 / 5 m peak" cell), from
+/// fresh runs of the five scenes with `domain.cell_size = 20` (some 4 s of CPU each). The 5 m
+/// peaks beside them, five minutes of CPU a run, are re-measured with the README's command
+/// when the results are.
+#[test]
+fn table_1_coarse_grid_peaks_are_those_the_readme_quotes() {
+    let rows = [
+        ("square", "square"),
+        ("octagon", "octagon"),
+        ("circle (`scenes/base.toml`)", "base"),
+        ("diamond", "diamond"),
+        ("rotated square (141 m)", "rotated_square"),
+    ];
+    for (label, file) in rows {
+        let row = table_row(label);
+        let cell = row[5].split('/').next().unwrap_or_default().trim().to_string();
+        let scene = scene_file(file).with_override("domain.cell_size=20").unwrap();
+        let out = run(&scene);
+        assert_quoted(&format!("{label}: 20 m peak Fx"), out.summary.peak_fx_newtons / 1e6, &cell);
+    }
 }
 
 /// A row of the time-step table: steps, peak (MN), its time, means over 150-200 and 200-250 s.

@@ -182,9 +182,10 @@ impl Rheology {
 pub struct Time {
     /// Time step (s). Not in the paper; 1 s: 0.5 s moves the base case's peak by 0.08 %, while
     /// at 5 s every step converges but the peak comes 22 s early and the late force is 8-17 %
-    /// low (README, "Convergence"). The limit is the transport Courant number V dt / dx: at the
-    /// parametric study's corners (V 0.1-1 m/s, h 1-4 m, 10 m cells) dt = 0.1 dx / V keeps the
-    /// force within 1 % and 0.2 dx / V does not, so 1 s is the limit only at V = 1 m/s.
+    /// low (README, "Convergence"). The limit is the transport Courant number V dt / dx: on the
+    /// circle at 10 m cells (V 0.1, 0.2, 0.5 and 1 m/s at h = 1 m, and h = 4 m at 0.5 m/s)
+    /// dt = 0.1 dx / V keeps the force within 1 % and 0.2 dx / V does not, so 1 s is the limit
+    /// only at V = 1 m/s.
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.

@@ -72,7 +72,7 @@ fn loaded_force_converges_under_grid_refinement_or_is_a_known_failure() {
 
 /// With the viscoplastic regularisation (tau = 40 s) the loaded force converges on 40, 20, 10 m
 /// cells where the paper's law does not (the claim above): measured GCI_fine 4.2 % (peak) and
-/// 4.6 % (mean), monotone, observed order about 1 (release runs of the check's scenes).
+/// 4.7 % (mean), monotone, observed order about 1 (release runs of the check's scenes).
 #[test]
 fn loaded_force_converges_under_grid_refinement_with_the_viscoplastic_regularisation() {
     assert_pass(claim(results(), "grid_convergence.grid_viscoplastic.loaded_peak_fx"));

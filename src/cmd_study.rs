@@ -53,6 +53,14 @@ pub struct RunStudyArgs {
     /// or tiny (20 m, 4, 2 s, 40 s; for tests).
     #[arg(long, default_value = "study", value_parser = Resolution::parse)]
     pub resolution: Resolution,
+    /// Time step of each scene from the drift's Courant number C, dt = min(C dx / V, --max-dt),
+    /// in place of the resolution's dt (C = 0.1 keeps the force within 1 % of dt = 1 s; README,
+    /// "Parametric study").
+    #[arg(long, value_name = "C", allow_hyphen_values = true)]
+    pub courant: Option<f64>,
+    /// With --courant: the largest step (s).
+    #[arg(long, value_name = "S", default_value_t = 5.0, requires = "courant", allow_hyphen_values = true)]
+    pub max_dt: f64,
     /// Override a key in every scene (repeatable), e.g. --set time.duration=200.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -97,21 +105,28 @@ fn parse_shape(s: &str) -> Result<Shape, String> {
 }
 
 impl RunStudyArgs {
-    fn spec(&self) -> StudySpec {
+    fn spec(&self) -> Result<StudySpec, String> {
         let d = StudySpec::default();
-        StudySpec {
+        let resolution = match self.courant {
+            Some(c) => self.resolution.with_courant(c, self.max_dt)?,
+            None => self.resolution,
+        };
+        Ok(StudySpec {
             design: self.design,
             shapes: if self.shapes.is_empty() { d.shapes } else { self.shapes.clone() },
             axes: if self.axes.is_empty() { d.axes } else { self.axes.clone() },
-            resolution: self.resolution,
+            resolution,
             overrides: self.set.clone(),
-        }
+        })
     }
 
     /// The arguments that select the study (for the Slurm scripts).
     fn study_args(&self) -> Vec<String> {
         let mut a =
             vec!["--design".into(), self.design.name().into(), "--resolution".into(), self.resolution.name.into()];
+        if let Some(c) = self.courant {
+            a.extend(["--courant".into(), c.to_string(), "--max-dt".into(), self.max_dt.to_string()]);
+        }
         for s in &self.shapes {
             a.extend(["--shape".into(), s.name().into()]);
         }
@@ -133,14 +148,14 @@ pub fn main(args: StudyArgs) -> i32 {
 }
 
 fn run_main(a: &RunStudyArgs) -> i32 {
-    let spec = a.spec();
-    let plan = match plan::plan(&spec) {
+    let plan = match a.spec().and_then(|spec| Ok((plan::plan(&spec)?, spec))) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
     };
+    let (plan, spec) = plan;
     if let Some(dir) = &a.emit_slurm {
         return emit_slurm(a, &plan, dir);
     }

@@ -69,6 +69,24 @@ fn emit_slurm_writes_an_array_of_one_task_per_shard_and_a_dependent_merge() {
     assert!(std::fs::read_to_string(t.path().join("merge.sbatch")).unwrap().contains("study merge"));
 }
 
+/// `--courant` sets each scene's step from its drift (the plan file names the rule), a bad
+/// value is an error naming the flag, and the Slurm tasks get the same rule.
+#[test]
+fn a_courant_number_reaches_every_scene_and_the_slurm_tasks() {
+    let t = tempfile::tempdir().unwrap();
+    let o = study(&["--vary", "v", "--courant", "0.1", "--max-dt", "4", "--list"]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 7, "base, 3 h and 3 V");
+    study(&["--courant", "0.1", "--emit-slurm", path(t.path()), "--shards", "2"]);
+    let array = std::fs::read_to_string(t.path().join("study.sbatch")).unwrap();
+    assert!(array.contains("--courant 0.1 --max-dt 5"), "{array}");
+    let mut a = vec!["study"];
+    a.extend_from_slice(SWEEP);
+    a.extend_from_slice(&["--courant=-0.1", "--list"]);
+    let o = icepic(&a);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--courant -0.1"), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// A plan listed into a pipe whose reader has gone (`icepic study --list | head -1` once head
 /// has exited) ends by the pipe's signal, as other Unix tools do, not by a panic in the
 /// printing code. The read end is closed before the process starts, so its first write fails.

@@ -107,22 +107,44 @@ pub struct Resolution {
     pub name: &'static str,
     pub cell_size: f64,
     pub particles_per_cell: f64,
+    /// The time step (s), unless `courant` is set.
     pub dt: f64,
+    /// With `Some`, each scene's time step follows its drift ([`Courant`]) in place of `dt`.
+    pub courant: Option<Courant>,
     pub duration: f64,
 }
 
+/// A time step that follows the drift: dt = min(C dx / V, max_dt). The force needs a transport
+/// Courant number V dt / dx, not a time (README, "Convergence"). Over the one-at-a-time design
+/// at the paper's resolution, C = 0.1 keeps every peak within 0.74 % of dt = 1 s from V = 0.2
+/// m/s up; at V = 0.1 m/s (a 10 s step, 30 steps in 300 s) a peak moves by up to 2.05 %, at 5 s
+/// by at most 0.57 % (README, "Parametric study"): hence the cap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Courant {
+    /// C, the drift's Courant number V dt / dx.
+    pub number: f64,
+    /// The largest step (s).
+    pub max_dt: f64,
+}
+
 impl Resolution {
-    /// The paper's resolution (10 m, 30 particles per cell, dt = 1 s, 300 s): ~4 min a scene.
-    pub const PAPER: Resolution =
-        Resolution { name: "paper", cell_size: 10.0, particles_per_cell: 30.0, dt: 1.0, duration: 300.0 };
+    /// The paper's resolution (10 m, 30 particles per cell, dt = 1 s, 300 s): about 30 s of CPU a scene.
+    pub const PAPER: Resolution = Resolution {
+        name: "paper",
+        cell_size: 10.0,
+        particles_per_cell: 30.0,
+        dt: 1.0,
+        courant: None,
+        duration: 300.0,
+    };
     /// The default study resolution, chosen so that the 45 scenes of the default design finish
     /// in under 30 minutes on 2 cores (README "Parametric study" gives its effect on the base
     /// case peak).
     pub const STUDY: Resolution =
-        Resolution { name: "study", cell_size: 20.0, particles_per_cell: 8.0, dt: 2.0, duration: 300.0 };
+        Resolution { name: "study", cell_size: 20.0, particles_per_cell: 8.0, dt: 2.0, courant: None, duration: 300.0 };
     /// Seconds a scene, for tests and the cluster smoke test; not for conclusions.
     pub const TINY: Resolution =
-        Resolution { name: "tiny", cell_size: 20.0, particles_per_cell: 4.0, dt: 2.0, duration: 40.0 };
+        Resolution { name: "tiny", cell_size: 20.0, particles_per_cell: 4.0, dt: 2.0, courant: None, duration: 40.0 };
 
     pub fn parse(s: &str) -> Result<Resolution, String> {
         match s {
@@ -133,10 +155,33 @@ impl Resolution {
         }
     }
 
+    /// This resolution with the time step of each scene set by its drift ([`Courant`]).
+    pub fn with_courant(self, number: f64, max_dt: f64) -> Result<Resolution, String> {
+        if !(number > 0.0 && number.is_finite()) {
+            return Err(format!("--courant {number}: the Courant number must be positive and finite"));
+        }
+        if !(max_dt > 0.0 && max_dt.is_finite()) {
+            return Err(format!("--max-dt {max_dt}: the largest step must be positive and finite (s)"));
+        }
+        Ok(Resolution { courant: Some(Courant { number, max_dt }), ..self })
+    }
+
+    /// The time step of a scene drifting at `speed` (m/s).
+    pub fn dt_for(&self, speed: f64) -> f64 {
+        match self.courant {
+            Some(c) => (c.number * self.cell_size / speed).min(c.max_dt),
+            None => self.dt,
+        }
+    }
+
     pub fn describe(&self) -> String {
+        let dt = match self.courant {
+            Some(c) => format!("dt = min({} x {} m / V, {} s)", c.number, self.cell_size, c.max_dt),
+            None => format!("dt = {} s", self.dt),
+        };
         format!(
-            "{}: {} m cells, {} particles per cell, dt = {} s, {} s simulated",
-            self.name, self.cell_size, self.particles_per_cell, self.dt, self.duration
+            "{}: {} m cells, {} particles per cell, {dt}, {} s simulated",
+            self.name, self.cell_size, self.particles_per_cell, self.duration
         )
     }
 }
@@ -247,7 +292,7 @@ pub fn scene_for(point: &Point, resolution: &Resolution, overrides: &[String]) -
     s.drift.speed = point.v;
     s.domain.cell_size = resolution.cell_size;
     s.ice.particles_per_cell = resolution.particles_per_cell;
-    s.time.dt = resolution.dt;
+    s.time.dt = resolution.dt_for(point.v);
     s.time.duration = resolution.duration;
     s.with_overrides(overrides).map_err(|e| e.to_string())
 }
@@ -350,5 +395,33 @@ mod tests {
         keys.dedup();
         assert_eq!(keys.len(), plan.len());
         assert_eq!(scene_key(&plan[0].scene), plan[0].key);
+    }
+
+    #[test]
+    fn a_courant_number_gives_each_scene_the_step_of_its_drift() {
+        let resolution = Resolution::PAPER.with_courant(0.1, 5.0).unwrap();
+        let scaled = plan_with(resolution);
+        assert_eq!(scaled.len(), 4);
+        // dt = C dx / V on 10 m cells, but at most 5 s (0.1 m/s: 10 s uncapped).
+        for p in &scaled {
+            let (_, expected) = [(0.1, 5.0), (0.2, 5.0), (0.5, 2.0), (1.0, 1.0)]
+                .into_iter()
+                .find(|&(v, _)| v == p.point.v)
+                .expect("one of the paper's speeds");
+            approx::assert_relative_eq!(p.scene.time.dt, expected, max_relative = 1e-15);
+        }
+        let fixed = plan_with(Resolution::PAPER);
+        assert!(fixed.iter().all(|p| p.scene.time.dt == 1.0));
+        assert!(Resolution::PAPER.describe().contains("dt = 1 s"));
+        assert!(resolution.describe().contains("dt = min(0.1 x 10 m / V, 5 s)"));
+        for bad in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(Resolution::PAPER.with_courant(bad, 5.0).is_err(), "{bad}");
+            assert!(Resolution::PAPER.with_courant(0.1, bad).is_err(), "{bad}");
+        }
+    }
+
+    fn plan_with(resolution: Resolution) -> Vec<PlannedScene> {
+        plan(&StudySpec { shapes: vec![Shape::Circle], axes: vec![Axis::V], resolution, ..StudySpec::default() })
+            .unwrap()
     }
 }

@@ -61,9 +61,14 @@ pub const KULLUK_RESOLUTION: Resolution = Resolution { name: "kulluk", ..Resolut
 pub fn resolution(level: Level) -> Resolution {
     match level {
         Level::Test => Resolution { dt: 1.0, ..Resolution::TINY },
-        Level::Quick => {
-            Resolution { name: "quick", cell_size: 20.0, particles_per_cell: 4.0, dt: 1.0, duration: 100.0 }
-        }
+        Level::Quick => Resolution {
+            name: "quick",
+            cell_size: 20.0,
+            particles_per_cell: 4.0,
+            dt: 1.0,
+            courant: None,
+            duration: 100.0,
+        },
         Level::Standard | Level::Full => KULLUK_RESOLUTION,
     }
 }
@@ -78,7 +83,7 @@ pub fn scene(h: f64, v: f64, a: f64, res: &Resolution) -> Scene {
     s.rheology.friction_angle_deg = FRICTION_ANGLE;
     s.domain.cell_size = res.cell_size;
     s.ice.particles_per_cell = res.particles_per_cell;
-    s.time.dt = res.dt;
+    s.time.dt = res.dt_for(v);
     s.time.duration = res.duration;
     if let Err(e) = s.validate() {
         panic!("Kulluk scene: {e}");

@@ -69,15 +69,33 @@ fn emit_slurm_writes_an_array_of_one_task_per_shard_and_a_dependent_merge() {
     assert!(std::fs::read_to_string(t.path().join("merge.sbatch")).unwrap().contains("study merge"));
 }
 
-/// `--courant` sets each scene's step from its drift (the plan file names the rule), a bad
-/// value is an error naming the flag, and the Slurm tasks get the same rule.
+/// `--courant` sets each scene's step from its drift (the plan file names the rule and every
+/// result's scene has its step), a bad value is an error naming the flag, and the Slurm tasks
+/// get the same rule.
 #[test]
 fn a_courant_number_reaches_every_scene_and_the_slurm_tasks() {
     let t = tempfile::tempdir().unwrap();
-    let o = study(&["--vary", "v", "--courant", "0.1", "--max-dt", "4", "--list"]);
-    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 7, "base, 3 h and 3 V");
-    study(&["--courant", "0.1", "--emit-slurm", path(t.path()), "--shards", "2"]);
-    let array = std::fs::read_to_string(t.path().join("study.sbatch")).unwrap();
+    let out = t.path().join("run");
+    study(&["--vary", "v", "--courant", "0.1", "--max-dt", "4", "--out", path(&out)]);
+    let plan = std::fs::read_to_string(out.join("plan.json")).unwrap();
+    assert!(plan.contains("dt = min(0.1 x 20 m / V, 4 s)"), "{plan}");
+    let mut results = 0;
+    for entry in std::fs::read_dir(&out).unwrap() {
+        let file = entry.unwrap().path();
+        if !file.file_name().unwrap().to_string_lossy().starts_with("scene-") {
+            continue;
+        }
+        let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let scene = icepic_solver::Scene::from_toml(r["scene"].as_str().unwrap()).unwrap();
+        let v = r["point"]["v"].as_f64().unwrap();
+        // 0.1 x 20 m / V on the tiny resolution's cells: 2 s at 1 m/s, 4 s (the cap) below.
+        let expected = if v == 1.0 { 2.0 } else { 4.0 };
+        approx::assert_relative_eq!(scene.time.dt, expected, max_relative = 1e-15);
+        results += 1;
+    }
+    assert_eq!(results, 7, "base, 3 h and 3 V");
+    study(&["--courant", "0.1", "--emit-slurm", path(&t.path().join("slurm")), "--shards", "2"]);
+    let array = std::fs::read_to_string(t.path().join("slurm/study.sbatch")).unwrap();
     assert!(array.contains("--courant 0.1 --max-dt 5"), "{array}");
     let mut a = vec!["study"];
     a.extend_from_slice(SWEEP);

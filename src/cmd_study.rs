@@ -148,14 +148,13 @@ pub fn main(args: StudyArgs) -> i32 {
 }
 
 fn run_main(a: &RunStudyArgs) -> i32 {
-    let plan = match a.spec().and_then(|spec| Ok((plan::plan(&spec)?, spec))) {
+    let (plan, spec) = match a.spec().and_then(|spec| plan::plan(&spec).map(|p| (p, spec))) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: {e}");
             return 2;
         }
     };
-    let (plan, spec) = plan;
     if let Some(dir) = &a.emit_slurm {
         return emit_slurm(a, &plan, dir);
     }

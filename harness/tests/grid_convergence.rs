@@ -4,7 +4,7 @@
 //! passes or is a known failure that must still fail (`check::known_failures`: when it starts
 //! to pass, remove its entry). The GCI formulas are unit-tested against Celik et al.'s worked
 //! example in harness/src/check/gci.rs (`gci_matches_celik_worked_example`). The standard level
-//! (20, 10, 5 m, dt study on 10 m, particles on 5 m) runs with `icepic verify` (46 s of CPU in
+//! (20, 10, 5 m, dt study and particles on 5 m) runs with `icepic verify` (87 s of CPU in
 //! release).
 
 mod common;

@@ -19,14 +19,20 @@
 //!
 //! Studies (everything physical fixed in each):
 //! - grid: cells 40, 20, 10 m at `Test`/`Quick` (what `cargo test` affords), 20, 10, 5 m at
-//!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid (the CFL number
-//!   V dt/dx stays <= 0.2, so dt is not refined with dx: the grid study isolates the spatial
-//!   error and the dt study measures the temporal one); 30 particles per cell at concentration 1
+//!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid, not refined
+//!   with dx: the time-step study below measures the temporal error on the finest standard grid,
+//!   where it is largest (the error of a fixed step grows under refinement: on this channel
+//!   halving dt from 1 s moves the loaded peak by 0.04 % on 10 m and 0.4 % on 5 m cells, on 2.5 m
+//!   by 0.2 %; on the base case by 0.1 % on 10 m and 0.9 % on 5 m, README "Convergence"); 30
+//!   particles per cell at concentration 1
 //!   on every grid (the paper's "approximately 30", section 3), enough that the particles' error
 //!   stays small on every grid: at 8 per cell, the earlier choice, the mean force over the
 //!   loaded phase is 5, 8, 12 % below its 30-per-cell value on 20, 10, 5 m cells, an error that
 //!   grows under refinement and was read as part of the grid's;
-//! - time step: dt = 1, 0.5, 0.25 s (halved twice) on the 20 m grid (10 m at `Standard`/`Full`);
+//! - time step: dt = 1, 0.5, 0.25 s (halved twice) on 20 m cells at `Test`/`Quick` and on 5 m
+//!   at `Standard`/`Full` ([`dt_study_cell`]; on 10 m the three loaded peaks agreed within
+//!   0.07 % but their differences did not shrink, R = 1.07, which the procedure calls divergent;
+//!   on 5 m they converge, 0.2289, 0.2287, 0.2278 MN);
 //! - particles per cell: 60, 30, 13 on the finest grid of the level's grid study (10 m at
 //!   `Test`/`Quick`, 5 m at `Standard`, 2.5 m at `Full`), with h = ppc^(-1/2) (the particle
 //!   spacing in cell sizes); 13 and 30 are not squares (at A = 0.8, 10.4 and 24 a cell), so the
@@ -119,12 +125,18 @@ pub fn viscoplastic_grid_study(level: Level) -> Study {
     cell_study("grid_viscoplastic", &base, level)
 }
 
+/// The time-step study's cells (m): 20 m at `Test`/`Quick`, 5 m at `Standard` and `Full`, the
+/// finest grid of the standard study, because the time error at a fixed step grows under
+/// refinement (module docs).
+pub fn dt_study_cell(level: Level) -> f64 {
+    match level {
+        Level::Test | Level::Quick => 20.0,
+        Level::Standard | Level::Full => 5.0,
+    }
+}
+
 pub fn dt_study(level: Level) -> Study {
-    let base = scene(level);
-    let base = match level {
-        Level::Standard | Level::Full => runner::set(&base, "domain.cell_size=10"),
-        _ => base,
-    };
+    let base = runner::set(&scene(level), &format!("domain.cell_size={}", dt_study_cell(level)));
     let dts = [0.25, 0.5, 1.0];
     let runs = dts.iter().map(|dt| runner::run(&runner::set(&base, &format!("time.dt={dt}")))).collect();
     Study { name: "time_step", step_name: "dt_s", h: dts.to_vec(), runs }

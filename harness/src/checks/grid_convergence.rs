@@ -24,8 +24,8 @@
 //!   where it is largest (the error of a fixed step grows under refinement: on this channel
 //!   halving dt from 1 s moves the loaded peak by 0.04 % on 10 m and 0.4 % on 5 m cells, on 2.5 m
 //!   by 0.2 %; on the base case by 0.1 % on 10 m and 0.9 % on 5 m, README "Convergence"); 30
-//!   particles per cell at concentration 1
-//!   on every grid (the paper's "approximately 30", section 3), enough that the particles' error
+//!   particles per cell at concentration 1 on every grid (the paper's "approximately 30",
+//!   section 3), enough that the particles' error
 //!   stays small on every grid: at 8 per cell, the earlier choice, the mean force over the
 //!   loaded phase is 5, 8, 12 % below its 30-per-cell value on 20, 10, 5 m cells, an error that
 //!   grows under refinement and was read as part of the grid's;
@@ -230,4 +230,21 @@ fn add_metrics(r: CheckResult, prefix: &str, g: &Gci) -> CheckResult {
         .metric(&format!("{prefix}gci_fine"), g.gci_fine)
         .metric(&format!("{prefix}asymptotic_ratio"), g.asymptotic_ratio)
         .metric(&format!("{prefix}convergence_ratio"), g.ratio)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The standard level's time-step study runs on that level's finest grid (where a fixed
+    /// step's error is largest), the full level's on the same 5 m, and the test and quick
+    /// levels on the channel's own 20 m.
+    #[test]
+    fn the_time_step_study_runs_on_the_finest_standard_grid() {
+        assert_eq!(dt_study_cell(Level::Standard), cells(Level::Standard)[0]);
+        assert_eq!(dt_study_cell(Level::Full), cells(Level::Standard)[0]);
+        for level in [Level::Test, Level::Quick] {
+            assert_eq!(dt_study_cell(level), scene(level).domain.cell_size);
+        }
+    }
 }

@@ -22,7 +22,7 @@
 //!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid, not refined
 //!   with dx: the time-step study below measures the temporal error on the finest standard grid,
 //!   where it is largest (the error of a fixed step grows under refinement: on this channel
-//!   halving dt from 1 s moves the loaded peak by 0.04 % on 10 m and 0.4 % on 5 m cells, on 2.5 m
+//!   halving dt from 1 s moves the loaded peak by 0.03 % on 10 m and 0.4 % on 5 m cells, on 2.5 m
 //!   by 0.2 %; on the base case by 0.1 % on 10 m and 0.9 % on 5 m, README "Convergence"); 30
 //!   particles per cell at concentration 1 on every grid (the paper's "approximately 30",
 //!   section 3), enough that the particles' error

@@ -32,6 +32,8 @@ pub struct MohrCoulomb {
     pub tension_cutoff: bool,
     /// Viscoplastic relaxation time tau (s); 0 for the paper's law.
     pub relaxation_time: f64,
+    /// Floe length l (m) of the nonlocal law; 0 for the paper's local law.
+    pub floe_length: f64,
 }
 
 impl MohrCoulomb {
@@ -42,6 +44,7 @@ impl MohrCoulomb {
             delta_floor: r.e0.max(delta_min),
             tension_cutoff: r.tension_cutoff,
             relaxation_time: r.relaxation_time,
+            floe_length: r.floe_length,
         }
     }
 

@@ -156,6 +156,12 @@ pub struct Rheology {
     /// grows with the strain rate, p (sin(phi) + tau Delta) (see [`crate::rheology`]). 0, the
     /// default, is the paper's rate-independent law.
     pub relaxation_time: f64,
+    /// Floe length l (m) of the nonlocal law ([`crate::momentum::floe_length`]): the strain
+    /// rate that sets eta is smoothed over about l, so a shear band has a width set by l, not
+    /// by the cell. Of the order of the floe size d (l ~ d, from the nonlocal granular
+    /// fluidity's creep length; see the module). 0, the default, is the paper's local law,
+    /// bit for bit. Needs `solver.nonlinear = "newton"`.
+    pub floe_length: f64,
 }
 
 impl Default for Rheology {
@@ -167,6 +173,7 @@ impl Default for Rheology {
             e0: 1e-20,
             tension_cutoff: true,
             relaxation_time: 0.0,
+            floe_length: 0.0,
         }
     }
 }
@@ -422,6 +429,14 @@ impl Scene {
         non_negative("rheology.k", h.k)?;
         positive("rheology.e0", h.e0)?;
         non_negative("rheology.relaxation_time", h.relaxation_time)?;
+        non_negative("rheology.floe_length", h.floe_length)?;
+        if h.floe_length > 0.0 && self.solver.nonlinear != crate::settings::NonlinearMethod::Newton {
+            return Err(SceneError::range(
+                "rheology.floe_length",
+                h.floe_length,
+                "0 with solver.nonlinear = \"zhang_hibler\" (the floe-length law is solved by Newton's method only)",
+            ));
+        }
 
         let t = &self.time;
         positive("time.dt", t.dt)?;

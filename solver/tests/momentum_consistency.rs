@@ -90,10 +90,7 @@ fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
     assert!(compressed > 0, "no compressed cell with shock viscosity");
     let slope: f64 = (0..g.nodes()).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
     let t = 1e-6;
-    let f = sim.rheology.delta_floor;
-    let s = sim.rheology.sin_phi;
-    let central =
-        (potential_change(&m, &u, &v, &d, t, &b, f, s) - potential_change(&m, &u, &v, &d, -t, &b, f, s)) / (2.0 * t);
+    let central = (potential_change(&m, &u, &v, &d, t, &b) - potential_change(&m, &u, &v, &d, -t, &b)) / (2.0 * t);
     // Central differences are O(t^2) accurate where the potential is smooth; cells crossing
     // the floor (a kink in the second derivative) add O(t). 1e-5 relative covers both.
     assert!((central - slope).abs() <= 1e-5 * slope.abs(), "finite difference {central:e} vs residual . d {slope:e}");
@@ -387,10 +384,8 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     let dw: Vec<f64> = (0..2 * g.nodes()).map(|k| if water(k / 2) { d[k] } else { 0.0 }).collect();
     let dhd: f64 = (0..2 * g.nodes()).filter(|&r| !h.fixed[r]).map(|r| dw[r] * h.apply_row(r, &dw)).sum();
     let b = strain_operator(g.dx);
-    let (f, sp) = (sim.rheology.delta_floor, sim.rheology.sin_phi);
     let t = 1e-4;
-    let curvature =
-        (potential_change(&m, u, v, &dw, t, &b, f, sp) + potential_change(&m, u, v, &dw, -t, &b, f, sp)) / (t * t);
+    let curvature = (potential_change(&m, u, v, &dw, t, &b) + potential_change(&m, u, v, &dw, -t, &b)) / (t * t);
     assert!(dhd > 0.0 && (curvature - dhd).abs() <= 1e-4 * dhd, "curvature {curvature:e} against d H d {dhd:e}");
 }
 
@@ -441,8 +436,7 @@ fn the_line_search_takes_the_first_halved_newton_step_that_decreases_the_potenti
     let slope: f64 = (0..g.nodes()).map(|n| work.ru[n] * d[2 * n] + work.rv[n] * d[2 * n + 1]).sum();
     assert!(slope < 0.0, "not a descent direction: R.d = {slope:e}");
     let b = strain_operator(g.dx);
-    let (f, s) = (sim.rheology.delta_floor, sim.rheology.sin_phi);
-    let decrease = |t: f64| potential_change(&m, &u0, &v0, &d, t, &b, f, s) - ARMIJO * t * slope;
+    let decrease = |t: f64| potential_change(&m, &u0, &v0, &d, t, &b) - ARMIJO * t * slope;
     assert!(decrease(t) <= 0.0, "the accepted step {t} fails Armijo's test by {:e} J", decrease(t));
     assert!(decrease(2.0 * t) > 0.0, "the step {} passed Armijo's test but was halved", 2.0 * t);
 }

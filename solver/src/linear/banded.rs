@@ -356,14 +356,16 @@ fn coupled_columns(sys: &SymmetricSystem) -> Option<(usize, usize)> {
     Some((lo, hi))
 }
 
-/// Node n's d x d diagonal block solved alone into `x` (fixed components are 0).
+/// Node n's d x d diagonal block solved alone into `x` (fixed components are 0). A node that
+/// is not coupled has no cell with stress, so a third (g) dof there is fixed.
 pub(super) fn solve_node_block(sys: &SymmetricSystem, n: usize, x: &mut [f64]) {
     let fixed = |r: usize| sys.fixed[r];
-    if sys.dofs_per_node == 1 {
+    let d = sys.dofs_per_node;
+    if d == 1 {
         x[0] = if fixed(n) { 0.0 } else { sys.rhs[n] / sys.diagonal(n) };
         return;
     }
-    let (ru, rv) = (2 * n, 2 * n + 1);
+    let (ru, rv) = (d * n, d * n + 1);
     let (huu, hvv, huv) = (sys.diagonal(ru), sys.diagonal(rv), sys.get(rv, ru));
     let (bu, bv) = (sys.rhs[ru], sys.rhs[rv]);
     (x[0], x[1]) = match (fixed(ru), fixed(rv)) {
@@ -375,6 +377,10 @@ pub(super) fn solve_node_block(sys: &SymmetricSystem, n: usize, x: &mut [f64]) {
             ((hvv * bu - huv * bv) / det, (huu * bv - huv * bu) / det)
         }
     };
+    if d == 3 {
+        debug_assert!(fixed(d * n + 2), "a node without stress has no free g");
+        x[2] = 0.0;
+    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,11 @@
 //! - the Zhang-Hibler levels (App. B): one velocity component, one dof per node,
 //!   (diag(area (M/dt + D)) + K) x = b with K the Q1 viscous operator;
 //! - Newton: both components, two dofs per node (dof 2n = u, 2n + 1 = v of node n), the
-//!   tangent of the step's potential.
+//!   tangent of the step's potential;
+//! - Newton with the floe-length law ([`crate::momentum::floe_length`]): three dofs per node,
+//!   u, v and the smoothed rate g of the cell whose lower-left corner the node is (fixed where
+//!   that cell has no ice or does not exist); g couples to its cell's corners and to its four
+//!   face neighbours, all inside the node's 9-point neighbourhood.
 //!
 //! Fixed (Dirichlet, x = 0) dofs are the structure mask and, for v, the side walls. Every
 //! coupling lies in a node's 9-point neighbourhood (the Q1 stencil), which the storage uses.
@@ -24,7 +28,7 @@ use crate::settings::{LinearMethod, SolverSettings};
 #[derive(Debug, Clone)]
 pub struct SymmetricSystem {
     pub grid: Grid,
-    /// 1 (one velocity component) or 2 (u and v interleaved).
+    /// 1 (one velocity component), 2 (u and v interleaved) or 3 (u, v, g).
     pub dofs_per_node: usize,
     /// Row r, neighbour slot k, component c at (r * 9 + k) * dofs_per_node + c.
     entries: Vec<f64>,
@@ -95,7 +99,7 @@ pub fn solver_for(s: &SolverSettings) -> Box<dyn LinearSolver> {
 
 impl SymmetricSystem {
     pub fn new(grid: Grid, dofs_per_node: usize) -> SymmetricSystem {
-        assert!(dofs_per_node == 1 || dofs_per_node == 2, "one or two dofs per node");
+        assert!((1..=3).contains(&dofs_per_node), "one to three dofs per node");
         let n = grid.nodes() * dofs_per_node;
         SymmetricSystem {
             grid,
@@ -152,21 +156,22 @@ impl SymmetricSystem {
 
     /// Finite-element assembly of a cell: add `value` at (r, c) and, if they differ, (c, r),
     /// where r and c are the cell's local dofs (corner k % 4 of [`Grid::corners`], component
-    /// k / 4) of a two-dof system. The same entries as [`SymmetricSystem::add_symmetric`] on the
+    /// k / 4, 0 = u, 1 = v) of a system with two or three dofs a node. The same entries as [`SymmetricSystem::add_symmetric`] on the
     /// global dofs, without the index arithmetic (the corners' relative slots are fixed).
     #[inline]
     pub fn add_cell_pair(&mut self, corners: &[usize; 4], r: usize, c: usize, value: f64) {
-        debug_assert_eq!(self.dofs_per_node, 2);
+        let d = self.dofs_per_node;
+        debug_assert!(d >= 2);
         // Slot of corner b seen from corner a, corners ordered (0,0), (1,0), (0,1), (1,1).
         const DI: [i32; 4] = [0, 1, 0, 1];
         const DJ: [i32; 4] = [0, 0, 1, 1];
         let (a, b) = (r % 4, c % 4);
-        let (ra, cb) = (2 * corners[a] + r / 4, 2 * corners[b] + c / 4);
+        let (ra, cb) = (d * corners[a] + r / 4, d * corners[b] + c / 4);
         let forward = slot(DI[b] - DI[a], DJ[b] - DJ[a]);
-        self.entries[(ra * 9 + forward) * 2 + c / 4] += value;
+        self.entries[(ra * 9 + forward) * d + c / 4] += value;
         if ra != cb {
             let back = slot(DI[a] - DI[b], DJ[a] - DJ[b]);
-            self.entries[(cb * 9 + back) * 2 + r / 4] += value;
+            self.entries[(cb * 9 + back) * d + r / 4] += value;
         }
     }
 

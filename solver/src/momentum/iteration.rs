@@ -19,6 +19,13 @@ pub trait NonlinearIteration {
         work: &mut Work,
         report: &mut MomentumReport,
     ) -> Result<(), LinearError>;
+
+    /// The scaled residual the loop stops on (m/s) and its node, leaving eta(u, v) in `eta`,
+    /// the stress forces in `work.fu/fv` and the gradient in `work.ru/rv`: by default that of
+    /// Eq. 2.1 ([`Momentum::residual`]); a method with unknowns beside (u, v) adds theirs.
+    fn residual(&mut self, m: &Momentum, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
+        m.residual(u, v, eta, work)
+    }
 }
 
 /// Run `method` from (u, v) until the loop stops; leaves eta(u, v) in `eta`.
@@ -32,12 +39,12 @@ pub fn iterate(
 ) -> Result<MomentumReport, LinearError> {
     let s = m.settings;
     let mut report = MomentumReport::default();
-    let (mut res, mut node) = m.residual(u, v, eta, work);
+    let (mut res, mut node) = method.residual(m, u, v, eta, work);
     report.residual_history.push(res);
     while res >= s.pseudo_tolerance && report.pseudo_iterations < s.max_pseudo_iterations {
         method.next_iter(m, u, v, work, &mut report)?;
         report.pseudo_iterations += 1;
-        (res, node) = m.residual(u, v, eta, work);
+        (res, node) = method.residual(m, u, v, eta, work);
         report.residual_history.push(res);
         if !res.is_finite() || stalled(&report.residual_history) {
             break;

@@ -1,7 +1,9 @@
 //! The momentum solve of one step: Eq. 2.1 on the velocity nodes, backward Euler in time with
 //! the pressure fixed over the step, by one of two nonlinear methods:
 //! - [`newton`]: Newton's method on the step's convex potential ([`potential`]), the default;
-//! - [`zhang_hibler`]: the paper's pseudo-time loop of two linearised levels (App. B).
+//! - [`zhang_hibler`]: the paper's pseudo-time loop of two linearised levels (App. B);
+//! - [`floe_length`]: Newton's method for the law with a floe length (`rheology.floe_length`
+//!   > 0), on velocities and a smoothed rate per ice cell.
 //!
 //! Both run in the loop of [`iteration`], stop on the scaled residual of [`residual`] and
 //! report through [`report`]; their linear systems go through the seam of [`crate::linear`].
@@ -14,6 +16,7 @@
 //! the advection terms carry the mass so that the units agree.
 
 pub mod advection;
+pub mod floe_length;
 pub mod iteration;
 pub mod newton;
 pub mod nodes;
@@ -85,6 +88,10 @@ impl Momentum<'_> {
             NonlinearMethod::ZhangHibler => {
                 let mut method = zhang_hibler::ZhangHibler::new(self.grid.nodes());
                 (iteration::iterate(self, &mut method, u, v, eta, work), 1)
+            }
+            NonlinearMethod::Newton if self.rheology.floe_length > 0.0 => {
+                let mut method = floe_length::FloeNewton::new(self, u, v);
+                (iteration::iterate(self, &mut method, u, v, eta, work), floe_length::DOFS)
             }
             NonlinearMethod::Newton => {
                 let mut method = newton::Newton::new(self, u, v);

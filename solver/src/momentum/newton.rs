@@ -14,7 +14,7 @@ use super::iteration::NonlinearIteration;
 use super::potential::potential_change;
 use super::report::MomentumReport;
 use super::{Momentum, Work};
-use crate::linear::LinearError;
+use crate::linear::{LinearError, SymmetricSystem};
 use crate::shock_viscosity;
 use crate::strain::{norm4, strain_operator, Gradients};
 
@@ -57,8 +57,8 @@ const INSIDE_MARGIN: f64 = 1e-12;
 
 /// Newton's state over one step: the dual variable of every cell and the search direction.
 pub struct Newton {
-    /// Strain-rate operator B of a cell ([`strain_operator`]).
-    b: [[f64; 8]; 4],
+    /// Strain-rate and divergence operators of a cell.
+    ops: CellOperators,
     /// The dual variable w per cell, the normalised deviatoric stress (see [`tangent`]).
     dual: Vec<[f64; 4]>,
     /// The Newton direction, interleaved (u, v) per node.
@@ -78,7 +78,7 @@ impl Newton {
                 e.map(|x| x / norm)
             })
             .collect();
-        Newton { b: strain_operator(g.dx), dual, d: vec![0.0; 2 * g.nodes()] }
+        Newton { ops: CellOperators::new(g.dx), dual, d: vec![0.0; 2 * g.nodes()] }
     }
 }
 
@@ -94,37 +94,18 @@ impl NonlinearIteration for Newton {
         let g = m.grid;
         let nd = m.nodes;
         let nn = g.nodes();
-        let b = &self.b;
+        let b = &self.ops.b;
         let area = g.cell_area();
         let floor = m.rheology.delta_floor;
         let sin_phi = m.rheology.sin_phi;
-        let [wx, wy] = m.forcing.water;
-        let cr = m.forcing.water_drag;
         let fixed = |dof: usize| if dof % 2 == 0 { nd.fixed_u[dof / 2] } else { nd.fixed_v[dof / 2] };
         // The relaxation time's p tau |e|^2 / 2 adds p tau I to a cell's tangent, here in units of
         // p sin(phi).
         let rate_tangent = m.rheology.relaxation_time / sin_phi;
-        let bdiv = shock_viscosity::divergence_operator(g.dx);
 
         let mut h = work.take_system(2);
         h.clear();
-        // Tangent: node terms (inertia and the Hessian of the cubic drag potential).
-        for n in 0..nn {
-            let (a, mass) = (nd.area[n], nd.mass[n]);
-            let (ex, ey) = (u[n] - wx, v[n] - wy);
-            let speed = ex.hypot(ey);
-            let (mut huu, mut hvv, mut huv) = (a * mass / m.dt, a * mass / m.dt, 0.0);
-            if speed > 0.0 {
-                huu += a * cr * (speed + ex * ex / speed);
-                hvv += a * cr * (speed + ey * ey / speed);
-                huv += a * cr * ex * ey / speed;
-            }
-            h.add(2 * n, 2 * n, huu);
-            h.add(2 * n + 1, 2 * n + 1, hvv);
-            if !nd.fixed_u[n] && !nd.fixed_v[n] {
-                h.add_symmetric(2 * n + 1, 2 * n, huv);
-            }
-        }
+        add_node_terms(m, u, v, &mut h);
         // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T.
         for i in 0..g.nx {
             for j in 0..g.ny {
@@ -145,23 +126,7 @@ impl NonlinearIteration for Newton {
                 for (r, row) in t.iter_mut().enumerate() {
                     row[r] += rate_tangent;
                 }
-                let mut tb = [[0.0; 8]; 4];
-                for r in 0..4 {
-                    for k in 0..8 {
-                        tb[r][k] = (0..4).map(|q| t[r][q] * b[q][k]).sum();
-                    }
-                }
-                let scale = area * p * sin_phi;
-                let free: [bool; 8] = std::array::from_fn(|k| !fixed(dofs[k]));
-                for &(a, bb) in &LOWER_PAIRS {
-                    if !(free[a] && free[bb]) {
-                        continue;
-                    }
-                    let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
-                    if val != 0.0 {
-                        h.add_cell_pair(&corners, a, bb, val);
-                    }
-                }
+                add_cell_block(&mut h, &corners, &self.ops, &t, area * p * sin_phi, zq, |k| !fixed(dofs[k]));
             }
         }
         for n in 0..nn {
@@ -184,7 +149,7 @@ impl NonlinearIteration for Newton {
         let mut accepted = false;
         if slope < 0.0 {
             for halvings in 0..=MAX_HALVINGS {
-                if potential_change(m, u, v, d, step, b, floor, sin_phi) <= ARMIJO * step * slope {
+                if potential_change(m, u, v, d, step, b) <= ARMIJO * step * slope {
                     accepted = true;
                     report.line_search_halvings += halvings;
                     break;
@@ -207,6 +172,74 @@ impl NonlinearIteration for Newton {
             v[n] += step * d[2 * n + 1];
         }
         Ok(())
+    }
+}
+
+/// The node terms of the tangent of a system with `h.dofs_per_node` (2 or 3) dofs a node, u
+/// and v first: inertia and the Hessian of the cubic drag potential.
+pub(super) fn add_node_terms(m: &Momentum, u: &[f64], v: &[f64], h: &mut SymmetricSystem) {
+    let nd = m.nodes;
+    let dpn = h.dofs_per_node;
+    let [wx, wy] = m.forcing.water;
+    let cr = m.forcing.water_drag;
+    for n in 0..m.grid.nodes() {
+        let (a, mass) = (nd.area[n], nd.mass[n]);
+        let (ex, ey) = (u[n] - wx, v[n] - wy);
+        let speed = ex.hypot(ey);
+        let (mut huu, mut hvv, mut huv) = (a * mass / m.dt, a * mass / m.dt, 0.0);
+        if speed > 0.0 {
+            huu += a * cr * (speed + ex * ex / speed);
+            hvv += a * cr * (speed + ey * ey / speed);
+            huv += a * cr * ex * ey / speed;
+        }
+        h.add(dpn * n, dpn * n, huu);
+        h.add(dpn * n + 1, dpn * n + 1, hvv);
+        if !nd.fixed_u[n] && !nd.fixed_v[n] {
+            h.add_symmetric(dpn * n + 1, dpn * n, huv);
+        }
+    }
+}
+
+/// A cell's operators on its 8 local velocity dofs: the strain rates B
+/// ([`strain_operator`]) and the divergence ([`shock_viscosity::divergence_operator`]).
+pub(super) struct CellOperators {
+    pub b: [[f64; 8]; 4],
+    pub bdiv: [f64; 8],
+}
+
+impl CellOperators {
+    pub fn new(dx: f64) -> CellOperators {
+        CellOperators { b: strain_operator(dx), bdiv: shock_viscosity::divergence_operator(dx) }
+    }
+}
+
+/// A cell's velocity block of the tangent, `scale` B^T T B + zq B_div^T B_div (zq the area
+/// times the shock viscosity where it acts, else 0), over the pairs of free local dofs.
+pub(super) fn add_cell_block(
+    h: &mut SymmetricSystem,
+    corners: &[usize; 4],
+    ops: &CellOperators,
+    t: &[[f64; 4]; 4],
+    scale: f64,
+    zq: f64,
+    free: impl Fn(usize) -> bool,
+) {
+    let (b, bdiv) = (&ops.b, &ops.bdiv);
+    let mut tb = [[0.0; 8]; 4];
+    for r in 0..4 {
+        for k in 0..8 {
+            tb[r][k] = (0..4).map(|q| t[r][q] * b[q][k]).sum();
+        }
+    }
+    let free: [bool; 8] = std::array::from_fn(free);
+    for &(a, bb) in &LOWER_PAIRS {
+        if !(free[a] && free[bb]) {
+            continue;
+        }
+        let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
+        if val != 0.0 {
+            h.add_cell_pair(corners, a, bb, val);
+        }
     }
 }
 

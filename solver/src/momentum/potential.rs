@@ -22,29 +22,16 @@ pub fn psi(delta: f64, floor: f64) -> f64 {
     }
 }
 
-/// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small
-/// change is not lost to the round-off of the large totals. `b` is
-/// [`crate::strain::strain_operator`] of the grid.
-#[allow(clippy::too_many_arguments)]
-pub fn potential_change(
-    m: &Momentum,
-    u: &[f64],
-    v: &[f64],
-    d: &[f64],
-    t: f64,
-    b: &[[f64; 8]; 4],
-    floor: f64,
-    sin_phi: f64,
-) -> f64 {
-    let g = m.grid;
-    let tau = m.rheology.relaxation_time;
+/// The node terms of Phi (inertia, advection, water and air drag) at u + t d less at u, for
+/// d with `dpn` dofs a node (u and v first).
+pub fn node_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], dpn: usize, t: f64) -> f64 {
     let nd = m.nodes;
     let [wx, wy] = m.forcing.water;
     let [ax, ay] = m.forcing.air_stress.unwrap_or([0.0; 2]);
     let cr = m.forcing.water_drag;
     let mut total = 0.0;
-    for n in 0..g.nodes() {
-        let (du, dv) = (t * d[2 * n], t * d[2 * n + 1]);
+    for n in 0..m.grid.nodes() {
+        let (du, dv) = (t * d[dpn * n], t * d[dpn * n + 1]);
         if du == 0.0 && dv == 0.0 {
             continue;
         }
@@ -56,7 +43,16 @@ pub fn potential_change(
         let drag = cr / 3.0 * (s1 - s0) * (s1 * s1 + s1 * s0 + s0 * s0);
         total += a * (inertia + nd.adv_u[n] * du + nd.adv_v[n] * dv + drag - ax * du - ay * dv);
     }
-    let area = g.cell_area();
+    total
+}
+
+/// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small
+/// change is not lost to the round-off of the large totals. `b` is
+/// [`crate::strain::strain_operator`] of the grid.
+pub fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4]) -> f64 {
+    let g = m.grid;
+    let (floor, sin_phi) = (m.rheology.delta_floor, m.rheology.sin_phi);
+    let mut total = node_change(m, u, v, d, 2, t);
     for i in 0..g.nx {
         for j in 0..g.ny {
             let c = g.cell(i, j);
@@ -67,28 +63,63 @@ pub fn potential_change(
             let corners = g.corners(i, j);
             let grad = Gradients::of_cell(g, i, j, u, v);
             let e = grad.vector();
-            let mut ed = [0.0; 4];
-            let mut div = 0.0;
-            for k in 0..8 {
-                let dk = t * d[2 * corners[k % 4] + k / 4];
-                if dk == 0.0 {
-                    continue;
-                }
-                for r in 0..4 {
-                    ed[r] += b[r][k] * dk;
-                }
-                div += dk * if k < 4 { AX[k] } else { AY[k - 4] } * 0.5 / g.dx;
-            }
-            let e1 = [e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]];
+            let (e1, div) = trial_strain(&e, b, &corners, d, 2, t, g.dx);
             let (n1, n0) = (norm4(&e1), norm4(&e));
-            let rate = if tau > 0.0 { 0.5 * tau * (n1 - n0) * (n1 + n0) } else { 0.0 };
-            total += area * (p * sin_phi * (psi(n1, floor) - psi(n0, floor)) + p * rate - p * div);
-            let zq = m.shock_viscosity[c];
-            if zq > 0.0 {
-                let d0 = crate::shock_viscosity::divergence(&grad);
-                total += area * 0.5 * zq * ((d0 + div).min(0.0).powi(2) - d0.min(0.0).powi(2));
-            }
+            let plastic = p * sin_phi * (psi(n1, floor) - psi(n0, floor));
+            add_cell_change(m, c, &grad, [n0, n1], div, plastic, &mut total);
         }
     }
     total
+}
+
+/// The strain rates e + t B d of a cell whose rates at u are `e`, and the divergence of t d, for
+/// d with `dpn` dofs a node (u and v first).
+pub fn trial_strain(
+    e: &[f64; 4],
+    b: &[[f64; 8]; 4],
+    corners: &[usize; 4],
+    d: &[f64],
+    dpn: usize,
+    t: f64,
+    dx: f64,
+) -> ([f64; 4], f64) {
+    let mut ed = [0.0; 4];
+    let mut div = 0.0;
+    for k in 0..8 {
+        let dk = t * d[dpn * corners[k % 4] + k / 4];
+        if dk == 0.0 {
+            continue;
+        }
+        for r in 0..4 {
+            ed[r] += b[r][k] * dk;
+        }
+        div += dk * if k < 4 { AX[k] } else { AY[k - 4] } * 0.5 / dx;
+    }
+    ([e[0] + ed[0], e[1] + ed[1], e[2] + ed[2], e[3] + ed[3]], div)
+}
+
+/// The change of cell c's terms of Phi: `plastic` (the change of its rate-independent part),
+/// the relaxation time's, the pressure's and the shock viscosity's, for |e| going from
+/// `norms[0]` to `norms[1]` and the divergence changing by `div`; `grad` the rates at u. Added
+/// to `total` in two sums (the shock term apart), as the potential's terms are summed.
+pub fn add_cell_change(
+    m: &Momentum,
+    c: usize,
+    grad: &Gradients,
+    norms: [f64; 2],
+    div: f64,
+    plastic: f64,
+    total: &mut f64,
+) {
+    let area = m.grid.cell_area();
+    let p = m.pressure[c];
+    let tau = m.rheology.relaxation_time;
+    let [n0, n1] = norms;
+    let rate = if tau > 0.0 { 0.5 * tau * (n1 - n0) * (n1 + n0) } else { 0.0 };
+    *total += area * (plastic + p * rate - p * div);
+    let zq = m.shock_viscosity[c];
+    if zq > 0.0 {
+        let d0 = crate::shock_viscosity::divergence(grad);
+        *total += area * 0.5 * zq * ((d0 + div).min(0.0).powi(2) - d0.min(0.0).powi(2));
+    }
 }

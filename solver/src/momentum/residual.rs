@@ -25,8 +25,14 @@ impl Momentum<'_> {
     /// cannot converge and says so. Leaves eta(u, v) in `eta`, the stress forces in `work.fu/fv`
     /// and the residual (N, the gradient of the step's potential) in `work.ru/rv`.
     pub fn residual(&self, u: &[f64], v: &[f64], eta: &mut [f64], work: &mut Work) -> (f64, usize) {
+        viscosities(self.grid, self.rheology, self.pressure, u, v, eta);
+        self.residual_for_eta(u, v, eta, work)
+    }
+
+    /// The residual of [`Momentum::residual`] with the viscosities given (the floe-length law
+    /// sets them from its own unknowns, [`super::floe_length`]).
+    pub fn residual_for_eta(&self, u: &[f64], v: &[f64], eta: &[f64], work: &mut Work) -> (f64, usize) {
         let g = self.grid;
-        viscosities(g, self.rheology, self.pressure, u, v, eta);
         nodal_forces(g, self.pressure, eta, u, v, &mut work.fu, &mut work.fv);
         crate::shock_viscosity::add_forces(g, self.shock_viscosity, u, v, &mut work.fu, &mut work.fv);
         let nd = self.nodes;

@@ -57,6 +57,9 @@ pub struct State {
     /// The pressure of the last step (N/m per cell; empty before the first), against which the
     /// next step measures its splitting error ([`crate::pressure::relative_change`]).
     pub pressure: Vec<f64>,
+    /// The floe-length law's smoothed rate g per cell (1/s) of the last step, the next solve's
+    /// start ([`crate::momentum::floe_length`]); empty for the paper's law and before the first.
+    pub rates: Vec<f64>,
 }
 
 /// Wall-clock seconds per stage of one step.
@@ -162,6 +165,7 @@ impl Simulation {
             v: vec![0.0; n],
             outflow_volume: 0.0,
             pressure: Vec::new(),
+            rates: Vec::new(),
         };
         let sim = Simulation {
             rheology: MohrCoulomb::new(&scene.rheology, scene.solver.delta_min),
@@ -262,6 +266,7 @@ impl Simulation {
             u_old: &u_old,
             v_old: &v_old,
         };
+        self.work.rates.clone_from(&state.rates);
         let report =
             momentum.solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work).map_err(|e| match e {
                 MomentumError::NotPositiveDefinite { node } => {
@@ -269,6 +274,7 @@ impl Simulation {
                     RunError::NotPositiveDefinite { step, time: t, location: format!("node ({i}, {j})"), dt }
                 }
             })?;
+        state.rates.clone_from(&self.work.rates);
         if let Some(k) = (0..g.nodes()).find(|&k| !(state.u[k].is_finite() && state.v[k].is_finite())) {
             let (i, j) = g.node_ij(k);
             return Err(nonfinite("momentum", "velocity", format!("node ({i}, {j})")));

@@ -143,14 +143,17 @@ pub struct FloeNewton {
 }
 
 impl FloeNewton {
-    /// Start from (u, v) with g = max(Delta, f) in each ice cell, the local law's value.
-    pub fn new(m: &Momentum, u: &[f64], v: &[f64]) -> FloeNewton {
+    /// Start from `start` (the last step's g, one per cell) where it has a value above the
+    /// floor, else from g = max(Delta(u, v), f), the local law's value.
+    pub fn new(m: &Momentum, u: &[f64], v: &[f64], start: &[f64]) -> FloeNewton {
         let grid = m.grid;
         let floor = m.rheology.delta_floor;
         let g = (0..grid.cells())
             .map(|c| {
                 let (i, j) = grid.cell_ij(c);
-                if m.pressure[c] > 0.0 {
+                if m.pressure[c] > 0.0 && start.len() == grid.cells() && start[c] > floor {
+                    start[c]
+                } else if m.pressure[c] > 0.0 {
                     Gradients::of_cell(grid, i, j, u, v).delta().max(floor)
                 } else {
                     floor
@@ -294,9 +297,18 @@ impl NonlinearIteration for FloeNewton {
                 let ge = effective_rate(delta, self.g[c], s, cutoff);
                 let zq = m.shock_viscosity[c];
                 let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
+                // Past the cut-off h is linear in g and |e| / s in e: the primal plastic tangent
+                // (I - n n^T) / (s Delta) in u, no coupling to g, no curvature in g but the
+                // faces' (and the shift). Below it the perspective's Hessian
+                // [I / g, -e / g^2; -e^T / g^2, Delta^2 / g^3].
+                let past_cutoff = ge != self.g[c];
                 let mut t = [[0.0; 4]; 4];
                 for (r, row) in t.iter_mut().enumerate() {
-                    row[r] = 1.0 / ge + rate_tangent;
+                    for (q, x) in row.iter_mut().enumerate() {
+                        let identity = f64::from(u8::from(r == q));
+                        *x = if past_cutoff { (identity - e[r] * e[q] / (delta * delta)) / ge } else { identity / ge };
+                    }
+                    row[r] += rate_tangent;
                 }
                 let scale = area * p * s;
                 add_cell_block(&mut h, &corners, &self.ops, &t, scale, zq, |k| !fixed_uv(dofs[k]));
@@ -307,6 +319,10 @@ impl NonlinearIteration for FloeNewton {
                     continue;
                 }
                 h.rhs[gd] = -self.slope_g[c];
+                if past_cutoff {
+                    h.add(gd, gd, scale * G_SHIFT / ge);
+                    continue;
+                }
                 h.add(gd, gd, scale * (delta * delta / (ge * ge * ge) + G_SHIFT / ge));
                 for (k, &dof) in dofs.iter().enumerate() {
                     if fixed_uv(dof) {

@@ -90,8 +90,11 @@ impl Momentum<'_> {
                 (iteration::iterate(self, &mut method, u, v, eta, work), 1)
             }
             NonlinearMethod::Newton if self.rheology.floe_length > 0.0 => {
-                let mut method = floe_length::FloeNewton::new(self, u, v);
-                (iteration::iterate(self, &mut method, u, v, eta, work), floe_length::DOFS)
+                let mut method = floe_length::FloeNewton::new(self, u, v, &work.rates);
+                let result = iteration::iterate(self, &mut method, u, v, eta, work);
+                work.rates.clear();
+                work.rates.extend_from_slice(method.rates());
+                (result, floe_length::DOFS)
             }
             NonlinearMethod::Newton => {
                 let mut method = newton::Newton::new(self, u, v);
@@ -119,6 +122,9 @@ pub struct Work {
     pub expl: Vec<f64>,
     pub stencil: Vec<[f64; 9]>,
     pub eta_lin: Vec<f64>,
+    /// The floe-length law's smoothed rate g per cell (1/s): the start of a solve on entry (empty
+    /// for none), its result on return. The simulation keeps it in its state between steps.
+    pub rates: Vec<f64>,
     grid: Grid,
     system: Option<SymmetricSystem>,
     /// The linear solver and the settings it was made for.
@@ -137,6 +143,7 @@ impl Work {
             expl: vec![0.0; n],
             stencil: vec![[0.0; 9]; n],
             eta_lin: vec![0.0; g.cells()],
+            rates: Vec::new(),
             grid: *g,
             system: None,
             linear: None,
@@ -180,6 +187,7 @@ impl Clone for Work {
             expl: self.expl.clone(),
             stencil: self.stencil.clone(),
             eta_lin: self.eta_lin.clone(),
+            rates: self.rates.clone(),
             grid: self.grid,
             system: self.system.clone(),
             linear: None,

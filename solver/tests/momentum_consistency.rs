@@ -583,6 +583,7 @@ fn a_newton_iteration_that_cannot_descend_is_counted_as_a_failed_line_search() {
         delta_floor: 1e-10,
         tension_cutoff: true,
         relaxation_time: 0.0,
+        floe_length: 0.0,
     };
     let settings = SolverSettings { pseudo_tolerance: 0.0, max_pseudo_iterations: 3, ..SolverSettings::default() };
     let zero = vec![0.0; g.cells()];

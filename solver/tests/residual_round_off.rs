@@ -79,7 +79,8 @@ fn free_node(delta: f64) -> FreeNode {
 /// The scaled residual the loop would stop on, with tolerance `tol`, and its node.
 fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
     let g = f.grid;
-    let rheology = MohrCoulomb { sin_phi: 0.64, delta_floor: 2e-9, tension_cutoff: true, relaxation_time: 0.0 };
+    let rheology =
+        MohrCoulomb { sin_phi: 0.64, delta_floor: 2e-9, tension_cutoff: true, relaxation_time: 0.0, floe_length: 0.0 };
     let settings = SolverSettings { pseudo_tolerance: tol, ..SolverSettings::default() };
     let zero = vec![0.0; g.cells()];
     let m = Momentum {

@@ -132,6 +132,20 @@ fn negative_or_zero_sizes_are_rejected_naming_the_key() {
 }
 
 #[test]
+fn a_negative_or_non_finite_floe_length_is_rejected_and_zero_is_the_papers_law() {
+    for value in ["-1.0", "nan", "inf"] {
+        assert_range_error(&format!("[rheology]\nfloe_length = {value}\n"), "rheology.floe_length", ">= 0");
+    }
+    assert_eq!(Scene::default().rheology.floe_length, 0.0);
+}
+
+#[test]
+fn a_floe_length_needs_newtons_method() {
+    let toml = "[rheology]\nfloe_length = 20.0\n[solver]\nnonlinear = \"zhang_hibler\"\nlinear = \"sor\"\n";
+    assert_range_error(toml, "rheology.floe_length", "zhang_hibler");
+}
+
+#[test]
 fn a_negative_or_non_finite_relaxation_time_is_rejected_and_zero_is_the_papers_law() {
     for value in ["-1.0", "nan", "inf"] {
         assert_range_error(&format!("[rheology]\nrelaxation_time = {value}\n"), "rheology.relaxation_time", ">= 0");

@@ -4,8 +4,8 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, solver_convergence,
-    stress_ratio, threshold_rate,
+    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, shear_layer,
+    solver_convergence, stress_ratio, threshold_rate,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -23,6 +23,7 @@ pub const CHECKS: &[Check] = &[
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "jam", run: jam_verification::check },
+    Check { name: "shear_layer", run: shear_layer::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
 

@@ -8,6 +8,8 @@ pub mod jam;
 pub mod jam_verification;
 pub mod mass_conservation;
 pub mod mirror_symmetry;
+pub mod shear_layer;
+pub mod shear_layer_reference;
 pub mod solver_convergence;
 pub mod stress_ratio;
 pub mod threshold_rate;

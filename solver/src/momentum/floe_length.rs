@@ -7,11 +7,13 @@
 //! cell. This law keeps the step's potential convex and rate-independent and gives it a length,
 //! by writing the plastic dissipation p sin(phi) Delta through |x| = min_g (x^2/(2g) + g/2) and
 //! penalising the gradient of g:
-//!   Phi_plastic = sum_cells A p s h(Delta_c, g_c) + sum_faces l^2 s min(p_c, p_c') q(g_c, g_c'),
+//!   Phi_plastic = sum_cells A p s h(Delta_c, g_c) + sum_faces l^2 s p_f q(g_c, g_c'),
 //!   h(D, g) = D^2 / (2 g) + g / 2,   q(a, b) = (a - b)^2 / (a + b) = (a - b)^2 / (2 gbar),
 //! s = sin(phi), with the other terms of [`super::potential`] unchanged. The face term is the
 //! discrete form of l^2 p s |grad g|^2 / (2 g) per unit area on square cells (face area dx^2,
-//! gradient (g' - g)/dx). Both terms are perspective functions, jointly convex in (u, g) for
+//! gradient (g' - g)/dx), and p_f = 2 p_c p_c' / (p_c + p_c') the harmonic mean of the two
+//! cells' pressures: zero at a face to open water, and second-order accurate where p is smooth
+//! (the smaller of the two, zero at open water too, would be first order). Both terms are perspective functions, jointly convex in (u, g) for
 //! g > 0 and homogeneous of degree one (Boyd & Vandenberghe 2004, section 3.2.6), so the law
 //! stays rate-independent and the step stays a convex minimisation. It is the perspective form
 //! of the nonlocal granular fluidity idea (Kamrin & Koval, Phys. Rev. Lett. 108, 2012; Henann &
@@ -101,7 +103,7 @@ fn face_slope(a: f64, b: f64) -> f64 {
     (a - b) * (a + 3.0 * b) / ((a + b) * (a + b))
 }
 
-/// The faces between two ice cells, each once: (cell, neighbour, weight l^2 s min(p, p')).
+/// The faces between two ice cells, each once: (cell, neighbour, weight l^2 s p_f).
 fn ice_faces(m: &Momentum) -> Vec<(usize, usize, f64)> {
     let g = m.grid;
     let (l, s) = (m.rheology.floe_length, m.rheology.sin_phi);
@@ -118,7 +120,7 @@ fn ice_faces(m: &Momentum) -> Vec<(usize, usize, f64)> {
                     let n = g.cell(ni, nj);
                     let q = m.pressure[n];
                     if q > 0.0 {
-                        faces.push((c, n, l * l * s * p.min(q)));
+                        faces.push((c, n, l * l * s * (2.0 * p * q / (p + q))));
                     }
                 }
             }

@@ -18,8 +18,8 @@ struct Cli {
 enum Command {
     /// Run a scene (default: the paper's base case) and print its summary.
     Run(crate::cmd_run::RunArgs),
-    /// Print the built-in base-case scene as TOML.
-    Scene,
+    /// Print the built-in base-case scene as commented TOML (each key's unit, range, meaning).
+    Scene(crate::cmd_scene::SceneArgs),
     /// Run the verification checks (--hard: the hard-case catalogue); exit 1 when any fails.
     Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
@@ -48,7 +48,7 @@ pub fn main() -> i32 {
     };
     match cli.command {
         Command::Run(args) => crate::cmd_run::run(args),
-        Command::Scene => crate::cmd_scene::run(),
+        Command::Scene(args) => crate::cmd_scene::run(args),
         Command::Verify(args) => crate::cmd_verify::run(args),
         Command::Golden(args) => crate::cmd_golden::main(args),
         Command::Plot(args) => crate::cmd_plot::run(args),

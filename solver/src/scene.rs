@@ -18,6 +18,7 @@ use crate::error::SceneError;
 use crate::settings::SolverSettings;
 pub use crate::structure::{Shape, Structure, Structures};
 
+pub mod keys;
 mod overrides;
 
 /// A whole scene file. Unknown keys are rejected (`deny_unknown_fields`) so that a typo never

@@ -342,9 +342,16 @@ fn flatten(text: &str) -> BTreeMap<String, String> {
     out
 }
 
-/// `key: golden -> fresh` for every key whose value differs.
+/// A scene's TOML with every key resolved: a key the file leaves out (one added to the scene
+/// format after the file was written) takes its default, so it is not a difference. Text that
+/// does not parse as a scene is compared as it is.
+fn resolved(text: &str) -> String {
+    icepic_solver::Scene::from_toml(text).map(|s| s.to_toml()).unwrap_or_else(|_| text.to_string())
+}
+
+/// `key: golden -> fresh` for every key whose resolved value differs.
 pub fn scene_changes(golden: &str, fresh: &str) -> Vec<String> {
-    let (a, b) = (flatten(golden), flatten(fresh));
+    let (a, b) = (flatten(&resolved(golden)), flatten(&resolved(fresh)));
     let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
     keys.into_iter()
         .filter(|k| a.get(*k) != b.get(*k))
@@ -475,6 +482,16 @@ mod tests {
         let a = "[rheology]\np_star = 15000.0\nk = 20.0\n";
         let b = "[rheology]\np_star = 16000.0\nk = 20.0\n";
         assert_eq!(scene_changes(a, b), vec!["rheology.p_star: 15000.0 -> 16000.0".to_string()]);
+    }
+
+    #[test]
+    fn a_key_the_golden_leaves_out_at_its_default_is_not_a_scene_change() {
+        let fresh = icepic_solver::Scene::default().to_toml();
+        let golden: String = fresh.lines().filter(|l| !l.starts_with("flip =")).map(|l| format!("{l}\n")).collect();
+        assert_ne!(golden, fresh, "the golden's text lacks solver.flip");
+        assert!(scene_changes(&golden, &fresh).is_empty(), "{:?}", scene_changes(&golden, &fresh));
+        let other = fresh.replace("flip = 1.0", "flip = 0.5");
+        assert_eq!(scene_changes(&fresh, &other), vec!["solver.flip: 1.0 -> 0.5".to_string()]);
     }
 
     #[test]

@@ -20,7 +20,7 @@ enum BenchCommand {
 
 #[derive(clap::Args)]
 struct SpeedErrorArgs {
-    /// The 20 m plan (a few minutes) instead of the paper-resolution one (about 14 minutes).
+    /// The 20 m plan (a few minutes) instead of the paper-resolution one (a quarter of an hour).
     #[arg(long)]
     quick: bool,
     /// Where to write speed_error.json, speed_error.svg and speed_error.png: a folder, or the

@@ -54,8 +54,8 @@ pub struct RunStudyArgs {
     #[arg(long, default_value = "study", value_parser = Resolution::parse)]
     pub resolution: Resolution,
     /// Time step of each scene from the drift's Courant number C, dt = min(C dx / V, --max-dt),
-    /// in place of the resolution's dt (at C = 0.1 the one-at-a-time design's peaks stay within
-    /// 0.74 % of dt = 1 s; README, "Parametric study").
+    /// in place of the resolution's dt (0.1 keeps the peaks within 1 % of dt = 1 s; see the
+    /// book's Validation: the parametric study).
     #[arg(long, value_name = "C", allow_hyphen_values = true)]
     pub courant: Option<f64>,
     /// With --courant: the largest step (s).

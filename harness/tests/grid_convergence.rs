@@ -79,7 +79,7 @@ fn loaded_force_converges_under_grid_refinement_with_the_viscoplastic_regularisa
     assert_pass(claim(results(), "grid_convergence.grid_viscoplastic.plateau_mean_fx"));
 }
 
-/// `scenes/grid_channel.toml`, the file the README's grid pictures are made from, is the
+/// `scenes/grid_channel.toml`, the file the book's grid pictures are made from, is the
 /// study's scene, so the pictures show what the claims measure.
 #[test]
 fn the_grid_channel_scene_file_is_the_grid_studys_scene() {

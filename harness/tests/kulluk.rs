@@ -1,7 +1,7 @@
 //! The Kulluk validation at test size (the tiny resolution: 20 m cells, 4 particles per cell,
 //! 40 s at dt = 1 s): the mechanics of `icepic validate kulluk`, not a validation. Every run
 //! completes and every claim is made, with its band and source; whether the claims pass is the
-//! validation's finding at its own resolution (README, "Validation: the Kulluk"), and that the
+//! validation's finding at its own resolution (the book's Validation: the Kulluk), and that the
 //! claims can fail is shown on synthetic studies in harness/src/validation/kulluk.rs.
 
 use std::sync::OnceLock;

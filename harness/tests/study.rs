@@ -86,7 +86,7 @@ fn study_file_carries_the_sweeps_and_the_base_peak() {
     assert_eq!(file.shapes[0].shape, "circle");
 }
 
-/// A scene whose run fails is a result too (README: kept, left out of the fits): its file, with
+/// A scene whose run fails is a result too (kept, left out of the fits): its file, with
 /// the NaN peaks written as null, reads back, so a rerun skips it and a merge that finds it
 /// twice sees the same result.
 #[test]

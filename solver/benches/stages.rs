@@ -1,4 +1,4 @@
-//! Criterion benches of each stage of one base-case step (README, "Performance"): the paper's
+//! Criterion benches of each stage of one base-case step (the book's Performance page): the paper's
 //! base case (130 x 50 cells of 10 m, 30 particles per cell, dt = 1 s) taken `WARM_STEPS` steps
 //! in, when the ice has reached the structure and is deforming. Each bench repeats one stage on
 //! that state; stages that change their input get a fresh copy per iteration (not timed).
@@ -192,7 +192,7 @@ fn stages(c: &mut Criterion) {
     group.finish();
 
     // One linear solve (fill, factorise, solve) of the last Newton tangent of the
-    // fixture's step, by each direct solver (README, "Performance").
+    // fixture's step, by each direct solver (the book's Performance page).
     let tangent = tangent.expect("Newton assembled a tangent");
     let mut group = c.benchmark_group("tangent");
     group.sample_size(20);

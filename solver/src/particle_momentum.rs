@@ -28,9 +28,9 @@
 //! 5 dx^2 / (6 dt) per axis: 80 m^2/s on 10 m cells at dt = 1 s, against |u| dx / 2 = 2.5 m^2/s
 //! for the semi-Lagrangian form), pure FLIP keeps velocity noise the grid cannot see.
 //!
-//! Measured (README, "Verification: the one-dimensional jam"): on the jam it brings the loose
-//! ice's wall force from 2.1 % to 0.5 % below the exact jam; in 2-D (the grid study's channel at
-//! 8 particles per cell) it raises the force by 8-17 % without changing its grid dependence, so it is an option, not the default.
+//! On the one-dimensional jam it brings the loose ice's wall force closer to the exact jam; in
+//! 2-D it raises the force without changing its grid dependence, so it is an option, not the
+//! default (measurements: the book's page on the exact one-dimensional jam).
 
 use crate::grid::Grid;
 use crate::particles::Particles;

@@ -20,9 +20,8 @@ pub fn pressure(r: &Rheology, fields: &IceFields, out: &mut [f64]) {
 /// over the step while the advection changes it (section 2.3 splits transport from momentum);
 /// this is the relative change it holds fixed, so the stress error of the split is of this
 /// order (the plastic-wave limit of such splittings: Williams, Tremblay & Lemieux, J. Comput.
-/// Phys. 2017). Measured on the base case with dt = 1 s once the ice is loaded: 0.016-0.021 a
-/// step on 10 m cells, 0.0077 (median) on 20 m, linear in dt (0.0145 at 2 s, 0.032 at 5 s on 20 m):
-/// a rate set by the fronts, so it grows as 1/dx. Weak cells (below a tenth) are left out
+/// Phys. 2017). On the loaded base case it grows linearly with dt at a rate set by the fronts,
+/// so as 1/dx (measured rates: the book's Convergence page). Weak cells (below a tenth) are left out
 /// because the relative change of a near-zero pressure says nothing about the force. 0 when
 /// no cell carries pressure before the step.
 pub fn relative_change(before: &[f64], after: &[f64]) -> f64 {

@@ -8,11 +8,11 @@
 //! Optional viscoplastic regularisation (`rheology.relaxation_time` tau, default 0): eta =
 //! p sin(phi)/Delta + p tau, a Mohr radius p (sin(phi) + tau Delta) that grows with the rate.
 //! The paper's rate-independent law has no length scale, and on the grid study's channel its
-//! loaded force falls 10-15 % with every halving of the cell down to 2.5 m (README
-//! "Verification"): the localisation of rate-independent plasticity, which rate dependence
-//! regularises by giving the equations a length scale that grows with tau (Needleman, Comput.
-//! Methods Appl. Mech. Eng. 67, 1988; on that channel: -3 to -4 % a halving at tau = 10 s,
-//! within 1.7 % at 20 s, with a force 23 % above the paper's on 20 m cells). It adds p tau |e|^2 / 2 per unit
+//! loaded force falls with every halving of the cell: the localisation of rate-independent
+//! plasticity, which rate dependence regularises by giving the equations a length scale that
+//! grows with tau (Needleman, Comput. Methods Appl. Mech. Eng. 67, 1988), at the price of a
+//! larger force (measurements: the book's verification checks, the grid study). It adds
+//! p tau |e|^2 / 2 per unit
 //! area to the step's potential (convex, so Newton's method is unchanged; see
 //! [`crate::momentum::potential`]). It does not apply the tension cut-off to the rate part:
 //! above Delta = (1 - sin phi)/tau the largest principal stress -p + p (sin(phi) + tau Delta) is

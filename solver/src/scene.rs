@@ -181,12 +181,9 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper; 1 s: 0.5 s moves the base case's peak by 0.08 %, while
-    /// at 5 s every step converges but the peak comes 22 s early and the late force is 8-17 %
-    /// low (README, "Convergence"). The limit is the transport Courant number V dt / dx: on the
-    /// circle at 10 m cells (V 0.1, 0.2, 0.5 and 1 m/s at h = 1 m, and h = 4 m at 0.5 m/s)
-    /// dt = 0.1 dx / V keeps the force within 1 % and 0.2 dx / V does not, so 1 s is the limit
-    /// only at V = 1 m/s.
+    /// Time step (s). Not in the paper; 1 s, converged for the base case at 10 m cells. The
+    /// force's limit is the transport Courant number V dt / dx (about 0.1), not a fixed time;
+    /// measurements: the book's Convergence page.
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.
@@ -194,10 +191,9 @@ pub struct Time {
     /// Adaptive time step ([`crate::step_control`]): a step whose momentum solve fails is
     /// retried from the saved state with dt halved, and dt grows back by 1.5 after 5 accepted
     /// steps, bounded by `cfl` and `dt_max`. Default true: a run does not stop where a smaller
-    /// step would have converged (the 160 m strip against a wall at 5 m cells stops at t = 57 s
-    /// with a fixed 1 s step and at 45.5 s with 0.5 s; the 1-D jam at 5 m at 14 s). A run in
-    /// which no step fails and the CFL bound never binds is bit-identical to the fixed-step
-    /// run. false: every step is `dt`.
+    /// step would have converged (examples: the book's Convergence page). A run in which no
+    /// step fails and the CFL bound never binds is bit-identical to the fixed-step run. false:
+    /// every step is `dt`.
     pub adaptive: bool,
     /// With `adaptive`: the largest Courant number max |u| dt / dx of a step, |u| the largest
     /// node speed at its start (the speed the particles are advected with). Unset: 1, a

@@ -33,10 +33,8 @@ pub enum LinearMethod {
     Sor,
     /// Sparse Cholesky factorisation with a nested-dissection ordering
     /// ([`crate::linear::sparse`]): the same solution as `direct` to round-off, with fewer
-    /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5): the
-    /// base case takes a third less time than with `direct` (30.7 against 45.2 s of CPU in the
-    /// work-precision report; 45.9 against 73.7 s wall before the secant tangent) for the same
-    /// peak force to the last bits (README, "Performance"). Default.
+    /// operations (the factor's fill grows as N log N for N unknowns instead of N^1.5), so the
+    /// base case runs faster for the same force. Default. Timings: the book's Performance page.
     SparseCholesky,
 }
 
@@ -64,13 +62,10 @@ pub enum MomentumTransport {
     /// The mass-weighted velocity of the particles around the node: each particle carries a
     /// velocity, deposited with its volume by the weights of Eq. A.6 and updated by the grid's
     /// increment after the solve, so the transport conserves momentum
-    /// ([`crate::particle_momentum`]). On the one-dimensional jam (harness `jam`, 5 m cells)
-    /// the wall force is then 0.5 % below the model's exact jam for loose ice (2.1 % with
-    /// `semi_lagrangian`) and 2.4 % below for a fast current (3.3 %); on the grid study's
-    /// channel (8 particles per cell) it raises the 2-D force by 17, 12, 8 % on 20, 10, 5 m cells, with the same
-    /// decline under refinement (README, "Verification: the one-dimensional jam"). Not the
-    /// default: the paper's scheme is the grid-side one, and this does not make the 2-D force
-    /// converge.
+    /// ([`crate::particle_momentum`]). It brings the one-dimensional jam's wall force closer to
+    /// the exact jam, but raises the 2-D force without changing its decline under refinement,
+    /// so it is not the default: the paper's scheme is the grid-side one. Measurements: the
+    /// book's page on the exact one-dimensional jam.
     Particles,
 }
 
@@ -83,13 +78,13 @@ pub struct SolverSettings {
     /// `sparse_cholesky`).
     pub linear: LinearMethod,
     /// Nonlinear iterations (App. B's pseudo-time iterations, or Newton iterations) at most per
-    /// step. Newton needs up to 24 on the base case (9 on average); the Zhang-Hibler loop
-    /// needs more than 200 at small `delta_min` and is best run with a larger limit.
+    /// step. 60 leaves Newton ample room on the base case; the Zhang-Hibler loop needs far
+    /// more at small `delta_min` and is best run with a larger limit.
     pub max_pseudo_iterations: u32,
     /// The nonlinear loop stops when the residual of Eq. 2.1 at the current velocities and
     /// viscosities, scaled to a velocity by the node's inertia and drag (|R| / (A (M/dt + D)),
-    /// m/s), is below this at every node. 1e-5 m/s is 2e-5 of the base-case drift; a residual
-    /// force of that size at every structure node moves the force by well under 0.1 %.
+    /// m/s), is below this at every node. 1e-5 m/s is 2e-5 of the base-case drift, so a
+    /// residual of that size at every structure node is far below the force's other errors.
     pub pseudo_tolerance: f64,
     /// Point SOR relaxation factor (paper silent; 1 < omega < 2 over-relaxes).
     pub sor_omega: f64,
@@ -102,11 +97,9 @@ pub struct SolverSettings {
     pub min_thickness: f64,
     /// Numerical floor on Delta (1/s) beside the rheology's e0: Delta = max(|e1 - e2|, e0,
     /// delta_min). It bounds eta = p sin(phi)/Delta at p sin(phi)/delta_min so that the
-    /// systems stay solvable in double precision; 0 turns it off. Measured on the base case
-    /// (20 m cells): Newton converges to 1e-7 m/s down to 1e-12, to 1e-5 at 1e-14, stalls at
-    /// ~1e-3 m/s at 1e-16, and at the paper's 1e-20 the tangent is no longer positive definite
-    /// in floating point; the force agrees to 4 digits for floors from 1e-8 to 1e-16. The
-    /// threshold-rate check varies it together with e0.
+    /// systems stay solvable in double precision; 0 turns it off. Far below the floors where
+    /// Newton stops converging and far above those where the force changes (the threshold-rate
+    /// check varies it together with e0; measurements: the book's Convergence page).
     pub delta_min: f64,
     /// Keep the momentum advection terms of App. B (u du/dx + v du/dy, lagged on u^n).
     pub momentum_advection: bool,
@@ -115,21 +108,19 @@ pub struct SolverSettings {
     pub momentum_transport: MomentumTransport,
     /// With `momentum_transport = "particles"`: the FLIP fraction of the particles' velocity
     /// update, in [0, 1] (1 pure FLIP, 0 pure PIC; see [`crate::particle_momentum`]). Default 1:
-    /// each step of PIC's share smooths the velocity by the two maps (on the grid study's
-    /// channel at 8 particles per cell 0.95 raised the mean force on 20 m cells by 9 % over
-    /// pure FLIP).
+    /// each step of PIC's share smooths the velocity by the two maps, which changes the force.
     pub flip: f64,
     /// Coefficient c_q of the shock viscosity in compressing cells (see
-    /// [`crate::shock_viscosity`]), >= 0; 0 is the paper's scheme without it. Default 1: on
-    /// the one-dimensional jam (harness `jam`) it brings the mean wall force from 8.5 % below
-    /// the model's exact jam to within 1.2 % on 20, 10 and 5 m cells, and the ringing from
-    /// 15-19 % to 2-5 %; c_q = 2 gives the same force to 1 %.
+    /// [`crate::shock_viscosity`]), >= 0; 0 is the paper's scheme without it. Default 1: it
+    /// brings the one-dimensional jam's wall force to the exact jam's and damps the ringing
+    /// behind the front, and a larger c_q gives the same force (measurements: the book's page on
+    /// the exact one-dimensional jam).
     pub shock_viscosity: f64,
     /// How the banded Cholesky factor of the direct solves (Newton's tangent, and
     /// `linear = "direct"`) is computed: `row_dot` (one dot product per entry) or `tiled` (4 x 2
-    /// register tiles, about 2.8 times faster on the base-case band). The two agree to
-    /// round-off; each is bit-reproducible (see [`Factorisation`]). Default `tiled`: the base
-    /// case runs twice as fast with the same force history to 1e-12 (README, "Performance").
+    /// register tiles, which reuse each loaded entry of L). The two agree to round-off; each is
+    /// bit-reproducible (see [`Factorisation`]). Default `tiled`, the faster (timings: the book's
+    /// Performance page).
     pub factorisation: Factorisation,
 }
 

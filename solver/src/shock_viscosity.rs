@@ -10,12 +10,11 @@
 //! dissipates. On the grid, nothing carries that difference: the front is one cell wide, and
 //! each node is stopped by the yield stress of the cell behind it alone, so the node's kinetic
 //! energy goes into compacting that cell along its yield curve until the node is at rest. The
-//! arrested ice is then denser than the jump conditions allow (A = 0.896 against 0.877 in the
-//! one-dimensional jam of the paper's base-case ice, the same on 20, 10 and 5 m cells and for
-//! dt = 1 to 0.25 s), the front runs some 20 % too slowly, and, since the arrested ice is rigid,
-//! every node's stop reaches the structure at once: the force is a sawtooth of one node's
-//! period (+-30 % about its mean). Plastic compaction cannot be undone (the ice would have to be
-//! in tension to expand), so the excess compaction of each peak stays.
+//! arrested ice is then denser than the jump conditions allow, on every grid and at every time
+//! step, the front runs too slowly, and, since the arrested ice is rigid, every node's stop
+//! reaches the structure at once: the force is a sawtooth of one node's period. Plastic
+//! compaction cannot be undone (the ice would have to be in tension to expand), so the excess
+//! compaction of each peak stays.
 //!
 //! The cure is the classical one for shocks in a non-dissipative discretisation: in cells that
 //! are being compressed, an isotropic viscous stress q = zeta max(-div u, 0) (compressive) is
@@ -32,11 +31,10 @@
 //! zeta min(div u, 0)^2 / 2 per unit area, see [`crate::newton`]).
 //!
 //! c_q (`solver.shock_viscosity`, default 1) is a numerical choice; 0 turns the term off (the
-//! paper's scheme). On the one-dimensional jam (`harness/src/jam.rs`) c_q = 1 brings the mean
-//! wall force from 8.5 % below the model's exact jam to within 1.2 % on 20, 10 and 5 m cells,
-//! the arrested concentration from 0.896 to 0.878-0.881 (exact 0.8745 without the
-//! consolidation behind the front) and the ringing from 6-19 % to 2-5 %; c_q = 2 gives the same
-//! force to 1 %.
+//! paper's scheme). On the one-dimensional jam (`harness/src/checks/jam.rs`) c_q = 1 brings the
+//! wall force, the arrested concentration and the front speed to the exact jam's on every grid
+//! and damps the ringing, and a larger c_q gives the same force; the measurements, with and
+//! without it, are on the book's page on the exact one-dimensional jam.
 //!
 //! Where it enters: the residual's stress forces ([`add_forces`], so also the mask reaction of
 //! [`crate::force`]), Newton's potential (zeta min(div u, 0)^2 / 2 per unit area) and tangent

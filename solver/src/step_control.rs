@@ -41,10 +41,9 @@ pub const GROWTH: f64 = 1.5;
 pub const GROW_AFTER: u32 = 5;
 
 /// The fraction of `time.max_pressure_change` that the next step is sized for. Chosen, not
-/// tuned to a result: the estimate's rate varies (10 m base case at dt 1 s: 0.003-0.0055 a
-/// step before the ice loads the structure, 0.016-0.021 after, changing from one step to the
-/// next by 3 % at the median and at most 13 %), and with the bound at 1/0.6 of the target
-/// the base case at a bound of 0.06 rejected 4 of 143 attempts (README, "Convergence").
+/// tuned to a result: the estimate's rate changes from one step to the next by a few percent,
+/// so a margin of 1/0.6 between the target and the bound leaves few attempts rejected (the
+/// rejected counts: the book's Convergence page).
 pub const PRESSURE_CHANGE_TARGET: f64 = 0.6;
 
 /// Why an attempt was rejected.

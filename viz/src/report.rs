@@ -11,7 +11,7 @@
 //!
 //! Inputs 4 and 5 come from other commands; a missing one is a section that says
 //! "not available" and how to make it. Their JSON layouts (read leniently: unknown keys are
-//! ignored, and a file that does not match is shown as plain tables) are in the README,
+//! ignored, and a file that does not match is shown as plain tables) are in the book's report page,
 //! section "The report's inputs".
 
 use std::fmt::Write as _;
@@ -379,7 +379,7 @@ fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), St
             return Ok(());
         }
     };
-    // A file in neither the speed report's nor the README's layout draws nothing.
+    // A file in neither the speed report's nor the report page's generic layout draws nothing.
     let chart = serde_json::from_value::<Report>(bench.clone()).ok().as_ref().and_then(work_precision::by_label);
     match chart {
         Some(chart) => {

@@ -4,7 +4,7 @@
 //!   setting against its CPU time, log-log, each Pareto front joined by a line, as in SciML's
 //!   work-precision diagrams (DiffEqDevTools);
 //! - [`by_label`]: the report's diagram, one line per label through its settings' (wall time,
-//!   peak error), so that a file in the README's generic layout (several points per method)
+//!   peak error), so that a file in the report page's generic layout (several points per method)
 //!   draws one curve per method.
 
 use std::path::Path;

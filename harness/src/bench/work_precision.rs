@@ -55,8 +55,8 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The paper's base case (300 s) over the knobs: 815 s wall (671 s CPU) on one core,
-    /// measured beside other jobs.
+    /// The paper's base case (300 s) over the knobs, some quarter of an hour on one core (the
+    /// measured table: the book's Performance page).
     /// The reference is 10 m cells, 60 particles per cell, dt = 0.5 s, tolerance 1e-6 m/s: finer
     /// in every knob than the settings, except the cell size (5 m cells would take hours), so
     /// the cell-size errors are against 10 m.
@@ -73,7 +73,7 @@ impl Plan {
                 s("10 m, 30 ppc, dt 1 (default)", &[]),
                 s("10 m, 30 ppc, dt 1, banded (old default)", &["solver.linear=\"direct\""]),
                 s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
-                // The step controller sized by the splitting error (README, "Convergence").
+                // The step controller sized by the splitting error (the book's Convergence page).
                 s(
                     "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.06",
                     &["time.dt_max=10", "time.max_pressure_change=0.06"],
@@ -154,7 +154,7 @@ impl Plan {
 ///
 /// `speed_error.json` is read back by `icepic report --bench` with this type, leniently: a key
 /// missing is its default (NaN for a number), unknown keys are ignored, `null` reads as NaN, and
-/// the generic layout of the README ("The report's inputs") is accepted through aliases: `label`,
+/// the generic layout of the book's report page ("The report's inputs") is accepted through aliases: `label`,
 /// `method` or `solver` for `name`; `wall_s`, `seconds` or `time_s` for `wall_seconds`; `error` or
 /// `relative_error` for `peak_error`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -236,7 +236,7 @@ impl Row {
 }
 
 /// The report: the plan, the reference run and the settings' rows; `speed_error.json`.
-/// Read leniently as [`Row`] is; the README's generic layout names the rows `work_precision` or
+/// Read leniently as [`Row`] is; the report page's generic layout names the rows `work_precision` or
 /// `points`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]

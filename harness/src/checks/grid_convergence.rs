@@ -10,9 +10,9 @@
 //!
 //! The runs last [`DURATION`] = 100 s at every level, so that the quantities are those of the
 //! loaded phase and not of the impact. The ice starts in contact with the structure at full
-//! speed: the first ~20 s are an impact transient whose spike depends on the grid (at 10 m
-//! it peaks at t = 7 s), then the ice packs against the structure and the force holds at
-//! 0.2-0.26 MN until ~110 s, when the pack starts to clear around the structure. The window of
+//! speed: the first ~20 s are an impact transient whose spike depends on the grid, then the
+//! ice packs against the structure and the force holds until ~110 s, when the pack starts to
+//! clear around the structure. The window of
 //! both quantities is that loaded phase, t in [T/2, T] = [50, 100] s: its mean
 //! (`plateau_mean_fx`) and its largest value (`loaded_peak_fx`). Shorter runs measured the
 //! impact (at 8-10 s) or the end of the transient (at 40 s).
@@ -21,18 +21,13 @@
 //! - grid: cells 40, 20, 10 m at `Test`/`Quick` (what `cargo test` affords), 20, 10, 5 m at
 //!   `Standard` (`icepic verify`), plus 2.5 m at `Full`; dt = 1 s on every grid, not refined
 //!   with dx: the time-step study below measures the temporal error on the finest standard grid,
-//!   where it is largest (the error of a fixed step grows under refinement: on this channel
-//!   halving dt from 1 s moves the loaded peak by 0.03 % on 10 m and 0.4 % on 5 m cells, on 2.5 m
-//!   by 0.2 %; on the base case by 0.1 % on 10 m and 0.9 % on 5 m, README "Convergence"); 30
-//!   particles per cell at concentration 1 on every grid (the paper's "approximately 30",
-//!   section 3), enough that the particles' error
-//!   stays small on every grid: at 8 per cell, the earlier choice, the mean force over the
-//!   loaded phase is 5, 8, 12 % below its 30-per-cell value on 20, 10, 5 m cells, an error that
-//!   grows under refinement and was read as part of the grid's;
+//!   where it is largest (the error of a fixed step grows under refinement); 30 particles per
+//!   cell at concentration 1 on every grid (the paper's "approximately 30", section 3), enough
+//!   that the particles' error stays small on every grid (at 8 per cell, the earlier choice, it
+//!   grew under refinement and was read as part of the grid's);
 //! - time step: dt = 1, 0.5, 0.25 s (halved twice) on 20 m cells at `Test`/`Quick` and on 5 m
-//!   at `Standard`/`Full` ([`dt_study_cell`]; on 10 m the three loaded peaks agreed within
-//!   0.07 % but their differences did not shrink, R = 1.07, which the procedure calls divergent;
-//!   on 5 m they converge, 0.2289, 0.2287, 0.2278 MN);
+//!   at `Standard`/`Full` ([`dt_study_cell`]; on 10 m the three loaded peaks agree closely but
+//!   their differences do not shrink, which the procedure calls divergent; on 5 m they converge);
 //! - particles per cell: 60, 30, 13 on the finest grid of the level's grid study (10 m at
 //!   `Test`/`Quick`, 5 m at `Standard`, 2.5 m at `Full`), with h = ppc^(-1/2) (the particle
 //!   spacing in cell sizes); 13 and 30 are not squares (at A = 0.8, 10.4 and 24 a cell), so the
@@ -40,13 +35,11 @@
 //! - grid, viscoplastic: the grid study with `rheology.relaxation_time` = 40 s
 //!   ([`RELAXATION_TIME`]), the regularisation that gives the paper's rate-independent law a
 //!   rate and so a length scale (Needleman 1988). The paper's law is not grid-converged in the
-//!   loaded phase (its mean falls 7-12 % a halving with no asymptotic range: a known failure, the
-//!   signature of the localisation of a non-associated pressure-dependent law, Rudnicki & Rice
-//!   1975); with tau = 5, 10, 20 s the decline shrinks but does not converge (-6 to -7 %, -3 to
-//!   -4 %, then +1.3, -1.6, -1.7 % a halving on 20 to 2.5 m at 8 particles per cell), with
-//!   40 s the mean converges monotonically (0.320, 0.345, 0.358, 0.365, 0.370 MN on 40 to 2.5 m
-//!   cells, observed order 0.8-1) at a force 34-92 % above the paper's law's. Both are
-//!   reported, the default stays the paper's (README, "Verification").
+//!   loaded phase (its mean falls with every halving, with no asymptotic range: a known
+//!   failure, the signature of the localisation of a non-associated pressure-dependent law,
+//!   Rudnicki & Rice 1975); at tau = 40 s the mean converges, at a force well above the paper's
+//!   law's. Both are reported, the default stays the paper's (the measurements: the book's
+//!   verification checks, the known failures).
 //!
 //! A claim passes when the finest three runs converge monotonically with GCI_fine <= 5 %, or
 //! oscillate within a band whose range (times Celik's 1.25) is <= 5 %, and every run completed

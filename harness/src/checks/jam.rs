@@ -26,7 +26,7 @@
 //! is at rest, so x-momentum there is the balance d(sigma)/dx = tau: the water drag on it,
 //! tau = c_w rho_w |U_w - u| (U_w - u) at u = 0, i.e. c_w rho_w V^2, acting on the whole area
 //! of the arrested zone (the model's drag is on the node's area, not scaled by the
-//! concentration: README, "Physics choices"). Integrating from the front (sigma_1) to the
+//! concentration: the book's physics page). Integrating from the front (sigma_1) to the
 //! wall over the arrested length L(t) = U_s t:
 //!   F(t) = sigma_1 + c_w rho_w V^2 U_s t,                      t < t*,
 //! where t* = L0 / (V + U_s) is when the front meets the strip's upstream end (which drifts at
@@ -104,7 +104,7 @@ pub struct JamParameters {
 }
 
 impl JamParameters {
-    /// The paper's base-case ice and drift (section 3) with the README's drag constants, on a
+    /// The paper's base-case ice and drift (section 3) with the base case's drag constants, on a
     /// strip 360 m long in a 240 m channel.
     pub fn paper() -> JamParameters {
         let s = Scene::default();

@@ -26,17 +26,14 @@
 //! (t* = 72 s) the ice comes to rest and the wall force tends to the drag on all the ice at rest
 //! in its relaxed state (0.1175 MN); the mean over the last 40 s of a 600 s run, in a channel
 //! with 400 m of open water upstream of the strip, within 3 % of it, the force constant over
-//! that window (the ice at rest). Measured (20 m cells): 0.139 MN at 120 s, 0.117 at 240 s,
-//! 0.112 at 360 s, then 0.1153 MN from 420 s to 1200 s (-1.8 %); on 10 and 5 m cells 0.1197
-//! and 0.1207 MN (+1.9, +2.8 %: the relaxed state is the least-expanded jam at rest, a lower
-//! bound on the force, which the run's relaxation exceeds by expanding the tail further). In the
-//! channel that ends at the strip (the window runs' scene) the tail reaches the boundary and
-//! the ice is still spreading at 300 s (0.113-0.115 MN over 260-300 s).
+//! that window (the ice at rest). The relaxed state is the least-expanded jam at rest, a lower
+//! bound on the force, which a run's relaxation may exceed by expanding the tail further; the
+//! open water upstream keeps the spreading tail off the boundary (the measured approach to the
+//! steady force: the book's page on the exact one-dimensional jam).
 //!
-//! The runs use the adaptive step (`time.adaptive = true`, dt = 1 s at most): on 5 m cells the
-//! paper's set stops at t = 14 s with a fixed 1 s step (momentum solve diverged in the arrested
-//! ice); adaptive it runs through (+0.1 % against +0.7 % with a fixed 0.5 s step). Means over
-//! the window are weighted by each step's length.
+//! The runs use the adaptive step (`time.adaptive = true`, dt = 1 s at most): on 5 m cells a
+//! fixed 1 s step stops where the momentum solve diverges in the arrested ice, and the
+//! adaptive step runs through. Means over the window are weighted by each step's length.
 //!
 //! Sizes (20 particles per cell, dt = 1 s): test, the paper's set on 20 m cells; quick, the
 //! three sets on 20 m; standard, the three sets on 20, 10 and 5 m (with the GCI) and the steady

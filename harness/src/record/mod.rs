@@ -36,6 +36,7 @@ pub mod capture;
 pub mod fields;
 mod provenance;
 mod read;
+mod reference;
 mod schema;
 mod write;
 
@@ -47,6 +48,7 @@ use serde_json::Value;
 
 pub use provenance::{git_commit, settings_hash, utc_now, Provenance};
 pub use read::{decode, read, read_channel};
+pub use reference::run_file_reference_markdown;
 pub use write::{
     check_storable, encode, encode_recording, encode_recording_with, encode_with_channels, write, ExtraChannel,
 };

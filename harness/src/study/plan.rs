@@ -115,10 +115,9 @@ pub struct Resolution {
 }
 
 /// A time step that follows the drift: dt = min(C dx / V, max_dt). The force needs a transport
-/// Courant number V dt / dx, not a time (README, "Convergence"). Over the one-at-a-time design
-/// at the paper's resolution, C = 0.1 keeps every peak within 0.74 % of dt = 1 s from V = 0.2
-/// m/s up; at V = 0.1 m/s (a 10 s step, 30 steps in 300 s) a peak moves by up to 2.05 %, at 5 s
-/// by at most 0.57 % (README, "Parametric study"): hence the cap.
+/// Courant number V dt / dx, not a time; at the slowest drift C dx / V alone gives so few
+/// steps that the peak moves, hence the cap (both measured over the one-at-a-time design: the
+/// book's Convergence page and Validation: the parametric study).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Courant {
     /// C, the drift's Courant number V dt / dx.
@@ -128,7 +127,7 @@ pub struct Courant {
 }
 
 impl Resolution {
-    /// The paper's resolution (10 m, 30 particles per cell, dt = 1 s, 300 s): about 30 s of CPU a scene.
+    /// The paper's resolution (10 m, 30 particles per cell, dt = 1 s, 300 s).
     pub const PAPER: Resolution = Resolution {
         name: "paper",
         cell_size: 10.0,
@@ -138,8 +137,8 @@ impl Resolution {
         duration: 300.0,
     };
     /// The default study resolution, chosen so that the 45 scenes of the default design finish
-    /// in under 30 minutes on 2 cores (README "Parametric study" gives its effect on the base
-    /// case peak).
+    /// in under 30 minutes on 2 cores; it reads the base case's peak low (the book's
+    /// Validation: the parametric study gives by how much).
     pub const STUDY: Resolution =
         Resolution { name: "study", cell_size: 20.0, particles_per_cell: 8.0, dt: 2.0, courant: None, duration: 300.0 };
     /// Seconds a scene, for tests and the cluster smoke test; not for conclusions.

@@ -2,8 +2,8 @@
 //! shape (Table 1, Fig. 6), the one-at-a-time sweeps of the circle (Figs 7-9) and the fitted
 //! shape coefficients (Table 2). `icepic study` writes it ([`StudyFile::of`]); the report reads
 //! it with the same types, leniently: a key missing is empty, unknown keys are ignored, and a
-//! number written as `null` (NaN) reads as missing. The layout is in the README, "The report's
-//! inputs".
+//! number written as `null` (NaN) reads as missing. The layout is in the book's report page
+//! ("The report's inputs").
 
 use icepic_solver::scene::Shape;
 use serde::{Deserialize, Serialize};

@@ -361,7 +361,7 @@ pub const SPEED_CHANGE_BAND: f64 = 0.15;
 
 /// The claims of a finished validation. Validation, not verification: a failed claim is a
 /// finding about the model against the field (shown by `icepic validate kulluk`, the report and
-/// the README), not a defect of the solver that CI gates on.
+/// the book), not a defect of the solver that CI gates on.
 pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
     let mut out = Vec::new();
     let small = level == Level::Test;

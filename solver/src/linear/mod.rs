@@ -58,9 +58,8 @@ pub struct LinearOutcome {
     pub iterations: u32,
     /// Largest scaled residual at the end (m/s) of an iterative solver, which stops on it. None
     /// for a direct one: it solves to round-off and does not evaluate the residual, a pass over
-    /// the whole system that took 13 % of the base case's time when it was computed after
-    /// every Newton solve and never read; [`SymmetricSystem::scaled_residual`] gives it where a
-    /// report wants it.
+    /// the whole system that costs a noticeable share of a run and that nothing read;
+    /// [`SymmetricSystem::scaled_residual`] gives it where a report wants it.
     pub residual: Option<f64>,
     pub reason: StopReason,
 }
@@ -199,9 +198,8 @@ impl SymmetricSystem {
 
     /// Call `f(column dof, value)` for each off-diagonal entry of row r, in-grid neighbours
     /// only, in slot order then component order. Explicit loops rather than an iterator of
-    /// nested `flat_map`s: the row product built on that took 13 % of the base case when the
-    /// direct solves evaluated their residual, and the SOR sweep and the band fill walk every
-    /// row the same way.
+    /// nested `flat_map`s, which profiled markedly slower in the row product; the SOR sweep and
+    /// the band fill walk every row the same way.
     #[inline]
     pub fn for_each_off_diagonal(&self, r: usize, mut f: impl FnMut(usize, f64)) {
         let d = self.dofs_per_node;

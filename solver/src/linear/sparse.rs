@@ -39,8 +39,8 @@ use crate::grid::{slot, Grid};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SparseOrdering {
     /// Geometric nested dissection of the node grid (see [`nested_dissection`]). Default: on
-    /// the base-case tangent its factor has 0.69 M values against AMD's 0.76 M and the solve
-    /// takes 24 against 27 ms (`cargo bench -p icepic-solver --bench stages -- tangent`).
+    /// the base-case tangent its factor is smaller and faster than AMD's
+    /// (`cargo bench -p icepic-solver --bench stages -- tangent`; the book's Performance page).
     #[default]
     NestedDissection,
     /// Approximate minimum degree (Amestoy, Davis & Duff 1996), faer's implementation.

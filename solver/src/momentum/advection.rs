@@ -19,10 +19,8 @@
 //! velocity outside the range of u^n: it is stable at any Courant number (at C <= 1 it is
 //! first-order upwinding, with numerical diffusion |u| dx (1 - C) / 2 per axis). It is the
 //! grid-side counterpart of the PIC transport of the particles (semi-Lagrangian advection:
-//! Staniforth & Côté, Mon. Weather Rev. 119, 1991). What it changes in the force, measured on
-//! the base case (10 m cells, dt = 1 s) before the shock viscosity existed: peak Fx 0.3794 ->
-//! 0.3819 MN (t = 171 -> 173 s), mean over 150-300 s 0.3083 -> 0.3101 MN, Newton iterations
-//! 15.4 -> 14.9 a step.
+//! Staniforth & Côté, Mon. Weather Rev. 119, 1991). On the base case it changes the force by
+//! under 1 % against the lagged central differences where those are stable.
 //!
 //! A departure point beyond an open edge or a wall is clamped to the domain: water arriving
 //! through the upstream edge carries that edge's velocity, and the walls are full slip.

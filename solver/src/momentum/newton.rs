@@ -223,9 +223,8 @@ impl NonlinearIteration for Newton {
 /// T s = y: the linear model's stress n - T s at e* is exactly w, and a cell whose dual has
 /// settled reaches the viscous branch in one step. The symmetrised CGM tangent gives
 /// n - T s = (w + (w . n) n) / 2 there (for f << |e|), short of w unless w is parallel to n, so
-/// such a cell's strain rate fell by only a factor 2-5 an iteration (on 10 m cells at t = 30 s,
-/// two cells went from 1.2e-6 to 8e-11 over ten iterations while the residual stayed near
-/// 3e-3; 13 iterations that step, 5 with the secant). T is positive semidefinite:
+/// such a cell's strain rate fell by only a small factor an iteration while the residual
+/// stalled (the probed step: the book's Performance page, "Newton iterations"). T is positive semidefinite:
 /// y . s = |e| (1 - n.w) - f (n.w - |w|^2) >= f |n - w|^2 >= 0 for |e| >= f, |w| <= 1.
 fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
     let norm = norm4(e);

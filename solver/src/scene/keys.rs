@@ -33,13 +33,14 @@ pub enum Range {
 }
 
 impl Range {
-    pub fn describe(&self) -> String {
+    /// The range in words, `name` standing for the value.
+    pub fn describe(&self, name: &str) -> String {
         match self {
             Range::Positive => "> 0".into(),
             Range::NonNegative => ">= 0".into(),
-            Range::Open(lo, hi) => format!("{lo} < x < {hi}"),
-            Range::OpenClosed(lo, hi) => format!("{lo} < x <= {hi}"),
-            Range::Closed(lo, hi) => format!("{lo} <= x <= {hi}"),
+            Range::Open(lo, hi) => format!("{lo} < {name} < {hi}"),
+            Range::OpenClosed(lo, hi) => format!("{lo} < {name} <= {hi}"),
+            Range::Closed(lo, hi) => format!("{lo} <= {name} <= {hi}"),
             Range::AtLeastOne => "an integer >= 1".into(),
             Range::Bool => "true or false".into(),
             Range::Finite => "any number".into(),
@@ -447,6 +448,11 @@ fn format_float(x: f64) -> String {
     format!("{x:?}")
 }
 
+fn capitalised(text: &str) -> String {
+    let mut chars = text.chars();
+    chars.next().map(|c| c.to_uppercase().chain(chars).collect()).unwrap_or_default()
+}
+
 fn wrap_comment(out: &mut String, text: &str, indent: &str) {
     let mut line = String::new();
     for word in text.split_whitespace() {
@@ -490,12 +496,12 @@ impl Scene {
                 let close = if header == "[[" { "]]" } else { "]" };
                 out.push_str(&format!("{header}{}{close}\n", t.name));
                 for k in t.keys {
-                    let range = k.range.describe();
+                    let range = k.range.describe(k.name);
                     let unit = if k.unit == "-" { String::new() } else { format!("{}; ", k.unit) };
-                    wrap_comment(&mut out, &format!("{unit}{range}. {}", k.meaning), "");
+                    wrap_comment(&mut out, &format!("{}. [{unit}{range}]", capitalised(k.meaning)), "");
                     match (table.get(k.name), k.unset) {
                         (Some(v), _) => out.push_str(&format!("{} = {}\n", k.name, format_value(v))),
-                        (None, Some(unset)) => out.push_str(&format!("# {} =   (unset: {unset})\n", k.name)),
+                        (None, Some(unset)) => out.push_str(&format!("# {} =   (when unset, {unset})\n", k.name)),
                         (None, None) => unreachable!("a required key is always serialized"),
                     }
                 }
@@ -517,7 +523,7 @@ impl Scene {
              P* in N/m^2 and h in m. The drift is along -x: speeds are measured along the drift, so a negative\n\
              wind speed is a wind opposing the current. A scene file may give any subset of the keys; the\n\
              others take the defaults below, the paper's base case (section 3) and, where the paper is silent,\n\
-             the values of [the physics choices](physics.md#choices-the-paper-leaves-open). Unknown keys are\n\
+             the values of [the physics choices](../physics.md#choices-the-paper-leaves-open). Unknown keys are\n\
              errors, and a value out of its range is an error naming the key and the range.\n\n\
              `icepic scene` prints the same keys as commented TOML.\n",
         );
@@ -540,7 +546,7 @@ impl Scene {
                     k.name,
                     k.unit,
                     cell(&default),
-                    cell(&k.range.describe()),
+                    cell(&k.range.describe(k.name)),
                     cell(k.meaning)
                 ));
             }

@@ -4,7 +4,7 @@
 //! TOML it produces reads back to the scene it was made from.
 
 use icepic_solver::scene::keys::{Range, TABLES};
-use icepic_solver::{Scene, SceneError};
+use icepic_solver::Scene;
 
 /// The scene with every optional key set, so that all keys serialize.
 fn scene_with_every_key() -> Scene {
@@ -51,14 +51,15 @@ fn the_key_table_lists_exactly_the_keys_a_scene_serializes() {
     }
 }
 
+/// Whether the value is refused, with an error that names the key and what is allowed.
 fn rejected(key: &str, value: f64) -> bool {
     match Scene::default().with_override(&format!("{key}={value:?}")) {
         Ok(_) => false,
-        Err(e @ SceneError::Range { .. }) => {
-            assert!(e.to_string().contains(key), "the error for {key} = {value} names the key: {e}");
+        Err(e) => {
+            let shown = e.to_string();
+            assert!(shown.contains(key) && shown.contains("allowed"), "{key} = {value}: the error names the key: {e}");
             true
         }
-        Err(e) => panic!("{key} = {value}: expected a range error, got {e}"),
     }
 }
 

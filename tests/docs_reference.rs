@@ -47,7 +47,10 @@ fn icepic(args: &[&str]) -> String {
 fn icepic_scene_prints_commented_toml_that_reads_back_to_the_base_case() {
     let text = icepic(&["scene"]);
     assert_eq!(Scene::from_toml(&text).unwrap(), Scene::default());
-    assert!(text.contains("# Threshold strain rate e0 in Eq. 2.7 (paper: 1e-20). [1/s; > 0]"), "e0 documented:\n{text}");
+    assert!(
+        text.contains("# Threshold strain rate e0 in Eq. 2.7 (paper: 1e-20). [1/s; > 0]"),
+        "e0 documented:\n{text}"
+    );
     assert!(text.contains("\ne0 = 1e-20\n"), "e0 printed as 1e-20:\n{text}");
     assert!(text.contains("\n# cfl =   (when unset, "), "an unset optional key is shown commented out");
 }

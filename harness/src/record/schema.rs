@@ -86,7 +86,12 @@ pub(super) fn describe_diagnostics(key: &str) -> Option<&'static str> {
 
 /// The dotted keys of a message, objects descended into unless the object itself is described
 /// (`times`, `rejected`), each with its JSON type.
-fn keys_of(v: &Value, path: &str, describe: &dyn Fn(&str) -> Option<&'static str>, out: &mut Vec<(String, &'static str)>) {
+fn keys_of(
+    v: &Value,
+    path: &str,
+    describe: &dyn Fn(&str) -> Option<&'static str>,
+    out: &mut Vec<(String, &'static str)>,
+) {
     match v {
         Value::Object(o) if path.is_empty() || describe(path).is_none() => {
             for (k, x) in o {
@@ -112,14 +117,20 @@ pub fn channel_rows() -> Result<(String, String), String> {
     use icepic_solver::{ForceSample, StepDiagnostics};
     let force = serde_json::to_value(ForceSample::default()).expect("json");
     let mut diagnostics = StepDiagnostics::default();
-    diagnostics.rejected.push(RejectedAttempt { dt: 1.0, reason: RejectReason::Diverged, residual: 0.0, pressure_change: 0.0 });
+    diagnostics.rejected.push(RejectedAttempt {
+        dt: 1.0,
+        reason: RejectReason::Diverged,
+        residual: 0.0,
+        pressure_change: 0.0,
+    });
     let diagnostics = serde_json::to_value(diagnostics).expect("json");
     let table = |v: &Value, describe: &dyn Fn(&str) -> Option<&'static str>| -> Result<String, String> {
         let mut keys = Vec::new();
         keys_of(v, "", describe, &mut keys);
         let mut rows = String::from("| key | type | meaning (unit) |\n| --- | --- | --- |\n");
         for (k, ty) in keys {
-            let d = describe(&k).ok_or_else(|| format!("the message key {k} has no description in record/schema.rs"))?;
+            let d =
+                describe(&k).ok_or_else(|| format!("the message key {k} has no description in record/schema.rs"))?;
             rows.push_str(&format!("| `{k}` | {ty} | {d} |\n"));
         }
         Ok(rows)

@@ -136,12 +136,7 @@ pub const TABLES: &[TableDoc] = &[
                  the width; rotated_square: a square of side width rotated 45 degrees, presenting sqrt(2) width \
                  (the paper's 141 m)",
             ),
-            key(
-                "width",
-                "m",
-                Range::Positive,
-                "width across the drift (for rotated_square, the side before rotation)",
-            ),
+            key("width", "m", Range::Positive, "width across the drift (for rotated_square, the side before rotation)"),
             key(
                 "center",
                 "m",
@@ -354,12 +349,7 @@ pub const TABLES: &[TableDoc] = &[
                 "linear solver: sparse Cholesky with a nested-dissection ordering, banded Cholesky (the same \
                  solution, the same bits on every x86-64 machine) or the paper's point SOR (zhang_hibler only)",
             ),
-            key(
-                "max_pseudo_iterations",
-                "-",
-                Range::AtLeastOne,
-                "nonlinear iterations at most a step",
-            ),
+            key("max_pseudo_iterations", "-", Range::AtLeastOne, "nonlinear iterations at most a step"),
             key(
                 "pseudo_tolerance",
                 "m/s",

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Slurm smoke test (README, "Running a study on a cluster"): install Debian's slurm-wlm and munge, start a one-node cluster by
+# Slurm smoke test (the book's guide, "Studies and the cluster"): install Debian's slurm-wlm and munge, start a one-node cluster by
 # hand (no systemd: munged -F as the munge user, slurmctld -D, slurmd -D, NodeAddr=127.0.0.1),
 # submit a small study (8 tiny scenes, 4 shards) as a job array plus a dependent merge job
 # through `icepic study --emit-slurm DIR --submit`, wait with a bounded timeout, check that the

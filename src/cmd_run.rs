@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use icepic_harness::design_force::{design_force, DesignForce};
 use icepic_solver::{RunError, Scene};
 
 #[derive(clap::Args)]
@@ -25,6 +26,28 @@ pub struct RunArgs {
     /// Also draw the figures (as `icepic plot`) into the --out folder, fields at the force peak.
     #[arg(long, requires = "out")]
     pub plot: bool,
+    /// Keep a run with unconverged momentum steps: write its files and exit 0. Without it such
+    /// a run writes nothing and exits 1.
+    #[arg(long)]
+    pub allow_unconverged: bool,
+    /// Also estimate the force's numerical uncertainty: the scene at 2 dx, dx and dx/2 (GCI)
+    /// and at half the particles per cell and twice the step (see `icepic_harness::uncertainty`).
+    #[arg(long)]
+    pub uncertainty: bool,
+}
+
+/// What `icepic run --json` prints: the solver's summary keys, the design force, and whether
+/// every step converged.
+#[derive(serde::Serialize)]
+struct RunJson<'a> {
+    #[serde(flatten)]
+    summary: &'a icepic_solver::Summary,
+    design_force: &'a DesignForce,
+    converged: bool,
+    /// Whether the files of --out were written.
+    files_written: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    uncertainty: Option<&'a icepic_harness::uncertainty::Uncertainty>,
 }
 
 /// Load a scene file (or the default) and apply `--set` overrides.
@@ -61,7 +84,12 @@ pub fn run(args: RunArgs) -> i32 {
             return 1;
         }
     };
-    if let Some(dir) = &args.out {
+    let s = &out.summary;
+    let design = design_force(&out.forces);
+    let converged = s.unconverged_solves == 0;
+    let keep = converged || args.allow_unconverged;
+    let mut files_written = false;
+    if let (Some(dir), true) = (&args.out, keep) {
         if let Err(e) = write_outputs(dir, &scene, &out, &capture.snapshots, &args) {
             eprintln!("error: {e}");
             return 1;
@@ -72,31 +100,79 @@ pub fn run(args: RunArgs) -> i32 {
                 return 1;
             }
         }
+        files_written = true;
     }
-    let s = &out.summary;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(s).expect("summary serializes"));
+    let uncertainty = if args.uncertainty && keep {
+        match crate::cmd_uncertainty::estimate(&scene, args.out.as_deref()) {
+            Ok(u) => Some(u),
+            Err((code, e)) => {
+                eprintln!("error: {e}");
+                return code;
+            }
+        }
     } else {
-        println!("peak Fx (mask reaction)  {:>10.4} MN at t = {} s", s.peak_fx_newtons / 1e6, s.peak_time_seconds);
-        println!("peak Fx (face line)      {:>10.4} MN", s.peak_fx_line_newtons / 1e6);
-        println!("max |Fy|                 {:>10.4} MN", s.max_abs_fy_newtons / 1e6);
-        println!("max stress at structure  {:>10.2} kN/m", s.max_stress_newtons_per_metre / 1e3);
-        println!(
-            "steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}",
-            s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves
-        );
-        println!(
-            "ice volume drift {:.2e}  max final residual {:.2e} m/s",
-            s.ice_volume_relative_drift, s.max_final_residual
-        );
+        None
+    };
+    if args.json {
+        let j = RunJson { summary: s, design_force: &design, converged, files_written, uncertainty: uncertainty.as_ref() };
+        println!("{}", serde_json::to_string_pretty(&j).expect("summary serializes"));
+    } else {
+        print_summary(s, &design);
+        if let Some(u) = &uncertainty {
+            print!("{}", crate::cmd_uncertainty::text(u));
+        }
     }
-    if s.unconverged_solves > 0 {
+    if let Some(w) = design.warning() {
+        eprintln!("warning: {w}");
+    }
+    if !converged {
         eprintln!(
-            "warning: {} step(s) ended with the nonlinear loop above solver.pseudo_tolerance, at its iteration limit or stalled (largest residual {:.3e} m/s)",
-            s.unconverged_solves, s.max_final_residual
+            "{}: {} step(s) ended with the nonlinear loop above solver.pseudo_tolerance, at its iteration limit or stalled (largest residual {:.3e} m/s)",
+            if keep { "warning" } else { "error" },
+            s.unconverged_solves,
+            s.max_final_residual
         );
+        if !keep {
+            eprintln!(
+                "error: the force of an unconverged run is not a solution of the model: {}exit 1; pass --allow-unconverged to keep it",
+                if args.out.is_some() { "no file written, " } else { "" }
+            );
+            return 1;
+        }
     }
     0
+}
+
+/// The text summary: the design force first, then the other method, the sign convention, the
+/// solver's tallies.
+fn print_summary(s: &icepic_solver::Summary, d: &DesignForce) {
+    println!(
+        "design force Fx          {:>10.4} MN at t = {} s  (method (a), mask reaction: the resultant of all ice stresses on the structure)",
+        d.peak_newtons / 1e6,
+        d.peak_time_seconds
+    );
+    println!(
+        "other method             {:>10.4} MN at t = {} s  (method (b), -sigma_xx along the upstream face; {:+.1} % from (a))",
+        d.other_peak_newtons / 1e6,
+        d.other_peak_time_seconds,
+        100.0 * d.other_relative_difference
+    );
+    println!("sign convention          {}", d.sign_convention);
+    println!(
+        "final Fx                 {:>10.4} MN at t = {} s  (trend over the last {:.0} %: {:+.2e} MN/s){}",
+        d.final_newtons / 1e6,
+        d.final_time_seconds,
+        100.0 * icepic_harness::design_force::FINAL_WINDOW,
+        d.final_trend_newtons_per_second / 1e6,
+        if d.peak_not_bracketed() { "  PEAK NOT BRACKETED" } else { "" }
+    );
+    println!("max |Fy|                 {:>10.4} MN", s.max_abs_fy_newtons / 1e6);
+    println!("max stress at structure  {:>10.2} kN/m", s.max_stress_newtons_per_metre / 1e3);
+    println!(
+        "steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}",
+        s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves
+    );
+    println!("ice volume drift {:.2e}  max final residual {:.2e} m/s", s.ice_volume_relative_drift, s.max_final_residual);
 }
 
 fn progress_bar(len: u64) -> indicatif::ProgressBar {

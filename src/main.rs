@@ -9,6 +9,7 @@ mod cmd_run;
 mod cmd_scene;
 mod cmd_study;
 mod cmd_sweep;
+mod cmd_uncertainty;
 mod cmd_validate;
 mod cmd_verify;
 mod cmd_verify_hard;

@@ -7,4 +7,5 @@ pub mod figures;
 pub mod fonts;
 pub mod plot;
 pub mod report;
+pub mod uncertainty;
 pub mod work_precision;

@@ -19,9 +19,14 @@ pub struct ReportArgs {
     /// Use these results (the output of `icepic verify --json`) instead of running the checks.
     #[arg(long, value_name = "FILE", conflicts_with = "level")]
     pub verify: Option<PathBuf>,
-    /// Include the figures of this run file (Figs 2-5).
+    /// The run page of this run file: inputs, design force, history, fields at the peak,
+    /// uncertainty (uncertainty.json beside it, or --uncertainty), limitations, provenance.
     #[arg(long, value_name = "RUN.mcap")]
     pub run: Option<PathBuf>,
+    /// The uncertainty study of the run (the uncertainty.json of `icepic run --uncertainty --out`);
+    /// default: uncertainty.json beside the run file, when there is one.
+    #[arg(long, value_name = "FILE", requires = "run")]
+    pub uncertainty: Option<PathBuf>,
     /// The study folder: study.json (Figs 6-9, Tables 1-2), kulluk.json, and any *.png.
     #[arg(long, value_name = "DIR")]
     pub study: Option<PathBuf>,
@@ -97,12 +102,9 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
             (level.name().to_string(), "run for this report".to_string(), results)
         }
     };
-    let run_figures = match &args.run {
+    let run_page = match &args.run {
         None => None,
-        Some(p) => {
-            let (pics, source, _) = icepic_viz::plot::pictures_of_file(p, None).map_err(|e| (1, e))?;
-            Some((format!("{}: {}.", p.display(), source.describe()), pics))
-        }
+        Some(p) => Some(icepic_viz::report_run::RunPage::read(p, args.uncertainty.as_deref()).map_err(|e| (2, e))?),
     };
     let bench = match &args.bench {
         None => Err("run icepic bench speed-error and pass its speed_error.json with --bench FILE".to_string()),
@@ -124,7 +126,7 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
         solver_version: p.solver_version,
         git_commit: p.git_commit,
         created_utc: p.created_utc,
-        run_figures,
+        run_page,
         bench,
         study,
     })

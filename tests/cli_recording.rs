@@ -54,13 +54,17 @@ fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
     let scene = dir.path().join("tiny.toml");
     std::fs::write(&scene, TINY).unwrap();
     let out = dir.path().join("out");
-    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()], None);
+    // The tiny scene never converges (two iterations a step): keeping it needs the flag.
+    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--allow-unconverged"], None);
     assert!(o.status.success(), "{}", text(&o));
     let rec = icepic_harness::record::read(&out.join("run.mcap")).unwrap();
     assert_eq!(rec.force.len(), 4);
     assert_eq!(rec.attachments[0].text, TINY, "the scene file is attached as given");
     assert!(!out.join("force.csv").exists());
-    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv"], None);
+    let o = icepic(
+        &["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv", "--allow-unconverged"],
+        None,
+    );
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(out.join("force.csv")).unwrap().lines().count(), 5);
 }
@@ -75,6 +79,23 @@ fn a_run_that_fails_writes_nothing() {
         icepic(&["run", scene.to_str().unwrap(), "--set", "ice.thickness=-1", "--out", out.to_str().unwrap()], None);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(!out.exists());
+}
+
+#[test]
+fn an_unconverged_run_exits_1_and_writes_nothing_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("tiny.toml");
+    std::fs::write(&scene, TINY).unwrap();
+    let out = dir.path().join("out");
+    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"], None);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(!out.exists(), "no file of an unconverged run");
+    assert!(text(&o).contains("error: 4 step(s) ended") && text(&o).contains("--allow-unconverged"), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((j["converged"].as_bool(), j["files_written"].as_bool()), (Some(false), Some(false)));
+    let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--allow-unconverged"], None);
+    assert!(o.status.success() && out.join("run.mcap").is_file(), "{}", text(&o));
+    assert!(text(&o).contains("warning: 4 step(s) ended"), "{}", text(&o));
 }
 
 #[test]

@@ -19,6 +19,8 @@ use crate::force_metrics::{peak_of, Peak};
 
 /// The share of the simulated time at the end of a run over which the trend is taken.
 pub const FINAL_WINDOW: f64 = 0.1;
+/// The fewest samples the trend is taken over (the window widens to hold them).
+pub const MIN_WINDOW_SAMPLES: usize = 3;
 /// A run still rises when its final force is at least this share of the peak (and trends up).
 pub const NEAR_PEAK: f64 = 0.9;
 
@@ -46,13 +48,14 @@ pub struct DesignForce {
     /// Fx at the last step (N) and its time (s).
     pub final_newtons: f64,
     pub final_time_seconds: f64,
-    /// Least-squares slope of Fx over the final [`FINAL_WINDOW`] of the run (N/s); NaN with
-    /// fewer than three samples there.
+    /// Least-squares slope of Fx over the final [`FINAL_WINDOW`] of the run, or its last
+    /// [`MIN_WINDOW_SAMPLES`] samples if that holds fewer (N/s); NaN for a run of fewer steps.
     pub final_trend_newtons_per_second: f64,
     /// The peak is the last sample.
     pub peak_at_last_step: bool,
-    /// The force trends up over the final [`FINAL_WINDOW`] of the run and ends within
-    /// [`NEAR_PEAK`] of the peak: the run stopped while the load was still building.
+    /// The force trends up over the final [`FINAL_WINDOW`] of the run (at least its last
+    /// [`MIN_WINDOW_SAMPLES`] samples) and ends at [`NEAR_PEAK`] of the peak or above: the run
+    /// stopped while the load was still building, and it may yet pass the peak.
     pub still_rising: bool,
 }
 
@@ -87,9 +90,10 @@ pub fn design_force(forces: &[ForceSample]) -> DesignForce {
     let b: Peak = peak_of(forces, |f| f.fx_line);
     let last = forces.last();
     let (t_end, fx_end) = last.map_or((f64::NAN, f64::NAN), |f| (f.t, f.fx));
-    // Every run starts at t = 0.
+    // Every run starts at t = 0; a short run's window still holds three samples.
     let from = (1.0 - FINAL_WINDOW) * t_end;
-    let window: Vec<(f64, f64)> = forces.iter().filter(|f| f.t >= from - 1e-9).map(|f| (f.t, f.fx)).collect();
+    let in_window = forces.iter().filter(|f| f.t >= from - 1e-9).count().max(MIN_WINDOW_SAMPLES).min(forces.len());
+    let window: Vec<(f64, f64)> = forces[forces.len() - in_window..].iter().map(|f| (f.t, f.fx)).collect();
     let trend = slope(&window);
     let peak_at_last_step = last.is_some_and(|f| f.t == a.t);
     DesignForce {

@@ -461,6 +461,8 @@ pub struct ForceHistory {
     pub samples: Vec<(f64, f64, f64, f64)>,
     /// A time to mark (s), e.g. the time of the field figures.
     pub marker: Option<f64>,
+    /// The peak of Fx by the mask reaction to mark: (t s, Fx N).
+    pub peak: Option<(f64, f64)>,
 }
 
 impl Figure for ForceHistory {
@@ -510,6 +512,14 @@ impl Figure for ForceHistory {
                 .map_err(err)?
                 .label(format!("fields shown at t = {t} s"))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+        }
+        if let Some((t, fx)) = self.peak {
+            let c = RGBColor(31, 119, 180);
+            chart
+                .draw_series(std::iter::once(Circle::new((t, fx * mn), 6, c.stroke_width(2))))
+                .map_err(err)?
+                .label(format!("peak Fx (a) {:.4} MN at t = {t} s", fx * mn))
+                .legend(move |(x, y)| Circle::new((x + 12, y), 5, c.stroke_width(2)));
         }
         chart
             .configure_series_labels()
@@ -667,40 +677,77 @@ impl XyChart {
             } else {
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?
             };
-            let (markers, dashed) = (s.markers, s.dashed);
-            let radius = if markers { 4 } else { 0 };
-            let rest = if dashed { 16 } else { 8 };
-            // A markers-only series shows its marker alone (zero-length segments).
-            let (a, b) = if s.line { ((0, 8), (rest, 24)) } else { ((12, 12), (12, 12)) };
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
-                    + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
-                    + Circle::new((12, 0), radius, color.filled())
-            });
+            let _ = anno;
             if s.markers && s.line {
                 chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(err)?;
             }
             let labelled = s.points.iter().zip(&s.point_labels).filter(|(p, _)| shown(p));
             chart.draw_series(labelled.map(|(&p, l)| Text::new(format!("  {l}"), p, font(11)))).map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(font(13))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(180, 180, 180))
-            .draw()
-            .map_err(err)?;
+        Ok(())
+    }
+
+    /// The ticks of a logarithmic x axis: the decades in range, or, when the range holds fewer
+    /// than three, the data's own x values (the steps of a refinement study: 0.25, 0.5, 1 s has
+    /// no decade inside it, and a decade-only axis would show one tick).
+    fn x_ticks(&self) -> Vec<f64> {
+        let mut xs: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+        let (lo, hi) = (xs.first().copied().unwrap_or(1.0), xs.last().copied().unwrap_or(1.0));
+        let decades: Vec<f64> =
+            (lo.log10().floor() as i32..=hi.log10().ceil() as i32).map(|e| 10f64.powi(e)).filter(|d| *d >= lo && *d <= hi).collect();
+        if decades.len() >= 3 || xs.len() > 12 {
+            let every = xs.len().div_ceil(8);
+            return if decades.len() >= 3 { decades } else { xs.into_iter().step_by(every).collect() };
+        }
+        xs
+    }
+
+    /// Height of the legend strip below the plot (px): one row a series, so that the legend
+    /// never covers a point or a line of the plot.
+    fn legend_height(&self) -> u32 {
+        12 + LEGEND_ROW * self.series.len() as u32
+    }
+
+    /// The legend, one row a series, in its own strip below the plot.
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        for (k, s) in self.series.iter().enumerate() {
+            let color = PALETTE[s.color.unwrap_or(k) % PALETTE.len()];
+            let style = color.stroke_width(2);
+            let (x, y) = (80, 6 + (LEGEND_ROW * k as u32 + LEGEND_ROW / 2) as i32);
+            if s.line && s.dashed {
+                area.draw(&PathElement::new(vec![(x, y), (x + 9, y)], style)).map_err(err)?;
+                area.draw(&PathElement::new(vec![(x + 16, y), (x + 25, y)], style)).map_err(err)?;
+            } else if s.line {
+                area.draw(&PathElement::new(vec![(x, y), (x + 25, y)], style)).map_err(err)?;
+            }
+            if s.markers {
+                area.draw(&Circle::new((x + 12, y), 4, color.filled())).map_err(err)?;
+            }
+            area.draw(&Text::new(s.label.clone(), (x + 34, y - 7), font(13))).map_err(err)?;
+        }
         Ok(())
     }
 }
 
+/// Height of one legend row below a chart (px).
+const LEGEND_ROW: u32 = 20;
+
 impl Figure for XyChart {
     fn size(&self) -> (u32, u32) {
-        self.size.unwrap_or((760, 480))
+        let (w, h) = self.size.unwrap_or((760, 480));
+        (w, h + self.legend_height())
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, full: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (root, legend) = full.split_vertically(full.dim_in_pixel().1 - self.legend_height());
+        self.draw_legend(&legend)?;
+        let root = &root;
         let xs = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
         let (x0, mut x1) = range(xs, self.log_x, false);
         // Room on the right for the texts beside the points.
@@ -714,9 +761,14 @@ impl Figure for XyChart {
         let (y0, y1) = range(ys, self.log_y, self.y_from_zero);
         match (self.log_x, self.log_y) {
             (false, false) => self.draw_on(root, x0..x1, y0..y1, (y0, y1)),
-            (true, false) => self.draw_on(root, (x0..x1).log_scale(), y0..y1, (y0, y1)),
+            (true, false) => self.draw_on(root, (x0..x1).log_scale().with_key_points(self.x_ticks()), y0..y1, (y0, y1)),
             (false, true) => self.draw_on(root, x0..x1, (y0..y1).log_scale(), (y0, y1)),
-            (true, true) => self.draw_on(root, (x0..x1).log_scale(), (y0..y1).log_scale(), (y0, y1)),
+            (true, true) => self.draw_on(
+                root,
+                (x0..x1).log_scale().with_key_points(self.x_ticks()),
+                (y0..y1).log_scale(),
+                (y0, y1),
+            ),
         }
     }
 }

@@ -7,5 +7,6 @@ pub mod figures;
 pub mod fonts;
 pub mod plot;
 pub mod report;
+pub mod report_run;
 pub mod uncertainty;
 pub mod work_precision;

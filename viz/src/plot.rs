@@ -81,6 +81,7 @@ pub fn pictures(scene: &Scene, forces: &[ForceSample], fields: &FieldSnapshot) -
         title: format!("Force on the structure: {what}"),
         samples: forces.iter().map(|f| (f.t, f.fx, f.fx_line, f.fy)).collect(),
         marker: Some(t),
+        peak: Some(force_metrics::peak_fx(forces)).filter(|p| p.value.is_finite()).map(|p| (p.t, p.value)),
     };
     Ok(vec![
         figures::render(&history)?,

@@ -39,8 +39,8 @@ pub struct ReportInputs {
     pub solver_version: String,
     pub git_commit: Option<String>,
     pub created_utc: String,
-    /// Figures of one run, with a caption (from [`crate::plot::pictures`]).
-    pub run_figures: Option<(String, Vec<Picture>)>,
+    /// The run page of one run file (`--run`), for a design review.
+    pub run_page: Option<crate::report_run::RunPage>,
     /// The speed report's JSON (`--bench FILE`), or why it is missing.
     pub bench: Result<Value, String>,
     /// The study folder (`--study DIR`), or why it is missing.
@@ -124,18 +124,20 @@ fn img(png: &[u8], alt: &str) -> String {
     )
 }
 
-fn figure(p: &Picture, caption: &str) -> String {
+pub fn figure_html(p: &Picture, caption: &str) -> String {
     format!("<figure>{}<figcaption>{}</figcaption></figure>\n", img(&p.png, caption), escape(caption))
 }
 
-fn not_available(what: &str, how: &str) -> String {
+pub fn not_available(what: &str, how: &str) -> String {
     format!("<p class=\"na\">{} not available: {}</p>\n", escape(what), escape(how))
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:0.9em}th,td{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
 th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}\
-.pass{color:#17692a;font-weight:bold}.fail{color:#b00020;font-weight:bold}.info{color:#555}\
+.pass{color:#17692a;font-weight:bold}.fail{color:#b00020;font-weight:bold}.info{color:#555}.known{color:#8a5a00;font-weight:bold}\
+.headline{font-size:1.4em;font-weight:bold;padding:0.4em 0.6em;background:#eef4fb;border-left:5px solid #1f77b4}\
+.warn{color:#7a2500;background:#fdecea;padding:0.5em;border-left:4px solid #b00020}\
 .na{color:#8a5a00;background:#fff6e0;padding:0.5em;border-left:4px solid #e0a000}\
 figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.9em;color:#444}\
 details{margin:0.2em 0}summary{cursor:pointer}code{background:#f4f4f4;padding:0 3px}";
@@ -145,9 +147,9 @@ pub fn render(r: &ReportInputs) -> Result<String, String> {
     let mut h = String::new();
     let _ = write!(
         h,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>icepic verification report</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>icepic report</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
     );
-    let _ = writeln!(h, "<h1>icepic verification report</h1>");
+    let _ = writeln!(h, "<h1>icepic report</h1>");
     let _ = writeln!(
         h,
         "<p>Solver {} &middot; commit <code>{}</code> &middot; written {} &middot; checks at the <b>{}</b> level ({}).</p>",
@@ -161,47 +163,39 @@ pub fn render(r: &ReportInputs) -> Result<String, String> {
         "<p>The model is that of Sayed, Frederking &amp; Barker (ISOPE 2000); the figure numbers are the paper's.</p>\n",
     );
     h.push_str(
-        "<ol><li><a href=\"#verification\">Verification</a></li><li><a href=\"#convergence\">Convergence</a></li>\
-<li><a href=\"#run\">Figures of a run (Figs 2-5)</a></li><li><a href=\"#speed\">Work and precision</a></li>\
+        "<ol><li><a href=\"#run\">The run: design force, inputs, uncertainty, provenance</a></li>\
+<li><a href=\"#verification\">Verification</a></li><li><a href=\"#convergence\">Convergence</a></li><li><a href=\"#speed\">Work and precision</a></li>\
 <li><a href=\"#study\">Parametric study (Figs 6-9, Tables 1-2)</a></li><li><a href=\"#kulluk\">Kulluk</a></li></ol>\n",
     );
+    match &r.run_page {
+        Some(page) => crate::report_run::render(&mut h, page)?,
+        None => {
+            h.push_str("<h2 id=\"run\">The run: design force</h2>\n");
+            h.push_str(&not_available(
+                "The run page",
+                "pass a run file, e.g. icepic run SCENE --uncertainty --out run && icepic report --run run/run.mcap",
+            ))
+        }
+    }
     verification_section(&mut h, &r.results);
     convergence_section(&mut h, &r.results)?;
-    h.push_str("<h2 id=\"run\">Figures of a run (Figs 2-5)</h2>\n");
-    match &r.run_figures {
-        Some((caption, pics)) => {
-            let _ = writeln!(h, "<p>{}</p>", escape(caption));
-            let names = [
-                "Fig. 2: force history, both force methods",
-                "Fig. 3: ice concentration",
-                "Fig. 4: -sigma_xx, compressive positive",
-                "Fig. 5: velocity vectors",
-            ];
-            for (p, n) in pics.iter().zip(names) {
-                h.push_str(&figure(p, n));
-            }
-        }
-        None => h.push_str(&not_available(
-            "Run figures",
-            "pass a run file, e.g. icepic run --out base && icepic report --run base/run.mcap",
-        )),
-    }
     speed_section(&mut h, &r.bench)?;
     study_sections(&mut h, &r.study)?;
     h.push_str("</body>\n</html>\n");
     Ok(h)
 }
 
-fn verdict_cell(v: Verdict) -> String {
-    let class = match v {
-        Verdict::Pass => "pass",
-        Verdict::Fail => "fail",
-        Verdict::Info => "info",
-    };
-    format!("<td class=\"{class}\">{}</td>", v.label())
+/// A verdict's name as `icepic verify --json` writes it (`pass`, `fail`, ...): also its CSS
+/// class, so that every verdict the checks give is shown as given.
+fn verdict_name(v: Verdict) -> String {
+    serde_json::to_value(v).ok().and_then(|x| x.as_str().map(str::to_string)).unwrap_or_else(|| v.label().into())
 }
 
-fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
+fn verdict_cell(v: Verdict) -> String {
+    format!("<td class=\"{}\">{}</td>", escape(&verdict_name(v)), v.label())
+}
+
+pub fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
     let mut t = String::from("<table><tr>");
     for c in columns {
         let _ = write!(t, "<th>{}</th>", escape(c));
@@ -220,13 +214,22 @@ fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
 }
 
 fn verification_section(h: &mut String, results: &[CheckResult]) {
-    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
+    // Counts by verdict, in the order first met; only `fail` is shown as a failure.
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for r in results {
+        let name = verdict_name(r.verdict);
+        match counts.iter_mut().find(|c| c.0 == name) {
+            Some(c) => c.1 += 1,
+            None => counts.push((name, 1)),
+        }
+    }
+    let tally: Vec<String> =
+        counts.iter().map(|(n, k)| format!("<span class=\"{}\">{k} {}</span>", escape(n), escape(n))).collect();
     let _ = writeln!(
         h,
-        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims, <span class=\"{}\">{} failed</span>. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
+        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims: {}. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
         results.len(),
-        if failed > 0 { "fail" } else { "pass" },
-        failed
+        if tally.is_empty() { "none".to_string() } else { tally.join(", ") }
     );
     h.push_str(
         "<table><tr><th>claim</th><th>measured</th><th>expected</th><th>verdict</th><th>what and why</th></tr>\n",
@@ -309,7 +312,8 @@ fn cell_f64(c: &icepic_harness::check::Cell) -> Option<f64> {
 /// value, and the Richardson-extrapolated value.
 pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart {
     let (x_label, to_x): (&str, fn(f64) -> f64) = match study {
-        "grid" => ("cell size dx (m)", |h| h),
+        // The grid studies: the paper's law and its viscoplastic regularisation.
+        s if s == "grid" || s.starts_with("grid_") => ("cell size dx (m)", |h| h),
         "time_step" => ("time step dt (s)", |h| h),
         "particles_per_cell" => ("particles per cell at concentration 1 (h = ppc^-1/2)", |h| (h * h).recip()),
         _ => ("step h", |h| h),
@@ -365,7 +369,7 @@ fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), St
     for study in studies {
         let series: Vec<&ConvergenceSeries> = all.iter().filter(|s| s.study == study).collect();
         let pic = figures::render(&convergence_chart(study, &series))?;
-        h.push_str(&figure(&pic, &format!("Force against the {} (grid_convergence.{study})", study.replace('_', " "))));
+        h.push_str(&figure_html(&pic, &format!("Force against the {} (grid_convergence.{study})", study.replace('_', " "))));
     }
     Ok(())
 }
@@ -383,7 +387,7 @@ fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), St
     let chart = serde_json::from_value::<Report>(bench.clone()).ok().as_ref().and_then(work_precision::by_label);
     match chart {
         Some(chart) => {
-            h.push_str(&figure(&figures::render(&chart)?, "Error against wall time, one line per method or setting"))
+            h.push_str(&figure_html(&figures::render(&chart)?, "Error against wall time, one line per method or setting"))
         }
         None => h.push_str(&not_available(
             "The work-precision diagram",
@@ -465,7 +469,7 @@ fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<
             series,
             size: None,
         };
-        h.push_str(&figure(
+        h.push_str(&figure_html(
             &figures::render(&chart)?,
             "Fig. 6: force histories by shape (h = 1 m, V = 0.5 m/s, φ = 40°)",
         ));
@@ -474,7 +478,7 @@ fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<
         Some(s) => {
             for (key, fig, x_label, to_x, fit) in sweeps() {
                 if let Some(chart) = sweep_chart(s, key, fig, x_label, to_x, fit) {
-                    h.push_str(&figure(&figures::render(&chart)?, &chart.title));
+                    h.push_str(&figure_html(&figures::render(&chart)?, &chart.title));
                 }
             }
             h.push_str(&study_tables(s));

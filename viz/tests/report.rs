@@ -53,7 +53,7 @@ fn inputs(bench: Result<serde_json::Value, String>, study: Result<StudyInput, St
         solver_version: "0.0.0".into(),
         git_commit: None,
         created_utc: "2026-01-01T00:00:00Z".into(),
-        run_figures: None,
+        run_page: None,
         bench,
         study,
     }

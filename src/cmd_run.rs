@@ -114,7 +114,8 @@ pub fn run(args: RunArgs) -> i32 {
         None
     };
     if args.json {
-        let j = RunJson { summary: s, design_force: &design, converged, files_written, uncertainty: uncertainty.as_ref() };
+        let j =
+            RunJson { summary: s, design_force: &design, converged, files_written, uncertainty: uncertainty.as_ref() };
         println!("{}", serde_json::to_string_pretty(&j).expect("summary serializes"));
     } else {
         print_summary(s, &design);
@@ -172,7 +173,10 @@ fn print_summary(s: &icepic_solver::Summary, d: &DesignForce) {
         "steps {}  wall {:.1} s  pseudo-iterations max {} mean {:.1}  unconverged {}",
         s.steps, s.wall_seconds, s.max_pseudo_iterations, s.mean_pseudo_iterations, s.unconverged_solves
     );
-    println!("ice volume drift {:.2e}  max final residual {:.2e} m/s", s.ice_volume_relative_drift, s.max_final_residual);
+    println!(
+        "ice volume drift {:.2e}  max final residual {:.2e} m/s",
+        s.ice_volume_relative_drift, s.max_final_residual
+    );
 }
 
 fn progress_bar(len: u64) -> indicatif::ProgressBar {

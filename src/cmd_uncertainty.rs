@@ -79,13 +79,21 @@ pub fn text(u: &Uncertainty) -> String {
     ));
     if u.estimated {
         s.push_str(&format!(
-            "  design force {:.4} MN +/- {:.1} % ({}) at dx = {} m; the scene's own dx = {} m gives {:.4} MN\n",
+            "  design force {:.4} MN +/- {:.1} % ({}) at dx = {} m; the scene's own dx = {} m gives {:.4} MN{}\n",
             u.fine_newtons * mn,
             100.0 * u.relative_uncertainty,
             u.rule,
             g_h(u, 0),
             u.scene_cell_size_m,
-            u.scene_newtons * mn
+            u.scene_newtons * mn,
+            if g.convergence == icepic_harness::check::gci::Convergence::Monotone {
+                format!(
+                    ", {:+.1} % from the extrapolated value",
+                    100.0 * (u.scene_newtons - g.extrapolated) / g.extrapolated
+                )
+            } else {
+                String::new()
+            }
         ));
     } else {
         s.push_str(&format!(

@@ -61,10 +61,8 @@ fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
     assert_eq!(rec.force.len(), 4);
     assert_eq!(rec.attachments[0].text, TINY, "the scene file is attached as given");
     assert!(!out.join("force.csv").exists());
-    let o = icepic(
-        &["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv", "--allow-unconverged"],
-        None,
-    );
+    let o =
+        icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv", "--allow-unconverged"], None);
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(std::fs::read_to_string(out.join("force.csv")).unwrap().lines().count(), 5);
 }

@@ -74,7 +74,7 @@ impl DesignForce {
             format!("the peak is at the last step (t = {} s)", self.peak_time_seconds)
         } else {
             format!(
-                "the force still rises at the end ({:+.4} MN/s over the last {:.0} % of the run, ending at {:.0} % of the peak)",
+                "the force still rises at the end ({:+.2e} MN/s over the last {:.0} % of the run, ending at {:.0} % of the peak)",
                 self.final_trend_newtons_per_second * 1e-6,
                 100.0 * FINAL_WINDOW,
                 100.0 * self.final_newtons / self.peak_newtons

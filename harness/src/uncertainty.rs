@@ -176,13 +176,14 @@ pub fn plan(scene: &Scene) -> Result<Vec<(Factor, Scene)>, UncertaintyError> {
 
 fn run_one(factor: Factor, scene: &Scene) -> StudyRun {
     let clock = Instant::now();
-    let (forces, steps, unconverged, error) = match Simulation::run_with(scene, |_, _, _| std::ops::ControlFlow::Continue(())) {
-        Ok(o) => (o.forces, o.summary.steps, o.summary.unconverged_solves, None),
-        Err(stopped) => {
-            let o = stopped.output;
-            (o.forces, o.summary.steps, o.summary.unconverged_solves, Some(stopped.error.to_string()))
-        }
-    };
+    let (forces, steps, unconverged, error) =
+        match Simulation::run_with(scene, |_, _, _| std::ops::ControlFlow::Continue(())) {
+            Ok(o) => (o.forces, o.summary.steps, o.summary.unconverged_solves, None),
+            Err(stopped) => {
+                let o = stopped.output;
+                (o.forces, o.summary.steps, o.summary.unconverged_solves, Some(stopped.error.to_string()))
+            }
+        };
     let d = design_force(&forces);
     StudyRun {
         factor,

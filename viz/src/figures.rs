@@ -700,8 +700,10 @@ impl XyChart {
         xs.sort_by(f64::total_cmp);
         xs.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
         let (lo, hi) = (xs.first().copied().unwrap_or(1.0), xs.last().copied().unwrap_or(1.0));
-        let decades: Vec<f64> =
-            (lo.log10().floor() as i32..=hi.log10().ceil() as i32).map(|e| 10f64.powi(e)).filter(|d| *d >= lo && *d <= hi).collect();
+        let decades: Vec<f64> = (lo.log10().floor() as i32..=hi.log10().ceil() as i32)
+            .map(|e| 10f64.powi(e))
+            .filter(|d| *d >= lo && *d <= hi)
+            .collect();
         if decades.len() >= 3 || xs.len() > 12 {
             let every = xs.len().div_ceil(8);
             return if decades.len() >= 3 { decades } else { xs.into_iter().step_by(every).collect() };
@@ -763,12 +765,9 @@ impl Figure for XyChart {
             (false, false) => self.draw_on(root, x0..x1, y0..y1, (y0, y1)),
             (true, false) => self.draw_on(root, (x0..x1).log_scale().with_key_points(self.x_ticks()), y0..y1, (y0, y1)),
             (false, true) => self.draw_on(root, x0..x1, (y0..y1).log_scale(), (y0, y1)),
-            (true, true) => self.draw_on(
-                root,
-                (x0..x1).log_scale().with_key_points(self.x_ticks()),
-                (y0..y1).log_scale(),
-                (y0, y1),
-            ),
+            (true, true) => {
+                self.draw_on(root, (x0..x1).log_scale().with_key_points(self.x_ticks()), (y0..y1).log_scale(), (y0, y1))
+            }
         }
     }
 }

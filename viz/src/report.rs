@@ -369,7 +369,10 @@ fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), St
     for study in studies {
         let series: Vec<&ConvergenceSeries> = all.iter().filter(|s| s.study == study).collect();
         let pic = figures::render(&convergence_chart(study, &series))?;
-        h.push_str(&figure_html(&pic, &format!("Force against the {} (grid_convergence.{study})", study.replace('_', " "))));
+        h.push_str(&figure_html(
+            &pic,
+            &format!("Force against the {} (grid_convergence.{study})", study.replace('_', " ")),
+        ));
     }
     Ok(())
 }
@@ -386,9 +389,10 @@ fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), St
     // A file in neither the speed report's nor the README's layout draws nothing.
     let chart = serde_json::from_value::<Report>(bench.clone()).ok().as_ref().and_then(work_precision::by_label);
     match chart {
-        Some(chart) => {
-            h.push_str(&figure_html(&figures::render(&chart)?, "Error against wall time, one line per method or setting"))
-        }
+        Some(chart) => h.push_str(&figure_html(
+            &figures::render(&chart)?,
+            "Error against wall time, one line per method or setting",
+        )),
         None => h.push_str(&not_available(
             "The work-precision diagram",
             "the --bench file has no work_precision points (label, wall_seconds, error); its content follows",

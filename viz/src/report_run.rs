@@ -36,16 +36,16 @@ impl RunPage {
     /// Read a run file (and `uncertainty.json` beside it unless `uncertainty` names one).
     pub fn read(path: &Path, uncertainty: Option<&Path>) -> Result<RunPage, String> {
         let rec = icepic_harness::record::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let scene =
-            Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
+        let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
         let forces = rec.forces()?;
         let (figures, source, _) = crate::plot::pictures_of_file(path, None)?;
         let beside = path.with_file_name("uncertainty.json");
         let file = uncertainty.map(Path::to_path_buf).unwrap_or(beside);
         let uncertainty = if file.is_file() {
             let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-            Ok(serde_json::from_str(&text)
-                .map_err(|e| format!("{}: not the uncertainty.json of icepic run --uncertainty: {e}", file.display()))?)
+            Ok(serde_json::from_str(&text).map_err(|e| {
+                format!("{}: not the uncertainty.json of icepic run --uncertainty: {e}", file.display())
+            })?)
         } else if uncertainty.is_some() {
             return Err(format!("{}: no such file", file.display()));
         } else {
@@ -75,10 +75,7 @@ pub fn render(h: &mut String, page: &RunPage) -> Result<(), String> {
     headline(h, &d, page.uncertainty.as_ref().ok());
     warnings(h, &d, summary.as_ref());
     h.push_str("<h3>Inputs</h3>\n");
-    h.push_str(&table_html(
-        &["key".into(), "value".into(), "unit".into(), "meaning".into()],
-        &inputs(&page.scene),
-    ));
+    h.push_str(&table_html(&["key".into(), "value".into(), "unit".into(), "meaning".into()], &inputs(&page.scene)));
     h.push_str("<h3>Force history and fields at the peak</h3>\n");
     let names = [
         "Force history: Fx by both methods and Fy; the circle marks the peak of the design force",
@@ -125,24 +122,34 @@ pub fn render(h: &mut String, page: &RunPage) -> Result<(), String> {
 
 fn headline(h: &mut String, d: &DesignForce, u: Option<&Uncertainty>) {
     let mn = 1e-6;
+    let ladder = |u: &Uncertainty| {
+        format!("{} / {} / {} m cells", u.runs[2].cell_size_m, u.runs[1].cell_size_m, u.runs[0].cell_size_m)
+    };
+    // The uncertainty is that of the finest solution (GCI_fine), so it is shown with that
+    // solution, beside this run's own peak.
     let unc = match u {
-        Some(u) if u.estimated => format!(
-            " &plusmn; {:.1} % ({}, {} over {} / {} / {} m cells: {:.4} MN at the finest)",
-            100.0 * u.relative_uncertainty,
-            escape(&u.rule),
-            u.gci.convergence.name(),
-            u.runs[2].cell_size_m,
-            u.runs[1].cell_size_m,
-            u.runs[0].cell_size_m,
-            u.fine_newtons * mn
-        ),
-        Some(u) => format!(
-            " (numerical uncertainty NOT established: {} over {} / {} / {} m cells)",
-            u.gci.convergence.name(),
-            u.runs[2].cell_size_m,
-            u.runs[1].cell_size_m,
-            u.runs[0].cell_size_m
-        ),
+        Some(u) if u.estimated => {
+            let ext = if u.gci.convergence == icepic_harness::check::gci::Convergence::Monotone {
+                format!(
+                    "; extrapolated {:.4} MN, this run {:+.1} % from it",
+                    u.gci.extrapolated * mn,
+                    100.0 * (d.peak_newtons - u.gci.extrapolated) / u.gci.extrapolated
+                )
+            } else {
+                String::new()
+            };
+            format!(
+                " on this run's {} m cells; refined: {:.4} MN &plusmn; {:.1} % at {} m ({}, {} over {}{ext})",
+                u.scene_cell_size_m,
+                u.fine_newtons * mn,
+                100.0 * u.relative_uncertainty,
+                u.runs[0].cell_size_m,
+                escape(&u.rule),
+                u.gci.convergence.name(),
+                ladder(u)
+            )
+        }
+        Some(u) => format!(" (numerical uncertainty NOT established: {} over {})", u.gci.convergence.name(), ladder(u)),
         None => " (numerical uncertainty not estimated)".into(),
     };
     let _ = writeln!(

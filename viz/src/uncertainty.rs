@@ -35,8 +35,7 @@ pub fn chart(u: &Uncertainty) -> XyChart {
         ext.color = Some(0);
         series.push(ext);
     }
-    for (factor, label, color) in
-        [(Factor::Particles, "particles per cell / 4", 1), (Factor::Step, "time step x 2", 2)]
+    for (factor, label, color) in [(Factor::Particles, "particles per cell / 4", 1), (Factor::Step, "time step x 2", 2)]
     {
         if let Some(r) = u.runs.iter().find(|r| r.factor == factor) {
             let mut s = Series::scatter(format!("at dx, {label}"), vec![(r.cell_size_m, r.peak_newtons * mn)]);

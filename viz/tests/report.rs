@@ -141,7 +141,7 @@ fn report_says_not_available_for_missing_inputs() {
     assert!(html.contains("The work-precision diagram not available: run the speed report"));
     assert!(html.contains("The parametric study not available: run icepic study"));
     assert!(html.contains("The Kulluk comparison not available"));
-    assert!(html.contains("Run figures not available"));
+    assert!(html.contains("The run page not available"));
     assert!(html.contains("<td class=\"num\">0.502</td>"), "the paper's tables are shown even without a study");
     assert_eq!(images(&html).len(), 3, "the convergence plots only");
 }
@@ -162,4 +162,46 @@ fn convergence_band_is_the_finest_value_plus_minus_its_gci() {
     let x: Vec<f64> =
         report::convergence_chart("particles_per_cell", &ppc).series[0].points.iter().map(|p| p.0).collect();
     assert!((x[0] - 64.0).abs() < 1e-9 && (x[2] - 16.0).abs() < 1e-9, "ppc axis from h = ppc^-1/2: {x:?}");
+}
+
+/// The SVG y of the first `<text>` element holding `label` (plotters writes the text on a line
+/// of its own).
+fn text_y(svg: &str, label: &str) -> f64 {
+    let at = svg.find(&format!(">\n{label}\n<")).unwrap_or_else(|| panic!("no text {label:?}"));
+    let open = svg[..at].rfind("<text").unwrap();
+    let y = &svg[open..at];
+    let v = &y[y.find(" y=\"").unwrap() + 4..];
+    v[..v.find('"').unwrap()].parse().unwrap()
+}
+
+/// The grid plot's legend covered its 20-40 m segment (upper right): every legend row now lies
+/// below the plot's 480 px, in a strip of its own.
+#[test]
+fn the_legend_lies_below_the_plot_and_covers_no_data() {
+    let r = results();
+    let series = report::convergence_series(&r);
+    let grid: Vec<_> = series.iter().filter(|s| s.study == "grid").collect();
+    let chart = report::convergence_chart("grid", &grid);
+    let pic = icepic_viz::figures::render(&chart).unwrap();
+    assert_eq!(pic.height, 480 + 12 + 20 * chart.series.len() as u32);
+    for s in &chart.series {
+        assert!(text_y(&pic.svg, &report::escape(&s.label)) > 480.0, "{}", s.label);
+    }
+}
+
+/// The viscoplastic grid study is on a cell-size axis (it said "step h"), and a log axis of
+/// 0.25 / 0.5 / 1 s (no decade inside) is ticked at the three steps (it had one tick).
+#[test]
+fn each_study_has_its_own_axis_and_a_short_log_axis_has_a_tick_per_step() {
+    let r = vec![
+        grid_claim("grid_viscoplastic", "peak_fx", [5.0, 10.0, 20.0], [3.0e5, 2.9e5, 2.6e5]),
+        grid_claim("time_step", "peak_fx", [0.25, 0.5, 1.0], [3.0e5, 2.98e5, 2.9e5]),
+    ];
+    let series = report::convergence_series(&r);
+    let vp = report::convergence_chart("grid_viscoplastic", &[&series[0]]);
+    assert_eq!(vp.x_label, "cell size dx (m)");
+    let dt = icepic_viz::figures::render(&report::convergence_chart("time_step", &[&series[1]])).unwrap();
+    for tick in ["0.25", "0.5", "1"] {
+        assert!(text_y(&dt.svg, tick) > 0.0, "tick {tick}");
+    }
 }

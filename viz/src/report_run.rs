@@ -160,7 +160,7 @@ fn headline(h: &mut String, d: &DesignForce, u: Option<&Uncertainty>) {
     );
     let _ = writeln!(
         h,
-        "<p>Method (a), the mask reaction: {}. The other method, (b) -sigma_xx along the upstream face \
+        "<p>The design force is that of {}. The other method, (b) -sigma_xx along the upstream face \
          (the paper's), gives {:.4} MN at t = {} s, {:+.1} % from (a). Sign convention: {}.</p>",
         escape(&d.why),
         d.other_peak_newtons * mn,

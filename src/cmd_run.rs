@@ -70,6 +70,14 @@ pub fn run(args: RunArgs) -> i32 {
             return 2;
         }
     };
+    // The study's scenes are checked before the run, so that a scene the study cannot refine
+    // or coarsen (2 dx not a divisor of the domain, say) fails at once.
+    if args.uncertainty {
+        if let Err(e) = icepic_harness::uncertainty::plan(&scene) {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    }
     let bar = progress_bar(scene.steps() as u64);
     let result = icepic_harness::record::capture::run_capturing(&scene, args.plot, |k, _| bar.set_position(k as u64));
     bar.finish_and_clear();

@@ -138,3 +138,16 @@ fn uncertainty_runs_three_grids_and_one_coarsening_each_and_writes_json_figure_a
         assert!(page.contains(input), "{input}");
     }
 }
+
+/// A scene the study cannot coarsen (425 m is 17 cells of 25 m but 8.5 of 50 m) fails before
+/// the run, as bad input naming the key.
+#[test]
+fn uncertainty_of_a_scene_whose_coarse_grid_does_not_fit_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path());
+    let o = icepic(&["run", &s, "--set", "domain.length=425", "--uncertainty"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let t = text(&o);
+    assert!(t.contains("the uncertainty study's 2 dx run (domain.cell_size=50)") && t.contains("domain.length"), "{t}");
+    assert!(!t.contains("design force"), "no run before the study's scenes are known good: {t}");
+}

@@ -253,6 +253,13 @@ pub const TABLES: &[TableDoc] = &[
                 "viscoplastic regularisation tau: eta = p sin(phi)/Delta + p tau (Needleman 1988); 0 is the \
                  paper's rate-independent law; not applied to the tension cut-off",
             ),
+            key(
+                "floe_length",
+                "m",
+                Range::NonNegative,
+                "floe length l of the nonlocal law (the strain rate that sets eta smoothed over about l; \
+                 l ~ floe size); 0 is the paper's local law, bit for bit; needs solver.nonlinear = \"newton\"",
+            ),
         ],
     },
     TableDoc {

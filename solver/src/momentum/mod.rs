@@ -5,7 +5,7 @@
 //! - [`floe_length`]: Newton's method for the law with a floe length (`rheology.floe_length`
 //!   > 0), on velocities and a smoothed rate per ice cell.
 //!
-//! Both run in the loop of [`iteration`], stop on the scaled residual of [`residual`] and
+//! All three run in the loop of [`iteration`], stop on the scaled residual of [`residual`] and
 //! report through [`report`]; their linear systems go through the seam of [`crate::linear`].
 //!
 //! Per node and component, in force units (N), with A_n the node's dual area:

@@ -1,11 +1,14 @@
 //! `icepic validate kulluk`: the Kulluk field comparison (paper section 4), printed as a table.
-//! Validation, not verification: a failed claim is a finding about the model against the field
-//! (exit status 1), and CI does not run it.
+//! Validation, not verification, gated by the rule of `icepic verify`: each claim passes, fails,
+//! is a known failure inside its pinned band (`icepic_harness::validation::kulluk_known`) or
+//! passes unexpectedly; exit 0 when nothing failed and nothing passed unexpectedly, 1
+//! otherwise. CI does not run it.
 
+use icepic_harness::check::gate::{gate_exit_code, tally};
+use icepic_harness::check::render_summary;
 use icepic_harness::check::runner::Level;
-use icepic_harness::check::{any_failed, render_summary};
 use icepic_harness::study::plan::Resolution;
-use icepic_harness::validation::kulluk;
+use icepic_harness::validation::{kulluk, kulluk_known};
 
 #[derive(clap::Args)]
 pub struct ValidateArgs {
@@ -17,8 +20,8 @@ pub struct ValidateArgs {
 pub enum Validation {
     /// The Kulluk (Wright 1999): 70 m circle, h = 2 m, phi = 30 deg, V = 0.25-0.5 m/s.
     Kulluk {
-        /// Default: 20 m cells, 8 particles per cell, dt = 1 s, 300 s; or study (the same with
-        /// dt = 2 s), paper (10 m, 30, 1 s) or tiny.
+        /// Default: the paper's resolution (10 m cells, 30 particles per cell, dt = 1 s, 300 s);
+        /// or study (20 m, 8 per cell, dt = 2 s), paper (the default's numbers) or tiny.
         #[arg(long, value_parser = Resolution::parse)]
         resolution: Option<Resolution>,
         /// Print the runs and claims as JSON.
@@ -35,9 +38,10 @@ pub fn run(args: ValidateArgs) -> i32 {
             eprintln!("validate kulluk: {} runs at {}", kulluk::cases().len(), resolution.describe());
             let study = kulluk::run(&resolution);
             let level = if resolution == Resolution::TINY { Level::Test } else { Level::Standard };
-            let results = kulluk::results(&study, level);
+            let mut results = kulluk::results(&study, level);
+            kulluk_known::mark(&mut results, &resolution);
             if json {
-                let j = serde_json::json!({ "study": study, "results": results });
+                let j = serde_json::json!({ "study": study, "tally": tally(&results), "results": results });
                 println!("{}", serde_json::to_string_pretty(&j).expect("results serialize"));
             } else {
                 print!("{}", study.render());
@@ -56,7 +60,7 @@ pub fn run(args: ValidateArgs) -> i32 {
                 cpu,
                 rayon::current_num_threads()
             );
-            i32::from(any_failed(&results))
+            gate_exit_code(&results)
         }
     }
 }

@@ -1,9 +1,15 @@
-//! `icepic verify`: run the harness's verification checks and print one table (or JSON). Exit
-//! code 1 when any claim fails, a known failure included (its reason is printed beside it: it is
-//! a finding, not a pass).
+//! `icepic verify`: run the harness's verification checks and print one table (or JSON), each
+//! claim with its verdict: pass, FAIL, info, known (a listed failure with its value inside its
+//! pinned band, reason beside it) or UNEXPECTED PASS (a listed failure that passes). Exit code
+//! 0 when nothing failed and nothing passed unexpectedly, 1 otherwise
+//! (`icepic_harness::check::gate`).
 
+use std::path::PathBuf;
+
+use icepic_harness::check::gate::{gate_exit_code, VerifyOutput};
+use icepic_harness::check::known_failures;
 use icepic_harness::check::runner::Level;
-use icepic_harness::check::{any_failed, render_summary, CheckResult, Verdict};
+use icepic_harness::check::{render_summary, CheckResult, Verdict};
 
 #[derive(clap::Args)]
 pub struct VerifyArgs {
@@ -24,8 +30,12 @@ pub struct VerifyArgs {
     /// Also print each claim's evidence table.
     #[arg(long)]
     pub evidence: bool,
+    /// Judge saved results (the output of `icepic verify --json`) against today's known-failure
+    /// table instead of running the checks: the same table, verdicts and exit code.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["quick", "full", "check", "hard"])]
+    pub results: Option<PathBuf>,
     /// Run the hard-case catalogue instead (scenes/hard/*.toml).
-    #[arg(long, conflicts_with_all = ["quick", "full", "json", "evidence"])]
+    #[arg(long, conflicts_with_all = ["quick", "full", "evidence"])]
     pub hard: bool,
     /// With --hard: the catalogue folder (default: scenes/hard here, else the source tree's).
     #[arg(long, value_name = "DIR", requires = "hard")]
@@ -44,46 +54,63 @@ fn check_name(name: &str) -> Result<String, String> {
     }
 }
 
-#[derive(serde::Serialize)]
-struct VerifyJson<'a> {
-    solver_version: &'a str,
-    level: Level,
-    failed: usize,
-    results: &'a [CheckResult],
-}
-
 pub fn run(args: VerifyArgs) -> i32 {
     if args.hard {
-        return crate::cmd_verify_hard::run(args.catalogue, &args.set);
+        return crate::cmd_verify_hard::run(args.catalogue, &args.set, args.json);
     }
-    let level = if args.quick {
-        Level::Quick
-    } else if args.full {
-        Level::Full
-    } else {
-        Level::Standard
-    };
     let clock = std::time::Instant::now();
-    let results = icepic_harness::check::suite::run_selected(level, &args.check, |name| {
-        eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs())
-    });
-    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
-    if args.json {
-        let j = VerifyJson { solver_version: icepic_solver::VERSION, level, failed, results: &results };
+    let (level, results) = match &args.results {
+        Some(path) => match read_results(path) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        },
+        None => {
+            let level = if args.quick {
+                Level::Quick
+            } else if args.full {
+                Level::Full
+            } else {
+                Level::Standard
+            };
+            let results = icepic_harness::check::suite::run_selected(level, &args.check, |name| {
+                eprintln!("verify: {name} ({} s)", clock.elapsed().as_secs())
+            });
+            (level, results)
+        }
+    };
+    print_results(level, &results, args.json, args.evidence);
+    eprintln!("verify: done in {:.1} s", clock.elapsed().as_secs_f64());
+    gate_exit_code(&results)
+}
+
+/// Saved results, re-judged against the known-failure table of their level.
+fn read_results(path: &std::path::Path) -> Result<(Level, Vec<CheckResult>), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let saved: VerifyOutput = serde_json::from_str(&text)
+        .map_err(|e| format!("{}: not the output of icepic verify --json: {e}", path.display()))?;
+    let mut results = saved.results;
+    known_failures::mark(&mut results, saved.level);
+    Ok((saved.level, results))
+}
+
+fn print_results(level: Level, results: &[CheckResult], json: bool, evidence: bool) {
+    if json {
+        let j = VerifyOutput::new(level, results.to_vec());
         println!("{}", serde_json::to_string_pretty(&j).expect("results serialize"));
-    } else {
-        println!("icepic verify ({} level, solver {})\n", level.name(), icepic_solver::VERSION);
-        print!("{}", render_summary(&results));
-        for r in &results {
-            if args.evidence || (r.verdict == Verdict::Fail && !r.notes.is_empty()) {
-                println!("\n{} [{}]: {}", r.id, r.verdict.label(), r.notes.join("; "));
-            }
-            if args.evidence {
-                println!("  {}\n  {}", r.claim, r.quantity);
-                print!("{}", r.evidence.render());
-            }
+        return;
+    }
+    println!("icepic verify ({} level, solver {})\n", level.name(), icepic_solver::VERSION);
+    print!("{}", render_summary(results));
+    for r in results {
+        if evidence || (r.verdict == Verdict::Fail && !r.notes.is_empty()) {
+            println!("\n{} [{}]: {}", r.id, r.verdict.label(), r.notes.join("; "));
+        }
+        if evidence {
+            println!("  {}\n  {}", r.claim, r.quantity);
+            print!("{}", r.evidence.render());
         }
     }
-    eprintln!("verify: done in {:.1} s", clock.elapsed().as_secs_f64());
-    i32::from(any_failed(&results))
 }

@@ -1,12 +1,13 @@
 //! The rounded summary of `icepic verify --quick` (each claim's verdict, its measured value and
-//! bound to two significant digits, one for round-off quantities: `check::Rounding`) is held in
-//! an insta snapshot, so that a change in a verdict or a value is reviewed. A failing claim
-//! never enters it: every failure must be a known failure (`check::known_failures`, asserted
-//! here to still fail), and those are left out. Update with
+//! bound to two significant digits, one for round-off quantities: `check::Rounding`, and a known
+//! failure's pinned band) is held in an insta snapshot, so that a change in a verdict or a value
+//! is reviewed. Every claim enters it, the known failures with their values; no claim that fails
+//! the gate can (a failure outside `check::known_failures`, a known failure outside its band, or
+//! one that passes). Update with
 //! `INSTA_UPDATE=always cargo test -p icepic-harness --test verify_quick_snapshot` (or
 //! `cargo insta review`) after checking the change; with CI=true a mismatch fails.
 
-use icepic_harness::check::known_failures::{audit, without_known};
+use icepic_harness::check::known_failures::audit;
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::snapshot_rows;
 
@@ -16,6 +17,6 @@ fn verify_quick_summary_is_reviewed_and_fails_only_where_known() {
     if let Err(errors) = audit(&results, Level::Quick) {
         panic!("{}", errors.join("\n"));
     }
-    let rows = snapshot_rows(&without_known(&results, Level::Quick)).unwrap_or_else(|e| panic!("{e}"));
+    let rows = snapshot_rows(&results).unwrap_or_else(|e| panic!("{e}"));
     insta::assert_yaml_snapshot!("verify_quick", rows);
 }

@@ -135,7 +135,7 @@ fn not_available(what: &str, how: &str) -> String {
 const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:0.9em}th,td{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
 th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}\
-.pass{color:#17692a;font-weight:bold}.fail{color:#b00020;font-weight:bold}.info{color:#555}\
+.pass{color:#17692a;font-weight:bold}.fail{color:#b00020;font-weight:bold}.info{color:#555}.known{color:#8a5a00;font-weight:bold}\
 .na{color:#8a5a00;background:#fff6e0;padding:0.5em;border-left:4px solid #e0a000}\
 figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-size:0.9em;color:#444}\
 details{margin:0.2em 0}summary{cursor:pointer}code{background:#f4f4f4;padding:0 3px}";
@@ -197,6 +197,9 @@ fn verdict_cell(v: Verdict) -> String {
         Verdict::Pass => "pass",
         Verdict::Fail => "fail",
         Verdict::Info => "info",
+        // A known failure is a finding inside its pinned band, not a red failure.
+        Verdict::Known => "known",
+        Verdict::UnexpectedPass => "fail",
     };
     format!("<td class=\"{class}\">{}</td>", v.label())
 }
@@ -220,13 +223,19 @@ fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
 }
 
 fn verification_section(h: &mut String, results: &[CheckResult]) {
-    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
+    let t = icepic_harness::check::gate::tally(results);
+    let gate_fails = t.fail + t.unexpected_pass > 0;
     let _ = writeln!(
         h,
-        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims, <span class=\"{}\">{} failed</span>. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
-        results.len(),
-        if failed > 0 { "fail" } else { "pass" },
-        failed
+        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims: {} pass, {} info, <span class=\"known\">{} known</span> (known failures, each inside its pinned band), <span class=\"{}\">{} failed, {} unexpected pass</span>; the gate {}. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
+        t.claims,
+        t.pass,
+        t.info,
+        t.known,
+        if gate_fails { "fail" } else { "pass" },
+        t.fail,
+        t.unexpected_pass,
+        if gate_fails { "fails (icepic verify exits 1)" } else { "passes (icepic verify exits 0)" }
     );
     h.push_str(
         "<table><tr><th>claim</th><th>measured</th><th>expected</th><th>verdict</th><th>what and why</th></tr>\n",
@@ -243,6 +252,10 @@ fn verification_section(h: &mut String, results: &[CheckResult]) {
             escape(&r.quantity),
             escape(&r.tolerance_source)
         );
+        let why = r.why();
+        if !why.is_empty() {
+            let _ = write!(h, "<br><b>{}:</b> {}", escape(r.verdict.label()), escape(&why));
+        }
         if !r.notes.is_empty() {
             let _ = write!(h, "<br>notes: {}", escape(&r.notes.join("; ")));
         }

@@ -13,7 +13,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::json::{nan_if_null, nan_if_null_values};
 
-/// The outcome of one claim.
+/// The outcome of one claim. A check gives `Pass`, `Fail` or `Info`; the gate
+/// ([`CheckResult::mark_known`]) turns a listed failure into `Known` (its value inside its
+/// pinned band) or leaves it `Fail` (outside), and a listed claim that passes into
+/// `UnexpectedPass`: the convention of pytest's strict xfail and LLVM lit's XFAIL/XPASS.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
@@ -21,6 +24,10 @@ pub enum Verdict {
     Fail,
     /// Measured and reported, with no bound to meet (e.g. a convergence rate we only record).
     Info,
+    /// A known failure: the claim fails, as listed, with its value inside the pinned band.
+    Known,
+    /// A known failure that now passes: the listing is out of date (a fix, or a changed claim).
+    UnexpectedPass,
 }
 
 impl Verdict {
@@ -36,7 +43,45 @@ impl Verdict {
             Verdict::Pass => "pass",
             Verdict::Fail => "FAIL",
             Verdict::Info => "info",
+            Verdict::Known => "known",
+            Verdict::UnexpectedPass => "UNEXPECTED PASS",
         }
+    }
+    /// Whether this verdict fails the gate (`icepic verify` exits 1): a failure, or a known
+    /// failure that passes.
+    pub fn fails_gate(self) -> bool {
+        matches!(self, Verdict::Fail | Verdict::UnexpectedPass)
+    }
+    /// The check's own verdict, before the known-failure listing was applied.
+    pub fn of_check(self) -> Verdict {
+        match self {
+            Verdict::Known => Verdict::Fail,
+            Verdict::UnexpectedPass => Verdict::Pass,
+            v => v,
+        }
+    }
+}
+
+/// A known failure as applied to its claim: the one-sentence reason and the band its measured
+/// value is pinned in (`low <= measured <= high`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KnownMark {
+    pub reason: String,
+    #[serde(deserialize_with = "nan_if_null")]
+    pub low: f64,
+    #[serde(deserialize_with = "nan_if_null")]
+    pub high: f64,
+}
+
+impl KnownMark {
+    pub fn new(reason: &str, low: f64, high: f64) -> KnownMark {
+        KnownMark { reason: reason.into(), low, high }
+    }
+    pub fn holds(&self, measured: f64) -> bool {
+        (self.low..=self.high).contains(&measured)
+    }
+    pub fn describe(&self) -> String {
+        format!("[{}, {}]", num(self.low), num(self.high))
     }
 }
 
@@ -254,6 +299,13 @@ pub struct CheckResult {
     /// Why this tolerance: where the number comes from.
     pub tolerance_source: String,
     pub verdict: Verdict,
+    /// The conditions beside the bound that were not met ([`CheckResult::require`]): why a claim
+    /// whose value is inside its bound fails (divergent, a run stopped, ...).
+    #[serde(default)]
+    pub unmet: Vec<String>,
+    /// The known-failure listing of this claim, if it has one ([`CheckResult::mark_known`]).
+    #[serde(default)]
+    pub known: Option<KnownMark>,
     /// Anything the reader needs to interpret the verdict (non-convergence, a failed run, ...).
     pub notes: Vec<String>,
     pub rounding: Rounding,
@@ -287,6 +339,8 @@ impl CheckResult {
             expected,
             tolerance_source: source.into(),
             verdict,
+            unmet: Vec::new(),
+            known: None,
             notes: Vec::new(),
             rounding: Rounding::Physical,
             metrics: BTreeMap::new(),
@@ -315,18 +369,62 @@ impl CheckResult {
             if self.verdict == Verdict::Pass {
                 self.verdict = Verdict::Fail;
             }
-            self.notes.push(why.into());
+            let why = why.into();
+            self.unmet.push(why.clone());
+            self.notes.push(why);
         }
         self
     }
     pub fn passed(&self) -> bool {
-        self.verdict != Verdict::Fail
+        !self.verdict.fails_gate()
     }
-}
 
-/// Whether any claim failed (`icepic verify` exits 1 then).
-pub fn any_failed(results: &[CheckResult]) -> bool {
-    results.iter().any(|r| r.verdict == Verdict::Fail)
+    /// Apply the claim's known-failure listing (`None`: not listed) to the check's verdict: a
+    /// listed failure with its value inside the pinned band is `Known`, outside it `Fail` (the
+    /// failure changed: it needs a new review); a listed claim that passes is
+    /// `UnexpectedPass`. Idempotent: it starts from the check's own verdict.
+    pub fn mark_known(&mut self, known: Option<KnownMark>) {
+        const LEFT: &str = "known failure whose value left its pinned band";
+        self.unmet.retain(|u| !u.starts_with(LEFT));
+        self.verdict = self.verdict.of_check();
+        let Some(k) = known else {
+            self.known = None;
+            return;
+        };
+        match self.verdict {
+            Verdict::Fail if k.holds(self.measured) => self.verdict = Verdict::Known,
+            Verdict::Fail => self.unmet.push(format!(
+                "{LEFT} {}: measured {}; review the failure and its entry",
+                k.describe(),
+                num(self.measured)
+            )),
+            _ => self.verdict = Verdict::UnexpectedPass,
+        }
+        self.known = Some(k);
+    }
+
+    /// What the summary table's `why` column says: the reason of a known failure, what changed
+    /// for a listed claim that now passes or left its band, and, for a failure whose value is
+    /// inside its bound, the unmet conditions.
+    pub fn why(&self) -> String {
+        match (self.verdict, &self.known) {
+            (Verdict::Known, Some(k)) => format!("{} (pinned in {})", k.reason, k.describe()),
+            (Verdict::UnexpectedPass, Some(k)) => {
+                format!("listed as a known failure (pinned in {}) but passes: update the listing", k.describe())
+            }
+            (Verdict::Fail, _) => {
+                let outside = (!self.expected.holds(self.measured)).then(|| {
+                    if self.measured.is_nan() {
+                        "no value (a run failed)".to_string()
+                    } else {
+                        format!("outside the bound {}", self.expected.describe())
+                    }
+                });
+                outside.into_iter().chain(self.unmet.iter().cloned()).collect::<Vec<_>>().join("; ")
+            }
+            _ => String::new(),
+        }
+    }
 }
 
 /// A number in a short, readable form (4 significant digits; scientific outside 1e-3..1e5).
@@ -349,7 +447,8 @@ pub fn num(x: f64) -> String {
     }
 }
 
-/// The one table of `icepic verify`: every claim, its value, tolerance and verdict.
+/// The one table of `icepic verify` (and of `--hard` and `validate`): every claim, its value,
+/// bound, verdict and why (see [`CheckResult::why`]), then the tally and the gate.
 pub fn render_summary(results: &[CheckResult]) -> String {
     let mut t = Table::new(&["claim", "measured", "expected", "verdict"]);
     for r in results {
@@ -360,30 +459,47 @@ pub fn render_summary(results: &[CheckResult]) -> String {
             r.verdict.label().into(),
         ]);
     }
-    let mut out = t.render();
-    let failed = results.iter().filter(|r| r.verdict == Verdict::Fail).count();
-    let _ = writeln!(out, "\n{} claims: {} failed", results.len(), failed);
+    // The table right-aligns its columns; the why column, free text, is appended left-aligned.
+    let mut out = String::new();
+    let rendered = t.render();
+    let mut lines = rendered.lines();
+    if let Some(header) = lines.next() {
+        let _ = writeln!(out, "{header}  why");
+    }
+    for (line, r) in lines.zip(results) {
+        let why = r.why();
+        let _ = writeln!(out, "{}", if why.is_empty() { line.to_string() } else { format!("{line}  {why}") });
+    }
+    let _ = writeln!(out, "\n{}", crate::check::gate::tally(results));
     out
 }
 
 /// A claim reduced to what a reviewer must see change: the verdict, the measured value and the
-/// bound, rounded to the claim's [`Rounding`] digits. Wall times never enter it.
+/// bound, rounded to the claim's [`Rounding`] digits, and for a known failure its pinned band.
+/// Wall times never enter it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SnapshotRow {
     pub id: String,
     pub verdict: Verdict,
     pub measured: String,
     pub expected: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pinned: Option<String>,
 }
 
-/// The rounded rows of the reviewed snapshot. A failing claim cannot enter a snapshot (a
-/// snapshot that holds a failure accepts it): the error lists the failing claims, which must be
-/// fixed or listed, with their reason, in [`crate::check::known_failures::KNOWN_FAILURES`] and
-/// left out.
+/// The rounded rows of the reviewed snapshot: every claim, the known failures included with
+/// their values. A claim that fails the gate cannot enter a snapshot (a snapshot that holds a
+/// failure accepts it): the error lists them; a failure must be fixed or listed with its reason
+/// and pinned band in [`crate::check::known_failures::KNOWN_FAILURES`], an unexpected pass
+/// unlisted.
 pub fn snapshot_rows(results: &[CheckResult]) -> Result<Vec<SnapshotRow>, String> {
-    let failed: Vec<&str> = results.iter().filter(|r| r.verdict == Verdict::Fail).map(|r| r.id.as_str()).collect();
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| r.verdict.fails_gate())
+        .map(|r| format!("{} ({}: {})", r.id, r.verdict.label(), r.why()))
+        .collect();
     if !failed.is_empty() {
-        return Err(format!("failing claims cannot enter a snapshot: {}", failed.join(", ")));
+        return Err(format!("claims that fail the gate cannot enter a snapshot: {}", failed.join(", ")));
     }
     Ok(results
         .iter()
@@ -394,6 +510,7 @@ pub fn snapshot_rows(results: &[CheckResult]) -> Result<Vec<SnapshotRow>, String
                 verdict: r.verdict,
                 measured: significant(r.measured, d),
                 expected: rounded_expected(&r.expected, d),
+                pinned: r.known.as_ref().map(|k| format!("in [{}, {}]", significant(k.low, d), significant(k.high, d))),
             }
         })
         .collect())
@@ -453,6 +570,78 @@ mod tests {
             snapshot_rows(&[r]).unwrap()[0].measured.clone()
         };
         assert_ne!(row(1e-14), row(9e-13));
+    }
+
+    fn at_most(id: &str, measured: f64) -> CheckResult {
+        CheckResult::new("c", id, "", "", measured, Expected::AtMost { bound: 1.0 }, "")
+    }
+
+    /// Strict xfail: a listed failure inside its band is known and passes the gate; outside its
+    /// band, or passing, it fails the gate; an unlisted failure fails it.
+    #[test]
+    fn a_known_failure_passes_the_gate_only_inside_its_band() {
+        let band = || Some(KnownMark::new("why", 1.5, 2.5));
+        let mut inside = at_most("c.in", 2.0);
+        inside.mark_known(band());
+        assert_eq!(inside.verdict, Verdict::Known);
+        assert!(!crate::check::gate::gate_fails(std::slice::from_ref(&inside)));
+        let mut worse = at_most("c.worse", 30.0);
+        worse.mark_known(band());
+        assert_eq!(worse.verdict, Verdict::Fail);
+        assert!(worse.why().contains("left its pinned band"), "{}", worse.why());
+        let mut fixed = at_most("c.fixed", 0.5);
+        fixed.mark_known(band());
+        assert_eq!(fixed.verdict, Verdict::UnexpectedPass);
+        let unlisted = at_most("c.unlisted", 2.0);
+        for r in [&worse, &fixed, &unlisted] {
+            assert_eq!(crate::check::gate::gate_exit_code(std::slice::from_ref(r)), 1, "{}", r.id);
+        }
+        assert_eq!(crate::check::gate::gate_exit_code(&[inside.clone(), at_most("c.ok", 0.5)]), 0);
+        // Applying the listing twice, or after it changed, starts from the check's verdict.
+        inside.mark_known(band());
+        assert_eq!(inside.verdict, Verdict::Known);
+        worse.mark_known(Some(KnownMark::new("why", 20.0, 40.0)));
+        assert_eq!((worse.verdict, worse.unmet.len()), (Verdict::Known, 0));
+        inside.mark_known(None);
+        assert_eq!((inside.verdict, inside.known.is_none()), (Verdict::Fail, true));
+    }
+
+    /// A failure whose value is inside its bound says why (the condition beside the bound).
+    #[test]
+    fn a_failure_inside_its_bound_says_why() {
+        let r = at_most("c.x", 0.5).require(false, "divergent: the differences do not shrink");
+        assert_eq!(r.verdict, Verdict::Fail);
+        assert_eq!(r.why(), "divergent: the differences do not shrink");
+        assert!(render_summary(&[r]).contains("FAIL  divergent"));
+        assert!(at_most("c.y", 2.0).why().starts_with("outside the bound <= 1.000"));
+    }
+
+    /// The snapshot holds a known failure's value and pinned band, and no claim that fails the
+    /// gate.
+    #[test]
+    fn a_known_failure_enters_the_snapshot_with_its_band() {
+        let mut k = at_most("c.k", 2.0);
+        k.mark_known(Some(KnownMark::new("why", 1.5, 2.5)));
+        let rows = snapshot_rows(std::slice::from_ref(&k)).unwrap();
+        assert_eq!((rows[0].verdict, rows[0].measured.as_str()), (Verdict::Known, "2.0e0"));
+        assert_eq!(rows[0].pinned.as_deref(), Some("in [1.5e0, 2.5e0]"));
+        let mut x = at_most("c.x", 0.5);
+        x.mark_known(Some(KnownMark::new("why", 1.5, 2.5)));
+        assert!(snapshot_rows(&[k, x]).unwrap_err().contains("c.x (UNEXPECTED PASS"));
+    }
+
+    #[test]
+    fn the_verdict_serialises_as_a_snake_case_field() {
+        let mut r = at_most("c.k", 2.0);
+        r.mark_known(Some(KnownMark::new("why", 1.5, 2.5)));
+        let j = serde_json::to_value(&r).unwrap();
+        assert_eq!(j["verdict"], "known");
+        assert_eq!(j["known"]["low"], 1.5);
+        r.mark_known(Some(KnownMark::new("why", 2.5, 3.5)));
+        assert_eq!(serde_json::to_value(&r).unwrap()["verdict"], "fail");
+        let back: CheckResult = serde_json::from_value(serde_json::to_value(&r).unwrap()).unwrap();
+        assert_eq!(back, r);
+        assert_eq!(serde_json::to_value(Verdict::UnexpectedPass).unwrap(), "unexpected_pass");
     }
 
     #[test]

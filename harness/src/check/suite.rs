@@ -27,7 +27,7 @@ pub const CHECKS: &[Check] = &[
 ];
 
 /// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
-/// known failure ([`crate::check::known_failures`]) carries its reason as a note.
+/// known failure ([`crate::check::known_failures`]) is marked with its reason and band.
 pub fn run_all(level: Level, progress: impl FnMut(&str)) -> Vec<CheckResult> {
     run_selected(level, &[], progress)
 }
@@ -39,6 +39,6 @@ pub fn run_selected(level: Level, only: &[String], mut progress: impl FnMut(&str
         progress(c.name);
         out.extend((c.run)(level));
     }
-    crate::check::known_failures::annotate(&mut out, level);
+    crate::check::known_failures::mark(&mut out, level);
     out
 }

@@ -1,15 +1,19 @@
 //! Validation against the Kulluk field data (paper section 4, after Wright 1999): a circular
 //! unit 70 m wide at the waterline in "managed ice with good clearance", h = 2 m, drift
-//! 0.25-0.50 m/s; mooring forces "less than 0.8 to 1.0 MN". The paper applied Eq. 4.4 with the
+//! 0.25-0.50 m/s; mooring forces "less than 0.8 to 1.0 MN" (an upper bound). The paper applied Eq. 4.4 with the
 //! 100 m circle's S = 0.25 unchanged (Eq. 4.4 has no width term) and phi = 30 deg, and got
 //! 0.66-0.86 MN. Here the scenes themselves are run: the base case's domain and concentration
 //! (0.8) with a 70 m circle, h = 2 m, phi = 30 deg, at V = 0.25, 0.375 and 0.5 m/s.
 //!
-//! Validation, not verification: `icepic validate kulluk` runs it, `icepic verify` does not,
-//! and a failed claim is a finding about the model against the field, not a CI gate. The claims
-//! are two-sided where the field gives a law:
-//! - `magnitude`: the largest peak over the field's speeds within the field's 0.8-1.0 MN, shown
-//!   beside Eq. 4.4 as the paper applied it and scaled to the 70 m width;
+//! Validation, not verification: `icepic validate kulluk` runs it, `icepic verify` does not. A
+//! failed claim is a finding about the model against the field; the ones found so far are
+//! listed, with their values pinned per resolution, in [`super::kulluk_known`], so that the
+//! command's exit status gates like `icepic verify`'s. The claims, as their sources state them:
+//! - `magnitude`: the largest peak over the field's speeds at most the field's upper bound,
+//!   1.0 MN (the forces were "less than 0.8 to 1.0 MN");
+//! - `eq44_estimate`: the same peak within the paper's own Eq. 4.4 estimate for the Kulluk,
+//!   0.66-0.86 MN (a comparison with the paper's model, not with the field), shown beside
+//!   Eq. 4.4 scaled to the 70 m width;
 //! - `trend.thickness`: force linear in thickness (h = 1, 2, 3 m at V = 0.375 m/s): the fitted
 //!   k in F ~ h^k within [`THICKNESS_EXPONENT_BAND`];
 //! - `trend.speed`: no clear speed effect up to 0.5 m/s: the relative change of the peak from
@@ -418,30 +422,54 @@ pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
         eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, SPEEDS[0]),
         eq44(table2_shape_coefficient(Shape::Circle), THICKNESS, FRICTION_ANGLE, SPEEDS[2]),
     );
-    let mut c = CheckResult::new(
+    let (est_low, est_high) = paper::kulluk::EQ44_ESTIMATE_MN;
+    let failed_note = format!("{failed} run(s) of the field's speeds failed");
+    let with_metrics = |mut c: CheckResult| {
+        c = c
+            .metric("eq44_mn_low", e_low)
+            .metric("eq44_mn_high", e_high)
+            .metric("eq44_70m_mn_low", e_low * WIDTH / 100.0)
+            .metric("eq44_70m_mn_high", e_high * WIDTH / 100.0)
+            .with_evidence(mag.clone())
+            .require(failed == 0, failed_note.clone());
+        for (k, x) in &metrics {
+            c = c.metric(k, *x);
+        }
+        c
+    };
+    let magnitude = CheckResult::new(
         "kulluk",
         "kulluk.magnitude",
-        &format!("The largest simulated Kulluk peak over V = {}-{} m/s lies in the field's range of largest mooring forces, {FIELD_LOW_MN}-{FIELD_HIGH_MN} MN.", SPEEDS[0], SPEEDS[2]),
+        &format!(
+            "The largest simulated Kulluk peak over V = {}-{} m/s is at most the field's largest mooring force, {FIELD_HIGH_MN} MN: the field forces were 'less than {FIELD_LOW_MN} to {FIELD_HIGH_MN} MN'.",
+            SPEEDS[0], SPEEDS[2]
+        ),
         "largest peak Fx over the field's speeds, mask reaction (MN)",
         largest,
-        Expected::Within { low: FIELD_LOW_MN, high: FIELD_HIGH_MN },
+        Expected::AtMost { bound: FIELD_HIGH_MN },
         FIELD_SOURCE,
     )
+    .note(format!("against the field's {FIELD_LOW_MN}-{FIELD_HIGH_MN} MN: {words}"));
+    out.push(mechanics(with_metrics(magnitude)));
+    let estimate = CheckResult::new(
+        "kulluk",
+        "kulluk.eq44_estimate",
+        &format!(
+            "The largest simulated Kulluk peak over V = {}-{} m/s lies in the paper's Eq. 4.4 estimate for the Kulluk, {est_low}-{est_high} MN.",
+            SPEEDS[0], SPEEDS[2]
+        ),
+        "largest peak Fx over the field's speeds, mask reaction (MN)",
+        largest,
+        Expected::Within { low: est_low, high: est_high },
+        "Sayed et al. (2000) section 4: Eq. 4.4 with the 100 m circle's S = 0.25 unchanged and phi = 30 deg, 0.66 MN at 0.25 m/s to 0.86 MN at 0.5 m/s; a comparison with the paper's fitted model, not with the field",
+    )
     .note(format!(
-        "{words}; Eq. 4.4 as the paper applied it (S = 0.25 of the 100 m circle): {e_low:.2}-{e_high:.2} MN; scaled to the 70 m width: {:.2}-{:.2} MN",
+        "Eq. 4.4 as the paper applied it: {e_low:.2}-{e_high:.2} MN; scaled to the 70 m width: {:.2}-{:.2} MN; the peak is {:.2} x the paper's high end",
         e_low * WIDTH / 100.0,
-        e_high * WIDTH / 100.0
-    ))
-    .metric("eq44_mn_low", e_low)
-    .metric("eq44_mn_high", e_high)
-    .metric("eq44_70m_mn_low", e_low * WIDTH / 100.0)
-    .metric("eq44_70m_mn_high", e_high * WIDTH / 100.0)
-    .with_evidence(mag)
-    .require(failed == 0, format!("{failed} run(s) of the field's speeds failed"));
-    for (k, x) in &metrics {
-        c = c.metric(k, *x);
-    }
-    out.push(mechanics(c));
+        e_high * WIDTH / 100.0,
+        largest / est_high
+    ));
+    out.push(mechanics(with_metrics(estimate)));
 
     for tr in study.trends() {
         let (id, claim, quantity, measured, expected, source) = match tr.name {
@@ -534,18 +562,19 @@ mod tests {
         verdicts(s).into_iter().find(|(i, _)| i == id).unwrap_or_else(|| panic!("no claim {id}")).1
     }
 
-    /// The field's laws (linear in h, no speed effect, rising with A, 0.9 MN at h = 2 m) pass
-    /// every claim.
+    /// The field's laws (linear in h, no speed effect, rising with A, 0.8 MN at h = 2 m: under
+    /// the field's bound and inside the paper's estimate) pass every claim.
     #[test]
     fn a_model_with_the_fields_laws_passes_every_claim() {
-        let s = synthetic(|h, _, a| 0.45 * h * (4.0 * (a - 0.8)).exp());
+        let s = synthetic(|h, _, a| 0.4 * h * (4.0 * (a - 0.8)).exp());
         for (id, v) in verdicts(&s) {
             assert_eq!(v, Verdict::Pass, "{id}");
         }
     }
 
     /// Each claim fails on the law it excludes: the paper's h^1.67, the paper's exp(1.07 V),
-    /// force falling with concentration, a peak below 0.8 MN and one above 1.0 MN.
+    /// force falling with concentration, a peak above the field's 1.0 MN, and peaks outside the
+    /// paper's 0.66-0.86 MN estimate; a peak below 0.8 MN is under the field's bound.
     #[test]
     fn each_claim_fails_on_the_law_it_excludes() {
         let paper_h = synthetic(|h, _, _| 0.9 * (h / 2.0).powf(1.67));
@@ -554,14 +583,16 @@ mod tests {
         assert_eq!(verdict(&paper_v, "kulluk.trend.speed"), Verdict::Fail);
         let falling = synthetic(|h, _, a| 0.45 * h * (-a).exp());
         assert_eq!(verdict(&falling, "kulluk.trend.concentration"), Verdict::Fail);
-        assert_eq!(verdict(&synthetic(|h, _, _| 0.2 * h), "kulluk.magnitude"), Verdict::Fail);
         assert_eq!(verdict(&synthetic(|h, _, _| 0.6 * h), "kulluk.magnitude"), Verdict::Fail);
+        assert_eq!(verdict(&synthetic(|h, _, _| 0.2 * h), "kulluk.magnitude"), Verdict::Pass);
+        assert_eq!(verdict(&synthetic(|h, _, _| 0.2 * h), "kulluk.eq44_estimate"), Verdict::Fail);
+        assert_eq!(verdict(&synthetic(|h, _, _| 0.45 * h), "kulluk.eq44_estimate"), Verdict::Fail);
     }
 
     /// A failed run fails the claims that need it, whatever the other runs show.
     #[test]
     fn a_failed_run_fails_its_claims() {
-        let mut s = synthetic(|h, _, a| 0.45 * h * (4.0 * (a - 0.8)).exp());
+        let mut s = synthetic(|h, _, a| 0.4 * h * (4.0 * (a - 0.8)).exp());
         let r = s.runs.iter_mut().find(|r| r.h == 3.0).unwrap();
         r.error = Some("diverged".into());
         r.peak_mn = f64::NAN;

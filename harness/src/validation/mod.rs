@@ -1,3 +1,5 @@
-//! Validation against field data: the Kulluk ([`kulluk`]).
+//! Validation against field data: the Kulluk ([`kulluk`]) and its known failures
+//! ([`kulluk_known`]).
 
 pub mod kulluk;
+pub mod kulluk_known;

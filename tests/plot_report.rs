@@ -121,3 +121,23 @@ fn report_out_may_be_a_folder() {
         assert!(page.contains("<code>c.claim</code>"), "--out {out}");
     }
 }
+
+/// The report shows a known failure as known (amber, its reason and band beside it), not as a
+/// red failure, and states whether the gate passes.
+#[test]
+fn report_shows_a_known_failure_as_known_not_as_a_failure() {
+    use icepic_harness::check::{CheckResult, Expected, KnownMark};
+    let dir = tempfile::tempdir().unwrap();
+    let mut r = CheckResult::new("c", "c.claim", "a claim", "q", 2.0, Expected::AtMost { bound: 1.0 }, "why");
+    r.mark_known(Some(KnownMark::new("A known finding.", 1.5, 2.5)));
+    let json = serde_json::json!({"solver_version": "x", "level": "quick", "failed": 0, "results": [r]});
+    let verify = dir.path().join("verify.json");
+    std::fs::write(&verify, json.to_string()).unwrap();
+    let html = dir.path().join("report.html");
+    let o = icepic(&["report", "--verify", verify.to_str().unwrap(), "--out", html.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("<td class=\"known\">known</td>") && !page.contains("<td class=\"fail\">"), "{page}");
+    assert!(page.contains("A known finding. (pinned in [1.500, 2.500])"), "{page}");
+    assert!(page.contains("the gate passes"), "{page}");
+}

@@ -1,7 +1,7 @@
 //! End to end: `icepic verify --hard` runs every scene of a catalogue folder and prints one
 //! outcome line per scene, judged against what the file must show
-//! (`icepic_harness::regression::hard_expectations`); it exits 1 exactly when some scene failed
-//! (a known failure included), and never crashes. The scenes themselves are tested in
+//! (`icepic_harness::regression::hard_expectations`), then every claim with its verdict; it
+//! exits 0 when the only failures are known ones inside their pinned bands, and never crashes. The scenes themselves are tested in
 //! harness/tests/hard_cases.rs; here a three-scene copy of the catalogue, reduced to a 20 m grid
 //! and 6 particles per cell, keeps the run short: no-ice and thin-ice must PASS, slow-drift is a
 //! known failure (its pack spreads at the free edges faster than the drift).
@@ -28,7 +28,7 @@ fn documented(stem: &str, dx: f64) -> &'static [&'static str] {
 }
 
 #[test]
-fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_one_failed() {
+fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_0_when_only_known_failures_fail() {
     let catalogue = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("verify_hard");
     let _ = std::fs::remove_dir_all(&catalogue);
     std::fs::create_dir_all(&catalogue).unwrap();
@@ -49,7 +49,7 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
     let stdout = String::from_utf8_lossy(&out.stdout);
     let rows: Vec<&str> = stdout.lines().skip(1).take(names.len()).collect();
     assert_eq!(rows.len(), names.len(), "{stdout}");
-    let mut failed = 0;
+    let (mut failed, mut known) = (0, 0);
     for (row, name) in rows.iter().zip(names) {
         assert!(row.starts_with(&format!("{name} ")), "{stdout}");
         // Columns: scene, steps, peak Fx, volume error, max A, wall s, then the outcome.
@@ -57,11 +57,16 @@ fn verify_hard_prints_the_documented_outcome_per_scene_and_exits_1_exactly_when_
         let allowed = documented(name, 20.0);
         assert!(allowed.iter().any(|l| outcome.starts_with(l)), "{name}: {outcome}, documented {allowed:?}");
         assert!(!row.contains("panicked"), "{row}");
-        failed += usize::from(outcome.starts_with("KNOWN FAILURE") || outcome.starts_with("FAIL"));
+        failed += usize::from(outcome.starts_with("FAIL"));
+        known += usize::from(outcome.starts_with("KNOWN FAILURE"));
     }
-    assert_eq!(failed, 1, "slow-drift alone fails (known): {stdout}");
-    assert!(stdout.contains(&format!("{} scene(s), {failed} failed", names.len())), "{stdout}");
-    assert_eq!(out.status.code(), Some(i32::from(failed > 0)), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!((failed, known), (0, 1), "slow-drift alone fails, as known: {stdout}");
+    assert!(stdout.contains("3 scene(s), 0 failed, 1 with known failures only"), "{stdout}");
+    // The claims table: the known failure marked, with its pinned band beside its reason.
+    let speed = stdout.lines().find(|l| l.contains("hard.slow-drift.speed_at_most")).expect("the claim's row");
+    assert!(speed.contains(" known ") && speed.contains("pinned in ["), "{speed}");
+    assert!(stdout.contains("1 known, 0 failed, 0 unexpected pass; gate passes (exit 0)"), "{stdout}");
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

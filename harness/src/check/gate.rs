@@ -59,7 +59,6 @@ impl std::fmt::Display for Tally {
     }
 }
 
-
 /// What `icepic verify --json` prints: the level, the tally and every claim with its verdict.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VerifyOutput {

@@ -7,14 +7,15 @@
 //! `icepic verify` exits 1 on either; the reviewed snapshot holds every claim's value, the
 //! known failures included ([`crate::check::snapshot_rows`]).
 //!
-//! The bands: every check here is deterministic, so a band does not absorb run-to-run noise;
-//! it says how far the measured value may move before the finding counts as changed. Each
-//! band's comment gives the value measured at its levels (`icepic verify --json`, `--quick`,
-//! `--full`; the test level with `cargo run --release -p icepic-harness --example one_check --
-//! NAME test`) and the spread that sets its width: the scatter of the same quantity over the
-//! grids of the refinement behind it where that is known, else a quarter of the value, which
-//! holds the change between neighbouring levels seen here and catches a finding that doubles
-//! (the loose jam's error going from 2 % to 30 % leaves its band).
+//! The bands: each is the value measured at its levels (the comment beside it: `icepic verify
+//! --json`, `--quick`, `--full`; the test level with `cargo run --release -p icepic-harness
+//! --example one_check -- NAME test`) a quarter of the value either way, rounded outward to two
+//! digits. The checks are deterministic, so a band absorbs no run-to-run noise; it says how far
+//! the value may move before the finding counts as changed. A quarter is the size of the
+//! scatter that the grid alone puts into these values (the fast jam's error 2.9-3.9 % over 20,
+//! 10, 5 m cells, the slow jam's 1.8-6.4 %), and a finding that doubles or halves leaves its
+//! band (the loose jam's error going from 2 % to 30 % fails; falling under its bound it passes,
+//! unexpectedly).
 
 use crate::check::runner::Level;
 use crate::check::{CheckResult, KnownMark, Verdict};
@@ -60,8 +61,10 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "At V = 1 m/s the jam's wall force is 3-4 % below the model's exact jam on every grid, the front 5 % slow; not the splitting error, cause open.",
         detail: "At V = 1 m/s the jam's wall force is 3.9, 2.9, 3.3 % below the model's exact jam on 20, 10, 5 m cells (oscillatory, uncertainty 1.25 x range = 1.3 %: the gap is the scheme's, not the grid's). The arrested ice has the model's mean concentration (within 0.005) and the incoming ice its speed (within 0.5 % until t = 30 s), but the front runs 4.7 % slower (5.72 against 6.00 m/s on 5 m cells): at t = 30 s the front is smeared over about six 5 m cells, in which the ice slows from 0.91 to 0.3 m/s, and the ice behind it creeps toward the wall at 0.008-0.019 m/s. Not the splitting error: on 10 m cells a step of 1, 0.5, 0.25, 0.125 s gives -2.9, -2.7, -2.6, -2.5 % with the arrested concentration converging to the model's (+0.0018 to +0.0001), the front still 3.2 % slow; on 5 m cells 1, 0.5, 0.25 s give -3.3, -2.8, -2.7 % (arrested A +0.0046, +0.0022, +0.0014 above the model's). More shock viscosity compacts less but decelerates the incoming ice more (10 m, c_q = 1, 2, 4: -2.9, -2.4, -3.5 %). With the momentum carried on the particles (solver.momentum_transport = \"particles\", solver/src/particle_momentum.rs) the gap is 2.4 %; its cause is open.",
         pins: &[
-            // measured 0.0388 (20 m); the finest three grids scatter over 0.029-0.039 (oscillatory), so the band is 0.0388 -+ that range, 0.010.
+            // measured 0.0388 (20 m cells); over the standard level's 20, 10, 5 m cells it scatters over 0.029-0.039. Band: a quarter of the value either way.
             Pin { levels: &[Level::Quick], low: 0.029, high: 0.049 },
+            // measured 0.0333 (5 m cells, the finest of 20, 10, 5 m, which scatter over 0.029-0.039). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Standard, Level::Full], low: 0.024, high: 0.042 },
         ],
     },
     KnownFailure {
@@ -69,8 +72,55 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "At A0 = 0.7 the area balance holds and the momentum balance does not: the grid-side momentum advection loses the momentum of the ice arriving behind the front.",
         detail: "At A0 = 0.7 the jam's wall force is 11.8, 3.2, 2.1 % below the model's exact jam on 20, 10, 5 m cells (monotone, GCI_fine 0.2 %), while the arrested concentration (within 0.0015) and the front speed (within 1 %) match: the area balance holds and the momentum balance does not. The grid-side (semi-Lagrangian) momentum advection lets the ice arriving at the nodes behind the front lose its momentum without a stress (solver/src/particle_momentum.rs, module docs); with the momentum carried on the particles (solver.momentum_transport = \"particles\") the force is 1.1 % (10 m) and 0.5 % (5 m) low. That option is not the default: on the grid study's channel (8 particles per cell) it raises the 2-D force by 8-17 % and does not change its grid dependence (README, \"Verification: the one-dimensional jam\").",
         pins: &[
-            // measured 0.1177 (20 m); -+ 20 %.
-            Pin { levels: &[Level::Quick], low: 0.094, high: 0.141 },
+            // measured 0.118 (20 m cells; 0.032 and 0.021 on 10 and 5 m). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Quick], low: 0.088, high: 0.15 },
+            // measured 0.0207 (5 m cells; 0.118 and 0.032 on 20 and 10 m, monotone): below its band it passes (unexpected pass), the -30 % of a worse scheme leaves it. Band: a quarter of the value either way.
+            Pin { levels: &[Level::Standard, Level::Full], low: 0.015, high: 0.026 },
+        ],
+    },
+    KnownFailure {
+        id: "jam.slow.wall_force",
+        reason: "At V = 0.25 m/s the shock viscosity's stress is a larger share of the small front stress, so the force is above the model's jam.",
+        detail: "At V = 0.25 m/s the jam's wall force is 1.8, 6.4, 5.0 % above the model's exact jam on 20, 10, 5 m cells (oscillatory), with the arrested concentration within 0.001 of the model's: the shock viscosity's stress at the front is a larger share of the small front stress at this speed.",
+        pins: &[
+            // measured 0.0503 (5 m cells; +1.8 and +6.4 % on 20 and 10 m, oscillatory). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.037, high: 0.063 },
+        ],
+    },
+    KnownFailure {
+        id: "jam.slow.wall_force_gci",
+        reason: "The slow jam's force oscillates under refinement, so its uncertainty (1.25 x the range) exceeds 5 %.",
+        detail: "See jam.slow.wall_force: 1.8, 6.4, 5.0 % above the model's on 20, 10, 5 m cells, oscillatory, so the uncertainty is 1.25 x the range, 5.5 % (Celik's formula alone gives GCI_fine 0.6 % from an order that means nothing for oscillating solutions: check/gci.rs).",
+        pins: &[
+            // measured 0.0547 (1.25 x the range of +1.8, +6.4, +5.0 %). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.041, high: 0.069 },
+        ],
+    },
+    KnownFailure {
+        id: "jam.dense.wall_force",
+        reason: "At A0 = 0.85 the incoming strip itself yields, so the model's rigid incoming block does not hold and the force is above its jam.",
+        detail: "At A0 = 0.85 the incoming ice's yield stress (1 + sin phi) p(A0) is 45 % of the front stress, so the strip decelerates strongly and the jam is far from the textbook one; the force is 9.5, 6.3, 4.0 % above the model's jam on 20, 10, 5 m cells (monotone but not in the asymptotic range, GCI_fine 6.6 %) and the front 28 % slower than the model's (4.36 against 6.09 m/s), with the arrested concentration within 0.003: the rigid-block model of the incoming strip (jam.rs, ModelJam) does not hold when the strip itself yields.",
+        pins: &[
+            // measured 0.0402 (5 m cells; 9.5 and 6.3 % on 20 and 10 m, monotone). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.03, high: 0.051 },
+        ],
+    },
+    KnownFailure {
+        id: "jam.dense.front_speed",
+        reason: "At A0 = 0.85 the front runs far slower than the model's rigid-block front.",
+        detail: "See jam.dense.wall_force: at A0 = 0.85 the front runs 28 % slower than the model's on 5 m cells (bound 19 %), the rigid incoming block of the model being the part that does not hold.",
+        pins: &[
+            // measured 0.284 (5 m cells). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.21, high: 0.36 },
+        ],
+    },
+    KnownFailure {
+        id: "jam.dense.wall_force_gci",
+        reason: "The dense jam's force converges monotonically but is not yet in the asymptotic range on 20, 10, 5 m cells.",
+        detail: "See jam.dense.wall_force: 9.5, 6.3, 4.0 % above on 20, 10, 5 m cells, monotone but not yet asymptotic (GCI_fine 6.6 %).",
+        pins: &[
+            // measured 0.0662 (GCI_fine over 20, 10, 5 m cells, monotone). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.049, high: 0.083 },
         ],
     },
     KnownFailure {
@@ -78,8 +128,10 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "The loaded-phase mean force falls with every halving of the cell (divergent): Coulomb friction with zeta = 0 is ill-posed, and the regularised rheology converges instead.",
         detail: "The loaded-phase force is not grid-converged: with 30 particles per cell on every grid its mean over t in [50, 100] s falls with the cell, 0.259, 0.257, 0.238 MN on 40, 20, 10 m cells (test and quick levels) and 0.257, 0.238, 0.218 MN on 20, 10, 5 m (standard), -7 and -8 % a halving below 20 m (and 0.192 MN on 2.5 m cells, -12 %), so the differences do not shrink (R = e21/e32 = 10.4 and 1.08: divergent) and no asymptotic range is reached. The cell size dominates the discretisation error: on 10 m cells the time step moves it by < 0.1 % (dt 0.25-1 s; 0.1 % on 5 m) and the particles by 0.2 % between 30 and 60 per cell (1.9 % at 13; on 5 m cells 0.2 % and 3.7 %). At 8 particles per cell, the study's earlier count, the decline looked steeper (0.244, 0.219, 0.193 MN) because the particles' own error grows under refinement (5, 8, 12 % low on 20, 10, 5 m). The finer the grid the earlier the force falls (10 s means over 30-40 s: 0.232, 0.234, 0.230, 0.215 MN on 20, 10, 5, 2.5 m; the 5 m force falls from 50 s, the 2.5 m one from 30 s, the 10 m one at 90 s): the signature of an ill-posed problem (rate-independent Coulomb friction with zeta = 0). The fix is a regularised rheology, not the check: with rheology.relaxation_time = 40 s the same mean converges (grid_convergence.grid_viscoplastic.plateau_mean_fx), at a force 34-92 % higher, and the base case's peak then does not (README, Verification, Grid).",
         pins: &[
-            // measured 0.01036 (40, 20, 10 m) -+ 25 %.
-            Pin { levels: &[Level::Test, Level::Quick], low: 0.0078, high: 0.013 },
+            // measured 0.0104 on 10, 20, 40 m cells (0.238, 0.257, 0.259 MN). The GCI of a divergent triple is no error estimate: with R = e21/e32 > 1 it is 1.25 e_a / (R - 1), so the band, a quarter of the value either way, holds R within 8.5-13.6 (measured 10.4) at the fine change e_a = 7.8 %.
+            Pin { levels: &[Level::Test, Level::Quick], low: 0.0077, high: 0.013 },
+            // measured 1.41 on 5, 10, 20 m cells (0.218, 0.238, 0.257 MN): 1.25 e_a / (R - 1) with e_a = 9.2 %, R = 1.081; the band, a quarter either way, holds R within 1.064-1.115.
+            Pin { levels: &[Level::Standard], low: 1.0, high: 1.8 },
         ],
     },
     KnownFailure {
@@ -87,8 +139,28 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         reason: "As the plateau: the largest loaded force falls with every halving of the cell (divergent).",
         detail: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.270, 0.268, 0.249 MN on 40, 20, 10 m cells (divergent, R = 7.5) and 0.268, 0.249, 0.228 MN on 20, 10, 5 m (divergent, R = 1.15), with 30 particles per cell.",
         pins: &[
-            // measured 0.01441 -+ 25 %.
-            Pin { levels: &[Level::Test, Level::Quick], low: 0.011, high: 0.018 },
+            // measured 0.0144 on 10, 20, 40 m cells (0.249, 0.268, 0.270 MN): 1.25 e_a / (R - 1) with e_a = 7.5 %, R = 7.5; the band, a quarter either way, holds R within 5.9-10.4.
+            Pin { levels: &[Level::Test, Level::Quick], low: 0.01, high: 0.019 },
+            // measured 0.788 on 5, 10, 20 m cells (0.228, 0.249, 0.268 MN): 1.25 e_a / (R - 1) with e_a = 9.4 %, R = 1.149; the band, a quarter either way, holds R within 1.12-1.20.
+            Pin { levels: &[Level::Standard], low: 0.59, high: 0.99 },
+        ],
+    },
+    KnownFailure {
+        id: "grid_convergence.grid_viscoplastic.loaded_peak_fx",
+        reason: "With the viscoplastic regularisation the largest loaded force converges, but slowly (observed order 0.5), so GCI_fine on 20, 10, 5 m cells exceeds 5 %.",
+        detail: "With the viscoplastic regularisation (tau = 40 s) the largest loaded force converges, but slowly: 0.357, 0.370, 0.380 MN on 20, 10, 5 m cells, monotone with observed order 0.48, so GCI_fine is 8.0 % (on 40, 20, 10 m 4.2 %; with 2.5 m, 0.385 MN, the finest three give 2.0 %); its mean over the loaded phase converges at every level (3.1 % here). On the base case the same regularisation leaves the peak growing under refinement (0.505, 0.538, 0.562 MN on 20, 10, 5 m cells, GCI_fine 14 %; run with `icepic run --set rheology.relaxation_time=40`): no formulation here has yet both the base case's peak and its late force grid-converged.",
+        pins: &[
+            // measured 0.0795 (GCI_fine over 5, 10, 20 m cells: 0.380, 0.370, 0.357 MN, order 0.48). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Standard], low: 0.059, high: 0.1 },
+        ],
+    },
+    KnownFailure {
+        id: "stress_ratio.balanced",
+        reason: "At the test level's last step Newton stops after 2 iterations, before the lagged viscosity has settled to 1 % in every plastic cell.",
+        detail: "At the test level's last step (t = 10 s) Newton stops after 2 iterations with the residual (5.2e-6 m/s) below the 1e-5 tolerance, so eta lagged one iterate is that of the first Newton iterate: the ratio is more than 1 % off Kp in 7 % of the plastic cells (99th percentile 6 %, worst 12 %). The residual test is met before the viscosity field has settled to 1 % everywhere; the stress of the converged solution is checked by stress_ratio.yield_surface. At the quick and standard levels the last step takes 3 iterations and the claim passes.",
+        pins: &[
+            // measured 0.0622 (99th percentile of |ratio / Kp - 1| over the plastic cells at t = 10 s, the same for a cap of 2 to 16 iterations; 0.0024 at the quick level, where the step takes 3). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Test], low: 0.046, high: 0.078 },
         ],
     },
 ];

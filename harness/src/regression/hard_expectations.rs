@@ -433,7 +433,12 @@ pub fn judge(case: &HardCase, report: &HardCaseReport, refs: &mut References) ->
         "every catalogue file must converge (harness/src/regression/hard_cases.rs)",
     );
     converged.mark_known(exp.unconverged.filter(|k| k.applies(case)).map(|k| k.mark()));
-    sort(&mut fails, &mut known, &converged, report.convergence_failure().unwrap_or_else(|| "every step converged".into()));
+    sort(
+        &mut fails,
+        &mut known,
+        &converged,
+        report.convergence_failure().unwrap_or_else(|| "every step converged".into()),
+    );
     results.push(converged);
     if let (Outcome::StoppedCleanly(e), false) = (report.outcome(), exp.may_stop) {
         fails.push(format!(
@@ -628,8 +633,7 @@ fn evaluate(test: &Test, case: &HardCase, r: &HardCaseReport, refs: &mut Referen
                     for i in 0..=g.nx {
                         for j in 0..=g.ny {
                             let (x, y) = (i as f64 * g.dx, j as f64 * g.dx);
-                            let inside =
-                                boxes.iter().any(|b| (b[0]..=b[1]).contains(&x) && (b[2]..=b[3]).contains(&y));
+                            let inside = boxes.iter().any(|b| (b[0]..=b[1]).contains(&x) && (b[2]..=b[3]).contains(&y));
                             let wet = g.cells_around(i, j).any(|(ci, cj)| l.concentration[g.cell(ci, cj)] > 0.0);
                             if inside && wet {
                                 let k = g.node(i, j);

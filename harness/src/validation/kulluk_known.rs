@@ -24,6 +24,7 @@ pub struct KnownFailure {
     pub pins: &'static [Pin],
 }
 
+const PAPER: Resolution = Resolution::PAPER;
 const STUDY: Resolution = Resolution::STUDY;
 const TINY: Resolution = Resolution::TINY;
 
@@ -33,26 +34,32 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         id: "kulluk.eq44_estimate",
         reason: "The simulated peaks are 2-3 times below the paper's Eq. 4.4 estimate for the Kulluk (and below Eq. 4.4 scaled to the 70 m width), as the base case's peak is below the paper's Table 1.",
         pins: &[
-            // Largest peak (V = 0.5 m/s) 0.318 MN at the study resolution (20 m, 8 per cell,
-            // dt = 2 s). The band is a quarter of the value either way: the peak moves by 14 %
-            // between the study's 20 m and the paper's 10 m cells (0.364 MN, README), and a
-            // peak that reaches the estimate's 0.66 MN leaves it.
-            Pin { resolution: STUDY, low: 0.24, high: 0.40 },
+            // Each band is the measured value a quarter either way, rounded outward: the peak
+            // moves by 13 % between the study's 20 m and the paper's 10 m cells, and a peak that
+            // reaches the estimate's 0.66 MN leaves every band.
+            // Largest peak (V = 0.5 m/s) 0.364 MN at the paper's resolution (the default: 10 m,
+            // 30 per cell, dt = 1 s, 300 s; every step converged).
+            Pin { resolution: PAPER, low: 0.27, high: 0.46 },
+            // 0.318 MN at the study resolution (20 m, 8 per cell, dt = 2 s, 300 s).
+            Pin { resolution: STUDY, low: 0.23, high: 0.40 },
             // 0.184 MN at the tiny resolution (20 m, 4 per cell, dt = 2 s, 40 s: the peak is not
-            // reached, a mechanics test); a quarter either way, as above.
-            Pin { resolution: TINY, low: 0.138, high: 0.23 },
+            // reached, a mechanics test).
+            Pin { resolution: TINY, low: 0.13, high: 0.24 },
         ],
     },
     KnownFailure {
         id: "kulluk.trend.speed",
         reason: "The peak grows with the drift speed from 0.25 to 0.5 m/s by more than the 15 % that counts as the field's no clear effect, about as much as Eq. 4.3 says.",
         pins: &[
-            // +41 % (0.225 to 0.318 MN) at the study resolution; +39 % at the paper's (README).
-            // A quarter of the value either way: +31 % (Eq. 4.3's own rise) to +52 %.
-            Pin { resolution: STUDY, low: 0.31, high: 0.52 },
+            // The measured change a quarter either way, rounded outward (the change is +39 and
+            // +41 % at the two resolutions of a validation, Eq. 4.3's is +31 %).
+            // +39 % (0.261 to 0.364 MN) at the paper's resolution.
+            Pin { resolution: PAPER, low: 0.29, high: 0.50 },
+            // +41 % (0.225 to 0.318 MN) at the study resolution.
+            Pin { resolution: STUDY, low: 0.30, high: 0.52 },
             // +479 % at the tiny resolution (40 s: the slow runs have barely loaded the
-            // structure, a mechanics test); a quarter either way.
-            Pin { resolution: TINY, low: 4.3, high: 7.2 },
+            // structure, a mechanics test).
+            Pin { resolution: TINY, low: 4.3, high: 7.3 },
         ],
     },
 ];
@@ -90,12 +97,17 @@ mod tests {
 
     #[test]
     fn a_pinned_failure_is_known_only_at_its_resolution() {
-        let fail = || CheckResult::new("kulluk", "kulluk.trend.speed", "", "", 0.41, Expected::AtMost { bound: 0.15 }, "");
+        let fail =
+            || CheckResult::new("kulluk", "kulluk.trend.speed", "", "", 0.41, Expected::AtMost { bound: 0.15 }, "");
         let mut at_study = vec![fail()];
         mark(&mut at_study, &Resolution::STUDY);
         assert_eq!(at_study[0].verdict, Verdict::Known);
-        let mut at_paper = vec![fail()];
-        mark(&mut at_paper, &Resolution::PAPER);
-        assert_eq!(at_paper[0].verdict, Verdict::Fail);
+        let mut unpinned = vec![fail()];
+        mark(&mut unpinned, &Resolution { cell_size: 40.0, ..Resolution::STUDY });
+        assert_eq!(unpinned[0].verdict, Verdict::Fail);
+        // The default resolution has the paper's numbers under its own name.
+        let mut at_default = vec![fail()];
+        mark(&mut at_default, &crate::validation::kulluk::KULLUK_RESOLUTION);
+        assert_eq!(at_default[0].verdict, Verdict::Known);
     }
 }

@@ -26,3 +26,32 @@ fn free_drift_relaxes_to_water_velocity_as_the_quadratic_drag_solution() {
 fn free_drift_follows_the_backward_euler_recursion_within_the_residuals() {
     assert_pass(claim(results(), "free_drift.backward_euler"));
 }
+
+/// Under a wind along the channel the ice slips ahead of the current as the closed form of the
+/// quadratic air-water drag balance (tolerance: the backward-Euler bound plus the residuals,
+/// derived in wind_drift.rs).
+#[test]
+fn wind_drives_the_ice_to_the_slip_where_air_and_water_drag_balance() {
+    use icepic_harness::checks::wind_drift;
+    assert_pass(&wind_drift::check(Level::Test)[0]);
+}
+
+/// A planted defect from the test side: the solver is given the air drag scaled by 1.1 (the
+/// steady slip 5 % larger) while the claim keeps the nominal forcing; the claim must fail, and
+/// so it must for an air drag scaled by 0.9 and for no wind at all.
+#[test]
+fn a_perturbed_air_drag_fails_the_wind_claim() {
+    use icepic_harness::check::Verdict;
+    use icepic_harness::checks::wind_drift;
+    let nominal = wind_drift::scene(Level::Test);
+    for (what, edit) in [
+        ("air drag x 1.1", (|s: &mut icepic_solver::Scene| s.drift.air_drag *= 1.1) as fn(&mut icepic_solver::Scene)),
+        ("air drag x 0.9", |s| s.drift.air_drag *= 0.9),
+        ("no wind", |s| s.drift.wind_speed = 0.0),
+    ] {
+        let mut perturbed = nominal.clone();
+        edit(&mut perturbed);
+        let r = wind_drift::claim(&perturbed, &nominal);
+        assert_eq!(r.verdict, Verdict::Fail, "{what}: measured {:e}, bound {}", r.measured, r.expected.describe());
+    }
+}

@@ -130,3 +130,28 @@ fn a_report_with_a_panic_or_a_forbidden_stop_is_classified_as_a_failure() {
     let j = judge(&case, &r, &mut References::default());
     assert!(matches!(&j.outcome, Judged::Fail(r) if r[0].contains("panicked")), "{}", j.outcome);
 }
+
+/// A known failure passes the gate only inside its pinned band: the slow-drift run with its
+/// largest speed set above the band, and below the claim's bound, fails (the finding changed,
+/// or the claim now holds).
+#[test]
+fn a_known_failure_outside_its_band_or_holding_fails_the_file() {
+    use icepic_harness::check::Verdict;
+    let case = load_hard_case(&default_catalogue_dir().join("slow-drift.toml"), REDUCED).unwrap();
+    let r = run_hard_case(&case.scene);
+    let speed =
+        |j: &Judgement| j.results.iter().find(|c| c.id == "hard.slow-drift.speed_at_most").expect("the claim").verdict;
+    let j = judge(&case, &r, &mut References::default());
+    assert!(matches!(j.outcome, Judged::KnownFailure(_)), "{}", j.outcome);
+    assert_eq!(speed(&j), Verdict::Known);
+    let mut worse = r.clone();
+    worse.max_speed = 1.0;
+    let j = judge(&case, &worse, &mut References::default());
+    assert!(matches!(&j.outcome, Judged::Fail(f) if f[0].contains("left its pinned band")), "{}", j.outcome);
+    assert_eq!(speed(&j), Verdict::Fail);
+    let mut fixed = r;
+    fixed.max_speed = 0.01;
+    let j = judge(&case, &fixed, &mut References::default());
+    assert!(matches!(&j.outcome, Judged::Fail(f) if f[0].contains("but passes")), "{}", j.outcome);
+    assert_eq!(speed(&j), Verdict::UnexpectedPass);
+}

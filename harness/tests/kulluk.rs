@@ -31,12 +31,24 @@ fn every_kulluk_run_completes_at_test_size() {
     }
 }
 
-/// The claims, each two-sided where the field gives a law, with the field as the source.
+/// The claims as their sources state them: the field's forces as an upper bound ("less than
+/// 0.8 to 1.0 MN"), the paper's Eq. 4.4 estimate as its own comparison, and the field's laws,
+/// two-sided where the field gives one.
 #[test]
-fn the_validation_makes_four_claims_with_the_fields_bands() {
+fn the_validation_makes_five_claims_with_their_sources_bands() {
     let ids: Vec<&str> = study().1.iter().map(|r| r.id.as_str()).collect();
-    assert_eq!(ids, ["kulluk.magnitude", "kulluk.trend.thickness", "kulluk.trend.speed", "kulluk.trend.concentration"]);
-    assert_eq!(claim("kulluk.magnitude").expected, Expected::Within { low: 0.8, high: 1.0 });
+    assert_eq!(
+        ids,
+        [
+            "kulluk.magnitude",
+            "kulluk.eq44_estimate",
+            "kulluk.trend.thickness",
+            "kulluk.trend.speed",
+            "kulluk.trend.concentration"
+        ]
+    );
+    assert_eq!(claim("kulluk.magnitude").expected, Expected::AtMost { bound: 1.0 });
+    assert_eq!(claim("kulluk.eq44_estimate").expected, Expected::Within { low: 0.66, high: 0.86 });
     let (lo, hi) = kulluk::THICKNESS_EXPONENT_BAND;
     assert_eq!(claim("kulluk.trend.thickness").expected, Expected::Within { low: lo, high: hi });
     let b = kulluk::SPEED_CHANGE_BAND;
@@ -44,7 +56,8 @@ fn the_validation_makes_four_claims_with_the_fields_bands() {
     assert_eq!(claim("kulluk.trend.concentration").expected, Expected::AtLeast { bound: 0.0 });
     for r in &study().1 {
         assert!(r.measured.is_finite(), "{}: {}", r.id, r.measured);
-        assert!(r.tolerance_source.contains("Wright"), "{}: {}", r.id, r.tolerance_source);
+        let source = if r.id == "kulluk.eq44_estimate" { "Eq. 4.4" } else { "Wright" };
+        assert!(r.tolerance_source.contains(source), "{}: {}", r.id, r.tolerance_source);
         assert!(r.notes.iter().any(|n| n.contains("mechanics test")), "{}: {:?}", r.id, r.notes);
     }
 }
@@ -53,7 +66,7 @@ fn the_validation_makes_four_claims_with_the_fields_bands() {
 /// the 70 m width.
 #[test]
 fn the_magnitude_is_shown_beside_eq44_and_its_width_scaling() {
-    let r = claim("kulluk.magnitude");
+    let r = claim("kulluk.eq44_estimate");
     assert!((r.metrics["eq44_mn_low"] - 0.66).abs() < 0.005 && (r.metrics["eq44_mn_high"] - 0.86).abs() < 0.005);
     assert!((r.metrics["eq44_70m_mn_high"] / r.metrics["eq44_mn_high"] - 0.7).abs() < 1e-12);
     assert_eq!(r.evidence.rows.len(), kulluk::SPEEDS.len());

@@ -5,7 +5,7 @@ use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, solver_convergence,
-    stress_ratio, threshold_rate,
+    stress_ratio, threshold_rate, wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -17,7 +17,7 @@ pub struct Check {
 /// The analytic checks, cheapest first.
 pub const CHECKS: &[Check] = &[
     Check { name: "mass_conservation", run: mass_conservation::check },
-    Check { name: "free_drift", run: free_drift::check },
+    Check { name: "free_drift", run: free_drift_with_wind },
     Check { name: "stress_ratio", run: stress_ratio::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
     Check { name: "solver_convergence", run: solver_convergence::check },
@@ -25,6 +25,13 @@ pub const CHECKS: &[Check] = &[
     Check { name: "jam", run: jam_verification::check },
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
+
+/// Free drift without wind ([`free_drift`]) and with it ([`wind_drift`]).
+fn free_drift_with_wind(level: Level) -> Vec<CheckResult> {
+    let mut out = free_drift::check(level);
+    out.extend(wind_drift::check(level));
+    out
+}
 
 /// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
 /// known failure ([`crate::check::known_failures`]) is marked with its reason and band.

@@ -11,3 +11,4 @@ pub mod mirror_symmetry;
 pub mod solver_convergence;
 pub mod stress_ratio;
 pub mod threshold_rate;
+pub mod wind_drift;

@@ -132,6 +132,8 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
             Pin { levels: &[Level::Test, Level::Quick], low: 0.0077, high: 0.013 },
             // measured 1.41 on 5, 10, 20 m cells (0.218, 0.238, 0.257 MN): 1.25 e_a / (R - 1) with e_a = 9.2 %, R = 1.081; the band, a quarter either way, holds R within 1.064-1.115.
             Pin { levels: &[Level::Standard], low: 1.0, high: 1.8 },
+            // measured 0.556 on 2.5, 5, 10 m cells (0.192, 0.218, 0.238 MN): 1.25 e_a / (R - 1) with e_a = 13.6 %, R = 1.307; the band, a quarter either way, holds R within 1.24-1.41. Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.41, high: 0.70 },
         ],
     },
     KnownFailure {
@@ -143,6 +145,8 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
             Pin { levels: &[Level::Test, Level::Quick], low: 0.01, high: 0.019 },
             // measured 0.788 on 5, 10, 20 m cells (0.228, 0.249, 0.268 MN): 1.25 e_a / (R - 1) with e_a = 9.4 %, R = 1.149; the band, a quarter either way, holds R within 1.12-1.20.
             Pin { levels: &[Level::Standard], low: 0.59, high: 0.99 },
+            // measured 1.28 on 2.5, 5, 10 m cells (0.208, 0.228, 0.249 MN): monotone (R = 0.916) but so close to R = 1 that the observed order is 0.13 and GCI_fine 128 %. Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.95, high: 1.6 },
         ],
     },
     KnownFailure {
@@ -152,6 +156,24 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         pins: &[
             // measured 0.0795 (GCI_fine over 5, 10, 20 m cells: 0.380, 0.370, 0.357 MN, order 0.48). Band: a quarter of the value either way.
             Pin { levels: &[Level::Standard], low: 0.059, high: 0.1 },
+        ],
+    },
+    KnownFailure {
+        id: "grid_convergence.particles_per_cell.loaded_peak_fx",
+        reason: "On 2.5 m cells the loaded peak is not converged in the particle count: it oscillates over 60, 30, 13 particles per cell, and the 13-per-cell run has unconverged steps.",
+        detail: "Measured at the full level (icepic verify --full --check grid_convergence --json): on 2.5 m cells the largest loaded force is 0.2072, 0.2082, 0.1961 MN with 60, 30, 13 particles per cell, oscillatory, so the uncertainty is 1.25 x the range over the finest value, 7.3 % (bound 5 %); the 13-per-cell run has 2 steps whose pseudo-time loop ended at a residual of 0.011 m/s (tolerance 1e-5). On 5 m cells (standard level) the same study gives 0.41 % and converges. Cause open: too few particles per cell at 2.5 m for the loaded phase, or the unconverged steps.",
+        pins: &[
+            // measured 0.0733 on 2.5 m cells with 60, 30, 13 particles per cell (0.2072, 0.2082, 0.1961 MN, oscillatory: 1.25 x range). Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.054, high: 0.092 },
+        ],
+    },
+    KnownFailure {
+        id: "grid_convergence.particles_per_cell.plateau_mean_fx",
+        reason: "On 2.5 m cells the 13-per-cell run of the particle study ends two steps above the solver tolerance.",
+        detail: "Measured at the full level: the loaded-phase mean on 2.5 m cells is 0.1932, 0.1920, 0.1858 MN with 60, 30, 13 particles per cell (monotone, GCI_fine 0.32 %, inside the bound), but the 13-per-cell run has 2 unconverged steps (final residual 0.011 m/s against 1e-5), which the claim requires to be none.",
+        pins: &[
+            // measured 0.00319 (GCI_fine over 60, 30, 13 per cell: 0.1932, 0.1920, 0.1858 MN, monotone), inside the 5 % bound: the claim fails on the 2 unconverged steps of the 13-per-cell run. Band: a quarter of the value either way.
+            Pin { levels: &[Level::Full], low: 0.0023, high: 0.0040 },
         ],
     },
     KnownFailure {

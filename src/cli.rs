@@ -20,7 +20,8 @@ enum Command {
     Run(crate::cmd_run::RunArgs),
     /// Print the built-in base-case scene as TOML.
     Scene,
-    /// Run the verification checks (--hard: the hard-case catalogue); exit 1 when any fails.
+    /// Run the verification checks (--hard: the hard-case catalogue); exit 1 when a claim fails
+    /// or a known failure passes (docs/src/verification-gate.md).
     Verify(crate::cmd_verify::VerifyArgs),
     /// Check or refresh the golden force histories (golden/*.mcap).
     Golden(crate::cmd_golden::GoldenArgs),

@@ -42,9 +42,9 @@ pub fn assert_reported(r: &CheckResult, min_rows: usize) {
     }
 }
 
-/// The claim passes, or it is a known failure at `level` and fails
-/// (`icepic_harness::check::known_failures`): a listed claim that passes, or an unlisted one
-/// that fails, fails the test, with what to change.
+/// The claim passes, or it is a known failure at `level` that fails inside its pinned band
+/// (`icepic_harness::check::known_failures`): a listed claim that passes or leaves its band, or
+/// an unlisted one that fails, fails the test, with what to change.
 pub fn assert_pass_or_known(r: &CheckResult, level: icepic_harness::check::runner::Level) {
     if let Err(errors) = icepic_harness::check::known_failures::audit(std::slice::from_ref(r), level) {
         panic!("{}\n{}", errors.join("\n"), explain(r));

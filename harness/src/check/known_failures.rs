@@ -138,7 +138,7 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
     },
     KnownFailure {
         id: "grid_convergence.grid.loaded_peak_fx",
-        reason: "As the plateau: the largest loaded force falls with every halving of the cell (divergent).",
+        reason: "As the plateau: the largest loaded force falls with every halving of the cell, divergent on 40-10 and 20-5 m cells and, on 10-2.5 m, monotone with an observed order of only 0.13.",
         detail: "As the plateau: the largest force over t in [50, 100] s falls with the cell, 0.270, 0.268, 0.249 MN on 40, 20, 10 m cells (divergent, R = 7.5) and 0.268, 0.249, 0.228 MN on 20, 10, 5 m (divergent, R = 1.15), with 30 particles per cell.",
         pins: &[
             // measured 0.0144 on 10, 20, 40 m cells (0.249, 0.268, 0.270 MN): 1.25 e_a / (R - 1) with e_a = 7.5 %, R = 7.5; the band, a quarter either way, holds R within 5.9-10.4.

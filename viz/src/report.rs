@@ -185,14 +185,16 @@ pub fn render(r: &ReportInputs) -> Result<String, String> {
     Ok(h)
 }
 
-/// A verdict's name as `icepic verify --json` writes it (`pass`, `fail`, ...): also its CSS
-/// class, so that every verdict the checks give is shown as given.
-fn verdict_name(v: Verdict) -> String {
-    serde_json::to_value(v).ok().and_then(|x| x.as_str().map(str::to_string)).unwrap_or_else(|| v.label().into())
-}
-
 fn verdict_cell(v: Verdict) -> String {
-    format!("<td class=\"{}\">{}</td>", escape(&verdict_name(v)), v.label())
+    let class = match v {
+        Verdict::Pass => "pass",
+        Verdict::Fail => "fail",
+        Verdict::Info => "info",
+        // A known failure is a finding inside its pinned band, not a red failure.
+        Verdict::Known => "known",
+        Verdict::UnexpectedPass => "fail",
+    };
+    format!("<td class=\"{class}\">{}</td>", v.label())
 }
 
 pub fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
@@ -214,22 +216,19 @@ pub fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
 }
 
 fn verification_section(h: &mut String, results: &[CheckResult]) {
-    // Counts by verdict, in the order first met; only `fail` is shown as a failure.
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for r in results {
-        let name = verdict_name(r.verdict);
-        match counts.iter_mut().find(|c| c.0 == name) {
-            Some(c) => c.1 += 1,
-            None => counts.push((name, 1)),
-        }
-    }
-    let tally: Vec<String> =
-        counts.iter().map(|(n, k)| format!("<span class=\"{}\">{k} {}</span>", escape(n), escape(n))).collect();
+    let t = icepic_harness::check::gate::tally(results);
+    let gate_fails = t.fail + t.unexpected_pass > 0;
     let _ = writeln!(
         h,
-        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims: {}. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
-        results.len(),
-        if tally.is_empty() { "none".to_string() } else { tally.join(", ") }
+        "<h2 id=\"verification\">Verification</h2>\n<p>{} claims: {} pass, {} info, <span class=\"known\">{} known</span> (known failures, each inside its pinned band), <span class=\"{}\">{} failed, {} unexpected pass</span>; the gate {}. Each row is one claim of <code>icepic verify</code>; open a row's evidence for the runs behind it.</p>",
+        t.claims,
+        t.pass,
+        t.info,
+        t.known,
+        if gate_fails { "fail" } else { "pass" },
+        t.fail,
+        t.unexpected_pass,
+        if gate_fails { "fails (icepic verify exits 1)" } else { "passes (icepic verify exits 0)" }
     );
     h.push_str(
         "<table><tr><th>claim</th><th>measured</th><th>expected</th><th>verdict</th><th>what and why</th></tr>\n",
@@ -246,6 +245,10 @@ fn verification_section(h: &mut String, results: &[CheckResult]) {
             escape(&r.quantity),
             escape(&r.tolerance_source)
         );
+        let why = r.why();
+        if !why.is_empty() {
+            let _ = write!(h, "<br><b>{}:</b> {}", escape(r.verdict.label()), escape(&why));
+        }
         if !r.notes.is_empty() {
             let _ = write!(h, "<br>notes: {}", escape(&r.notes.join("; ")));
         }

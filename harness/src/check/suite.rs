@@ -5,7 +5,7 @@ use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, shear_layer,
-    solver_convergence, stress_ratio, threshold_rate,
+    solver_convergence, stress_ratio, threshold_rate, wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -17,7 +17,7 @@ pub struct Check {
 /// The analytic checks, cheapest first.
 pub const CHECKS: &[Check] = &[
     Check { name: "mass_conservation", run: mass_conservation::check },
-    Check { name: "free_drift", run: free_drift::check },
+    Check { name: "free_drift", run: free_drift_with_wind },
     Check { name: "stress_ratio", run: stress_ratio::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
     Check { name: "solver_convergence", run: solver_convergence::check },
@@ -27,8 +27,15 @@ pub const CHECKS: &[Check] = &[
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
 
+/// Free drift without wind ([`free_drift`]) and with it ([`wind_drift`]).
+fn free_drift_with_wind(level: Level) -> Vec<CheckResult> {
+    let mut out = free_drift::check(level);
+    out.extend(wind_drift::check(level));
+    out
+}
+
 /// Run every check at `level`, calling `progress(name)` before each. A failing claim that is a
-/// known failure ([`crate::check::known_failures`]) carries its reason as a note.
+/// known failure ([`crate::check::known_failures`]) is marked with its reason and band.
 pub fn run_all(level: Level, progress: impl FnMut(&str)) -> Vec<CheckResult> {
     run_selected(level, &[], progress)
 }
@@ -40,6 +47,6 @@ pub fn run_selected(level: Level, only: &[String], mut progress: impl FnMut(&str
         progress(c.name);
         out.extend((c.run)(level));
     }
-    crate::check::known_failures::annotate(&mut out, level);
+    crate::check::known_failures::mark(&mut out, level);
     out
 }

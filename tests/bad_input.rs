@@ -244,5 +244,5 @@ fn verify_with_an_unknown_check_name_lists_the_checks_and_exits_2() {
     let r = Command::new(env!("CARGO_BIN_EXE_icepic")).args(["verify", "--check", "jamm"]).output().unwrap();
     assert_eq!(r.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&r.stderr);
-    assert!(stderr.contains("no check 'jamm'") && stderr.contains("jam, grid_convergence"), "{stderr}");
+    assert!(stderr.contains("no check 'jamm'") && stderr.contains("jam, shear_layer, grid_convergence"), "{stderr}");
 }

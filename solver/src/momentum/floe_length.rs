@@ -349,11 +349,7 @@ impl NonlinearIteration for FloeNewton {
                 h.add_symmetric(da, db, -w8 * ga * gb);
             }
         }
-        let mut linear = work.take_linear(m.settings);
-        let solved = linear.solve(&h, &mut self.d);
-        work.put_linear(m.settings, linear);
-        work.system = Some(h);
-        solved?;
+        work.solve_tangent(m.settings, h, &mut self.d)?;
         report.linear_solves += 1;
 
         // Projected line search on Phi along d (Armijo on the projected path).

@@ -174,6 +174,16 @@ impl Work {
     fn put_linear(&mut self, s: &SolverSettings, solver: Box<dyn LinearSolver>) {
         self.linear = Some((s.clone(), solver));
     }
+
+    /// Solve the tangent system `h` into `d` by the linear solver the settings name, and keep
+    /// `h` as the system last assembled.
+    fn solve_tangent(&mut self, s: &SolverSettings, h: SymmetricSystem, d: &mut [f64]) -> Result<(), LinearError> {
+        let mut linear = self.take_linear(s);
+        let solved = linear.solve(&h, d);
+        self.put_linear(s, linear);
+        self.system = Some(h);
+        solved.map(|_| ())
+    }
 }
 
 impl Clone for Work {

@@ -135,11 +135,7 @@ impl NonlinearIteration for Newton {
             h.fixed[2 * n] = nd.fixed_u[n];
             h.fixed[2 * n + 1] = nd.fixed_v[n];
         }
-        let mut linear = work.take_linear(m.settings);
-        let solved = linear.solve(&h, &mut self.d);
-        work.put_linear(m.settings, linear);
-        work.system = Some(h);
-        solved?;
+        work.solve_tangent(m.settings, h, &mut self.d)?;
         report.linear_solves += 1;
         let d = &self.d;
 

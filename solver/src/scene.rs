@@ -159,8 +159,8 @@ pub struct Rheology {
     pub relaxation_time: f64,
     /// Floe length l (m) of the nonlocal law ([`crate::momentum::floe_length`]): the strain
     /// rate that sets eta is smoothed over about l, so a shear band has a width set by l, not
-    /// by the cell. Of the order of the floe size d (l ~ d, from the nonlocal granular
-    /// fluidity's creep length; see the module). 0, the default, is the paper's local law,
+    /// by the cell. Of the order of the floe size (see the module). 0, the default, is the
+    /// paper's local law,
     /// bit for bit. Needs `solver.nonlinear = "newton"`.
     pub floe_length: f64,
 }

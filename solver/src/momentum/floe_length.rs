@@ -19,8 +19,9 @@
 //! of the nonlocal granular fluidity idea (Kamrin & Koval, Phys. Rev. Lett. 108, 2012; Henann &
 //! Kamrin, PNAS 110, 2013), where g plays the fluidity's role: stationarity in g gives
 //! eta = p s / g with g the strain rate Delta smoothed over a length of order l (a Helmholtz-like
-//! equation for g, whose creep length matches that of the granular fluidity at l ~ d for a floe
-//! size d, with their glass-bead constants A = 0.48 and mu_s = 0.5; calibrated for beads, not ice).
+//! equation for g). In the granular fluidity the cooperativity length is a multiple of order one
+//! of the grain size, so l is of the order of the floe size (its factor is not calibrated for
+//! ice).
 //!
 //! Conditions:
 //! - l -> 0: g = max(Delta, f) cell by cell (f the floor of Eq. 2.7), h = psi + f/2 of

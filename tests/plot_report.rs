@@ -1,32 +1,7 @@
 //! `icepic run --plot`, `icepic plot` and `icepic report` end to end, on a tiny scene.
 
-use std::process::{Command, Output};
-
-const TINY: &str = r#"
-[domain]
-length = 400.0
-width = 200.0
-cell_size = 25.0
-[structure]
-shape = "circle"
-width = 60.0
-center = [120.0, 100.0]
-[ice]
-x_min = 150.0
-x_max = 400.0
-particles_per_cell = 4.0
-[time]
-dt = 1.0
-duration = 6.0
-"#;
-
-fn icepic(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_icepic")).args(args).env_remove("CI").output().unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
+mod common;
+use common::{icepic, text, TINY};
 
 const FILES: [&str; 8] = [
     "fig2_force.png",

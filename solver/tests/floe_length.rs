@@ -44,7 +44,8 @@ fn the_tension_cut_off_holds_with_a_floe_length() {
 }
 
 /// l = 0.5 m on 20 m cells weighs the gradient term 6e-4 of a cell's own: the force history is
-/// that of the paper's law to 0.5 % (measured 0.0 % at the peak; the bound leaves room for the
+/// that of the paper's law to 0.5 % (measured 0.05 % at the peak, 0.31096 against 0.31111 MN;
+/// the bound leaves room for the
 /// different iteration paths of the two Newton methods within their tolerance).
 #[test]
 fn a_length_far_below_the_cell_gives_the_papers_force() {

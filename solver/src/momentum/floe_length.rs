@@ -104,25 +104,28 @@ fn face_slope(a: f64, b: f64) -> f64 {
     (a - b) * (a + 3.0 * b) / ((a + b) * (a + b))
 }
 
+/// The cells with ice (p > 0) as (i, j, cell, p), i outer and j inner (the order of every cell
+/// loop of the solver, so that sums over them keep their bits).
+fn ice_cells<'a>(m: &'a Momentum) -> impl Iterator<Item = (usize, usize, usize, f64)> + 'a {
+    let g = m.grid;
+    (0..g.nx).flat_map(move |i| (0..g.ny).map(move |j| (i, j, g.cell(i, j)))).filter_map(|(i, j, c)| {
+        let p = m.pressure[c];
+        (p != 0.0).then_some((i, j, c, p))
+    })
+}
+
 /// The faces between two ice cells, each once: (cell, neighbour, weight l^2 s p_f).
 fn ice_faces(m: &Momentum) -> Vec<(usize, usize, f64)> {
     let g = m.grid;
     let (l, s) = (m.rheology.floe_length, m.rheology.sin_phi);
     let mut faces = Vec::new();
-    for i in 0..g.nx {
-        for j in 0..g.ny {
-            let c = g.cell(i, j);
-            let p = m.pressure[c];
-            if p == 0.0 {
-                continue;
-            }
-            for (ni, nj) in [(i + 1, j), (i, j + 1)] {
-                if ni < g.nx && nj < g.ny {
-                    let n = g.cell(ni, nj);
-                    let q = m.pressure[n];
-                    if q > 0.0 {
-                        faces.push((c, n, l * l * s * (2.0 * p * q / (p + q))));
-                    }
+    for (i, j, c, p) in ice_cells(m) {
+        for (ni, nj) in [(i + 1, j), (i, j + 1)] {
+            if ni < g.nx && nj < g.ny {
+                let n = g.cell(ni, nj);
+                let q = m.pressure[n];
+                if q > 0.0 {
+                    faces.push((c, n, l * l * s * (2.0 * p * q / (p + q))));
                 }
             }
         }
@@ -184,21 +187,14 @@ impl FloeNewton {
         let grid = m.grid;
         let (s, cutoff) = (m.rheology.sin_phi, m.rheology.tension_cutoff);
         let mut total = node_change(m, u, v, &self.d, DOFS, t);
-        for i in 0..grid.nx {
-            for j in 0..grid.ny {
-                let c = grid.cell(i, j);
-                let p = m.pressure[c];
-                if p == 0.0 {
-                    continue;
-                }
-                let corners = grid.corners(i, j);
-                let grad = Gradients::of_cell(grid, i, j, u, v);
-                let e = grad.vector();
-                let (e1, div) = trial_strain(&e, &self.ops.b, &corners, &self.d, DOFS, t, grid.dx);
-                let (n0, n1) = (norm4(&e), norm4(&e1));
-                let plastic = p * s * (local(n1, g_trial[c], s, cutoff) - local(n0, self.g[c], s, cutoff));
-                add_cell_change(m, c, &grad, [n0, n1], div, plastic, &mut total);
-            }
+        for (i, j, c, p) in ice_cells(m) {
+            let corners = grid.corners(i, j);
+            let grad = Gradients::of_cell(grid, i, j, u, v);
+            let e = grad.vector();
+            let (e1, div) = trial_strain(&e, &self.ops.b, &corners, &self.d, DOFS, t, grid.dx);
+            let (n0, n1) = (norm4(&e), norm4(&e1));
+            let plastic = p * s * (local(n1, g_trial[c], s, cutoff) - local(n0, self.g[c], s, cutoff));
+            add_cell_change(m, c, &grad, [n0, n1], div, plastic, &mut total);
         }
         for &(a, b, w) in &self.faces {
             total += w * (face(g_trial[a], g_trial[b]) - face(self.g[a], self.g[b]));
@@ -284,56 +280,49 @@ impl NonlinearIteration for FloeNewton {
             h.rhs[DOFS * n] = -work.ru[n];
             h.rhs[DOFS * n + 1] = -work.rv[n];
         }
-        for i in 0..grid.nx {
-            for j in 0..grid.ny {
-                let c = grid.cell(i, j);
-                let p = m.pressure[c];
-                if p == 0.0 {
+        for (i, j, c, p) in ice_cells(m) {
+            let corners = grid.corners(i, j);
+            h.couple_cell(corners);
+            let dofs: [usize; 8] = std::array::from_fn(|k| DOFS * corners[k % 4] + k / 4);
+            let grad = Gradients::of_cell(grid, i, j, u, v);
+            let e = grad.vector();
+            let delta = norm4(&e);
+            let ge = effective_rate(delta, self.g[c], s, cutoff);
+            let zq = m.shock_viscosity[c];
+            let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
+            // Past the cut-off h is linear in g and |e| / s in e: the primal plastic tangent
+            // (I - n n^T) / (s Delta) in u, no coupling to g, no curvature in g but the
+            // faces' (and the shift). Below it the perspective's Hessian
+            // [I / g, -e / g^2; -e^T / g^2, Delta^2 / g^3].
+            let past_cutoff = ge != self.g[c];
+            let mut t = [[0.0; 4]; 4];
+            for (r, row) in t.iter_mut().enumerate() {
+                for (q, x) in row.iter_mut().enumerate() {
+                    let identity = f64::from(u8::from(r == q));
+                    *x = if past_cutoff { (identity - e[r] * e[q] / (delta * delta)) / ge } else { identity / ge };
+                }
+                row[r] += rate_tangent;
+            }
+            let scale = area * p * s;
+            add_cell_block(&mut h, &corners, &self.ops, &t, scale, zq, |k| !fixed_uv(dofs[k]));
+            let gd = gdof(c);
+            h.fixed[gd] = false;
+            if self.held[c] {
+                h.add(gd, gd, 1.0);
+                continue;
+            }
+            h.rhs[gd] = -self.slope_g[c];
+            if past_cutoff {
+                h.add(gd, gd, scale * G_SHIFT / ge);
+                continue;
+            }
+            h.add(gd, gd, scale * (delta * delta / (ge * ge * ge) + G_SHIFT / ge));
+            for (k, &dof) in dofs.iter().enumerate() {
+                if fixed_uv(dof) {
                     continue;
                 }
-                let corners = grid.corners(i, j);
-                h.couple_cell(corners);
-                let dofs: [usize; 8] = std::array::from_fn(|k| DOFS * corners[k % 4] + k / 4);
-                let grad = Gradients::of_cell(grid, i, j, u, v);
-                let e = grad.vector();
-                let delta = norm4(&e);
-                let ge = effective_rate(delta, self.g[c], s, cutoff);
-                let zq = m.shock_viscosity[c];
-                let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
-                // Past the cut-off h is linear in g and |e| / s in e: the primal plastic tangent
-                // (I - n n^T) / (s Delta) in u, no coupling to g, no curvature in g but the
-                // faces' (and the shift). Below it the perspective's Hessian
-                // [I / g, -e / g^2; -e^T / g^2, Delta^2 / g^3].
-                let past_cutoff = ge != self.g[c];
-                let mut t = [[0.0; 4]; 4];
-                for (r, row) in t.iter_mut().enumerate() {
-                    for (q, x) in row.iter_mut().enumerate() {
-                        let identity = f64::from(u8::from(r == q));
-                        *x = if past_cutoff { (identity - e[r] * e[q] / (delta * delta)) / ge } else { identity / ge };
-                    }
-                    row[r] += rate_tangent;
-                }
-                let scale = area * p * s;
-                add_cell_block(&mut h, &corners, &self.ops, &t, scale, zq, |k| !fixed_uv(dofs[k]));
-                let gd = gdof(c);
-                h.fixed[gd] = false;
-                if self.held[c] {
-                    h.add(gd, gd, 1.0);
-                    continue;
-                }
-                h.rhs[gd] = -self.slope_g[c];
-                if past_cutoff {
-                    h.add(gd, gd, scale * G_SHIFT / ge);
-                    continue;
-                }
-                h.add(gd, gd, scale * (delta * delta / (ge * ge * ge) + G_SHIFT / ge));
-                for (k, &dof) in dofs.iter().enumerate() {
-                    if fixed_uv(dof) {
-                        continue;
-                    }
-                    let be: f64 = (0..4).map(|r| self.ops.b[r][k] * e[r]).sum();
-                    h.add_symmetric(gd, dof, -scale * be / (ge * ge));
-                }
+                let be: f64 = (0..4).map(|r| self.ops.b[r][k] * e[r]).sum();
+                h.add_symmetric(gd, dof, -scale * be / (ge * ge));
             }
         }
         for &(a, b, w) in &self.faces {

@@ -1,46 +1,46 @@
-//! The harness's claims can fail: with one known defect planted in the solver
-//! (`icepic_solver::planted`, a test-only feature this crate's dev-dependency turns on), the
-//! claim named for it fails; without it the same claim passes (the check's own test). Each case
-//! is one short run of the check at test size.
+//! The harness's claims can fail: each test plants a defect from the test side (the solver is
+//! given a perturbed constant, forcing or geometry while the claim keeps the nominal one) and
+//! shows that the claim named for it fails; the check's own test shows it passes without. Each
+//! case is one short run of the check at test size. Slips in the solver's code are covered by
+//! the mutants listed in `ci/mutants-required.txt`.
 
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::{CheckResult, Verdict};
 use icepic_harness::checks::{free_drift, mirror_symmetry, stress_ratio};
-use icepic_solver::planted::{self, Bug};
 
-fn assert_fails(r: &CheckResult, bug: Bug) {
-    assert_eq!(r.verdict, Verdict::Fail, "{} passes with {bug:?} planted: measured {:e}", r.id, r.measured);
+fn assert_fails(r: &CheckResult, defect: &str) {
+    assert_eq!(r.verdict, Verdict::Fail, "{} passes with {defect}: measured {:e}", r.id, r.measured);
 }
 
-/// sin(phi) 1 % too large in the rheology: eta is 1 % too large, the RMS Mohr radius of every
-/// plastic cell 1 % above p sin(phi) of the scene, the ratio ~2 % above Kp.
+/// The solver's sin(phi) 1 % above the claim's (the claim's sin(phi) scaled by 1/1.01): the
+/// RMS Mohr radius of every plastic cell stands 1 % off p sin(phi), the ratio ~2 % off Kp.
 #[test]
 fn yield_surface_catches_sin_phi_one_percent_off() {
-    let r = planted::with(Bug::SinPhiOnePercent, || stress_ratio::yield_surface_of(Level::Test, &[40.0], 1.0));
-    assert_fails(&r, Bug::SinPhiOnePercent);
-    assert!(r.metrics["max_deviation"] > 0.01, "{:?}", r.metrics);
+    let r = stress_ratio::yield_surface_of(Level::Test, &[40.0], 1.0 / 1.01);
+    assert_fails(&r, "sin(phi) 1 % off");
+    assert!(r.metrics["max_deviation"] > 0.009, "{:?}", r.metrics);
 }
 
-/// The hourglass constant doubled in Delta: the solver's Delta is no longer the cell RMS of the
-/// bilinear strain rate the harness integrates, so R = eta Delta_rms falls short of p sin(phi)
-/// wherever the velocity has a checkerboard part.
+/// The solver given a water drag 10 % too large: the ice relaxes to the current faster than
+/// w0 / (1 + k |w0| t) of the nominal drag (0.008 m/s apart at 60 s, against a bound of 5e-4).
 #[test]
-fn yield_surface_catches_the_hourglass_constant_doubled() {
-    let r = planted::with(Bug::HourglassDoubled, || stress_ratio::yield_surface_of(Level::Test, &[40.0], 1.0));
-    assert_fails(&r, Bug::HourglassDoubled);
+fn free_drift_catches_a_water_drag_ten_percent_off() {
+    let nominal = free_drift::scene(Level::Test);
+    let mut perturbed = nominal.clone();
+    perturbed.drift.water_drag *= 1.1;
+    let r = free_drift::claims(&perturbed, &nominal);
+    assert_fails(&r[0], "the water drag x 1.1");
 }
 
-/// Water drag with the wrong sign: the ice accelerates away from the current instead of
-/// relaxing to it.
+/// The mirrored run given its structure a quarter cell off the mirror image (the mask no longer
+/// symmetric, as a mask one node short would make it): the claim must see it.
 #[test]
-fn free_drift_catches_the_drag_sign() {
-    let r = planted::with(Bug::DragSign, || free_drift::check(Level::Test));
-    assert_fails(&r[0], Bug::DragSign);
-}
-
-/// The structure mask one node short: the mask is no longer symmetric about the centre line.
-#[test]
-fn mirror_symmetry_catches_the_mask_one_node_short() {
-    let r = planted::with(Bug::MaskOneNodeShort, || mirror_symmetry::check(Level::Test));
-    assert_fails(&r[0], Bug::MaskOneNodeShort);
+fn mirror_symmetry_catches_a_structure_a_quarter_cell_off_its_mirror_image() {
+    let a = mirror_symmetry::scene(Level::Test, 200.0);
+    let mut b = mirror_symmetry::mirrored(&a);
+    let mut v = b.structures().to_vec();
+    v[0].center[1] += 0.25 * a.domain.cell_size;
+    b.structure = icepic_solver::scene::Structures::One(v.remove(0));
+    let r = mirror_symmetry::compare(&a, &b);
+    assert_fails(&r[0], "the mirrored structure a quarter cell off");
 }

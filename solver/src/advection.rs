@@ -6,7 +6,6 @@
 
 use crate::grid::Grid;
 use crate::particles::Particles;
-use crate::planted::{self, Bug};
 use crate::weights;
 
 /// Velocity at (x, y) from the node velocities (Eq. A.3).
@@ -26,7 +25,6 @@ pub fn velocity_at(grid: &Grid, u: &[f64], v: &[f64], x: f64, y: f64) -> (f64, f
 
 /// Advect every particle by one step; returns the volume that left through the open edges.
 pub fn advect(grid: &Grid, u: &[f64], v: &[f64], dt: f64, p: &mut Particles) -> f64 {
-    let dt_move = if planted::is(Bug::AdvectionDtTwice) { 2.0 * dt } else { dt };
     let (length, width) = (grid.length(), grid.width());
     let mut keep = vec![true; p.len()];
     let mut outflow = 0.0;
@@ -35,8 +33,8 @@ pub fn advect(grid: &Grid, u: &[f64], v: &[f64], dt: f64, p: &mut Particles) -> 
         let (u0, v0) = velocity_at(grid, u, v, x0, y0);
         let (xm, ym) = (x0 + 0.5 * dt * u0, (y0 + 0.5 * dt * v0).clamp(0.0, width));
         let (um, vm) = velocity_at(grid, u, v, xm, ym);
-        let x = x0 + dt_move * um;
-        let y = reflect(y0 + dt_move * vm, width);
+        let x = x0 + dt * um;
+        let y = reflect(y0 + dt * vm, width);
         if !(0.0..=length).contains(&x) {
             keep[n] = false;
             outflow += p.volume[n];

@@ -18,7 +18,6 @@ pub mod momentum;
 pub mod particle_momentum;
 pub mod particle_to_grid;
 pub mod particles;
-pub mod planted;
 pub mod pressure;
 pub mod rheology;
 pub mod ridging;

@@ -5,7 +5,6 @@
 
 use crate::grid::Grid;
 use crate::particles::Particles;
-use crate::planted::{self, Bug};
 use crate::weights;
 
 /// Scalar fields at cell centres.
@@ -37,11 +36,7 @@ pub fn particles_to_grid(grid: &Grid, p: &Particles, out: &mut IceFields) {
     let volume = &mut out.thickness;
     area.iter_mut().for_each(|v| *v = 0.0);
     volume.iter_mut().for_each(|v| *v = 0.0);
-    let drop_at_edge = planted::is(Bug::ParticleDroppedAtCellEdge);
     for n in 0..p.len() {
-        if drop_at_edge && [p.x[n], p.y[n]].iter().any(|&c| (c / grid.dx).fract() < 1e-3) {
-            continue;
-        }
         let (i, j, w) = weights::bilinear(p.x[n], p.y[n], grid.dx, 0.5 * grid.dx, grid.nx, grid.ny);
         for (k, wk) in w.iter().enumerate() {
             if *wk == 0.0 {

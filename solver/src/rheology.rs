@@ -19,7 +19,6 @@
 //! tensile.
 
 use crate::grid::Grid;
-use crate::planted::{self, Bug};
 use crate::scene::Rheology;
 use crate::strain::Gradients;
 
@@ -38,9 +37,8 @@ pub struct MohrCoulomb {
 
 impl MohrCoulomb {
     pub fn new(r: &Rheology, delta_min: f64) -> MohrCoulomb {
-        let sin_phi = if planted::is(Bug::SinPhiOnePercent) { 1.01 * r.sin_phi() } else { r.sin_phi() };
         MohrCoulomb {
-            sin_phi,
+            sin_phi: r.sin_phi(),
             delta_floor: r.e0.max(delta_min),
             tension_cutoff: r.tension_cutoff,
             relaxation_time: r.relaxation_time,
@@ -67,7 +65,7 @@ impl MohrCoulomb {
     #[inline]
     pub fn stress(&self, p: f64, eta: f64, g: &Gradients) -> Stress {
         let delta = g.delta_centre();
-        let tensile = (eta * delta > p) != planted::is(Bug::TensionCutoffInverted);
+        let tensile = eta * delta > p;
         let eta = if self.tension_cutoff && tensile {
             if delta > 0.0 {
                 p / delta

@@ -25,7 +25,6 @@ use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData
 use crate::particle_momentum;
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
-use crate::planted::{self, Bug};
 use crate::pressure::{pressure, relative_change};
 use crate::rheology::MohrCoulomb;
 use crate::ridging;
@@ -148,7 +147,7 @@ impl Simulation {
             let ua = -d.wind_speed;
             [d.air_drag * d.air_density * ua.abs() * ua, 0.0]
         });
-        let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
+        let water_drag = d.water_drag * d.water_density;
         let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let mut particles = Particles::initial(scene);
         if scene.solver.carries_momentum_on_particles() {

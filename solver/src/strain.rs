@@ -7,7 +7,6 @@
 //! signs (a_x, a_y) = (-,-), (+,-), (-,+), (+,+) and s = a_x a_y.
 
 use crate::grid::Grid;
-use crate::planted::{self, Bug};
 
 /// Corner signs along x, along y, and their product (module docs).
 pub const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
@@ -17,16 +16,6 @@ pub const S: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
 /// 1 / sqrt(6): with bilinear velocities, the cell mean of Delta^2 is the centre value plus
 /// (dx^2 / 6) (u_xy^2 + v_xy^2) (square cells).
 pub const HOURGLASS: f64 = 0.408_248_290_463_863;
-
-/// [`HOURGLASS`] times this (1; 2 with [`crate::planted::Bug::HourglassDoubled`]).
-#[inline]
-pub fn hourglass_factor() -> f64 {
-    if planted::is(Bug::HourglassDoubled) {
-        2.0
-    } else {
-        1.0
-    }
-}
 
 /// Velocity gradients of a cell from its four corner velocities: the centre values (central
 /// differences on the B-grid) and the cross derivatives u_xy, v_xy of the bilinear field,
@@ -48,7 +37,7 @@ impl Gradients {
     pub fn of_cell(grid: &Grid, i: usize, j: usize, u: &[f64], v: &[f64]) -> Gradients {
         let [n00, n10, n01, n11] = grid.corners(i, j);
         let h = 0.5 / grid.dx;
-        let q = hourglass_factor() * HOURGLASS / grid.dx;
+        let q = HOURGLASS / grid.dx;
         Gradients {
             ux: (u[n10] + u[n11] - u[n00] - u[n01]) * h,
             uy: (u[n01] + u[n11] - u[n00] - u[n10]) * h,
@@ -90,7 +79,7 @@ impl Gradients {
 
 /// B: d e / d (u_0..u_3, v_0..v_3) for a square cell of side dx, e as in [`Gradients::vector`].
 pub fn strain_operator(dx: f64) -> [[f64; 8]; 4] {
-    let (c, q) = (0.5 / dx, hourglass_factor() * HOURGLASS / dx);
+    let (c, q) = (0.5 / dx, HOURGLASS / dx);
     let mut b = [[0.0; 8]; 4];
     for k in 0..4 {
         b[0][k] = AX[k] * c;

@@ -14,7 +14,7 @@
 
 use crate::grid::slot;
 use crate::grid::Grid;
-use crate::strain::{hourglass_factor, Gradients, AX, AY, HOURGLASS, S};
+use crate::strain::{Gradients, AX, AY, HOURGLASS, S};
 
 /// Full nodal forces (N) of the stress of every cell: pressure and viscous parts. `fu`, `fv`
 /// are overwritten.
@@ -22,7 +22,7 @@ pub fn nodal_forces(grid: &Grid, p: &[f64], eta: &[f64], u: &[f64], v: &[f64], f
     fu.iter_mut().for_each(|f| *f = 0.0);
     fv.iter_mut().for_each(|f| *f = 0.0);
     let half = 0.5 * grid.dx;
-    let hq = hourglass_factor() * HOURGLASS;
+    let hq = HOURGLASS;
     for i in 0..grid.nx {
         for j in 0..grid.ny {
             let c = grid.cell(i, j);
@@ -83,9 +83,6 @@ pub fn viscous_stencil(grid: &Grid, eta: &[f64], stencil: &mut [[f64; 9]]) {
     stencil.iter_mut().for_each(|s| *s = [0.0; 9]);
     let di = [0i32, 1, 0, 1];
     let dj = [0i32, 0, 1, 1];
-    // 1/6 = HOURGLASS^2, written as a division so that the operator's bits do not depend on
-    // how HOURGLASS^2 rounds.
-    let sixth = 6.0 / (hourglass_factor() * hourglass_factor());
     for i in 0..grid.nx {
         for j in 0..grid.ny {
             let e = eta[grid.cell(i, j)];
@@ -95,7 +92,9 @@ pub fn viscous_stencil(grid: &Grid, eta: &[f64], stencil: &mut [[f64; 9]]) {
             let nodes = grid.corners(i, j);
             for a in 0..4 {
                 for b in 0..4 {
-                    let k = (AX[a] * AX[b] + AY[a] * AY[b]) * 0.25 + S[a] * S[b] / sixth;
+                    // s s'/6 = HOURGLASS^2 s s', written as a division so that the operator's
+                    // bits do not depend on how HOURGLASS^2 rounds.
+                    let k = (AX[a] * AX[b] + AY[a] * AY[b]) * 0.25 + S[a] * S[b] / 6.0;
                     stencil[nodes[a]][slot(di[b] - di[a], dj[b] - dj[a])] += e * k;
                 }
             }

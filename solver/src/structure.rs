@@ -4,7 +4,6 @@
 use serde::{Deserialize, Serialize};
 
 use crate::grid::Grid;
-use crate::planted::{self, Bug};
 
 /// Structure plan shapes (section 3). Each is sized by its width across the drift, except the
 /// rotated square, whose `width` is the side of the square before rotation (the paper's 100 m
@@ -132,11 +131,6 @@ pub fn node_mask(grid: &Grid, structures: &[Structure]) -> Vec<bool> {
         for j in 0..=grid.ny {
             let (x, y) = grid.node_xy(i, j);
             mask[grid.node(i, j)] = structures.iter().any(|s| contains(s, x, y));
-        }
-    }
-    if planted::is(Bug::MaskOneNodeShort) {
-        if let Some(last) = mask.iter().rposition(|&m| m) {
-            mask[last] = false;
         }
     }
     mask

@@ -57,8 +57,15 @@ pub fn relaxation_constant(s: &Scene) -> f64 {
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
-    let scene = scene(level);
-    let k = relaxation_constant(&scene);
+    let s = scene(level);
+    claims(&s, &s)
+}
+
+/// The claims of a run of `solver_scene` against the closed forms of `scene`: the same scene,
+/// except in a planted-defect test, which gives the solver a perturbed drag and must see the
+/// claims fail.
+pub fn claims(solver_scene: &Scene, scene: &Scene) -> Vec<CheckResult> {
+    let k = relaxation_constant(scene);
     let uw = -scene.drift.speed;
     let dt = scene.time.dt;
     let mut t =
@@ -73,7 +80,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let mut time = 0.0;
     // A hand-written step loop, not `Simulation::run_with`: the ice starts at rest, not at the
     // scene's initial state (moving with the current).
-    match Simulation::new(&scene) {
+    match Simulation::new(solver_scene) {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             state.u.iter_mut().for_each(|u| *u = 0.0);

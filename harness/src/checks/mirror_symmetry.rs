@@ -66,7 +66,13 @@ pub fn condition_estimate(s: &Scene) -> f64 {
 pub fn check(level: Level) -> Vec<CheckResult> {
     let a = scene(level, 200.0);
     let b = mirrored(&a);
-    let (ra, rb) = (runner::run(&a), runner::run(&b));
+    compare(&a, &b)
+}
+
+/// The claim on a run of `a` and one of `b`, which must be `a`'s mirror image (a planted-defect
+/// test gives a `b` that is not, and must see the claim fail).
+pub fn compare(a: &Scene, b: &Scene) -> Vec<CheckResult> {
+    let (ra, rb) = (runner::run(a), runner::run(b));
     let peak = ra.forces.iter().map(|f| f.fx.abs()).fold(0.0, f64::max);
     let mut dfx: f64 = 0.0;
     let mut dfy: f64 = 0.0;
@@ -112,7 +118,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     .metric("fx_difference_rel", dfx / peak)
     .metric("fy_sum_rel", dfy / peak)
     .metric("max_abs_fy_over_peak_fx", max_fy / peak)
-    .metric("condition_estimate", condition_estimate(&a))
+    .metric("condition_estimate", condition_estimate(a))
     .metric("unconverged_steps", unconverged as f64)
     .note(format!(
         "relative difference {first:.1e} after the first step; {unconverged} unconverged steps over both runs"

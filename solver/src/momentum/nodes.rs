@@ -4,7 +4,6 @@
 use super::advection::{carried_momentum_advection, momentum_advection};
 use crate::grid::Grid;
 use crate::particle_to_grid::IceFields;
-use crate::planted::{self, Bug};
 
 /// Per-node quantities that are fixed during one step's momentum solve.
 #[derive(Debug, Clone)]
@@ -83,7 +82,7 @@ impl NodeData {
                 self.mass[n] = density * (sum / count).max(min_thickness);
             }
         }
-        if advection && !planted::is(Bug::NoMomentumAdvection) {
+        if advection {
             match carried {
                 Some(c) => carried_momentum_advection(g, self, fields, c, u, v, dt),
                 None => momentum_advection(g, self, u, v, dt),

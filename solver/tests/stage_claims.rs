@@ -1,49 +1,20 @@
-//! The solver's stage claims, each stated once as a function that returns what it found, and the
-//! proof that they can fail: every planted bug of `icepic_solver::planted` (one-line slips in
-//! the physics files) makes at least the claim named for it fail, and without a bug every claim
-//! holds. Runs with the `planted-bugs` feature, which the solver's dev-dependency on itself
-//! turns on for `cargo test`.
-#![cfg(feature = "planted-bugs")]
+//! The solver's stage claims, each against a reference computed here, and the proof that they
+//! can fail. Two kinds of defect are planted, both from outside the physics files:
+//! - a wrong input (a constant or a coefficient off): the stage is given the perturbed value
+//!   while the claim keeps the nominal one, and the claim must fail (the `*_fails_*` tests);
+//! - a slip in the code (a sign, an operator, a dropped term): the mutants that must be caught
+//!   are listed in `ci/mutants-required.txt`, and `ci/mutants-required.sh` runs exactly those
+//!   against the solver's tests and fails if any survives.
 
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::NodeData;
 use icepic_solver::particle_to_grid::{particles_to_grid, IceFields};
 use icepic_solver::particles::Particles;
-use icepic_solver::planted::{self, Bug};
 use icepic_solver::pressure::pressure;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::scene::{Rheology, Shape, Structure};
 use icepic_solver::strain::Gradients;
 use icepic_solver::{advection, structure, Scene, Simulation};
-
-type Claim = fn() -> Result<(), String>;
-
-/// Every claim, by name.
-const CLAIMS: [(&str, Claim); 9] = [
-    ("pressure_follows_eq_2_5", pressure_follows_eq_2_5),
-    ("plastic_stress_stands_in_the_passive_ratio_of_the_scene_phi", plastic_stress_ratio),
-    ("tension_cut_off_acts_only_on_tensile_stress", tension_cut_off),
-    ("delta_is_the_cell_rms_of_the_bilinear_strain_rate", delta_is_cell_rms),
-    ("advection_terms_are_mass_times_u_grad_u", advection_terms),
-    ("structure_mask_is_symmetric_about_the_centre_line", mask_is_symmetric),
-    ("every_particle_reaches_the_grid", every_particle_reaches_the_grid),
-    ("uniform_flow_moves_particles_by_u_dt", uniform_flow_moves_particles),
-    ("free_drift_reaches_the_wind_and_water_balance", free_drift_balance),
-];
-
-/// Which claim must catch which bug.
-const CATCHES: [(Bug, &str); 10] = [
-    (Bug::DragSign, "free_drift_reaches_the_wind_and_water_balance"),
-    (Bug::SinPhiOnePercent, "plastic_stress_stands_in_the_passive_ratio_of_the_scene_phi"),
-    (Bug::PStarOnePercent, "pressure_follows_eq_2_5"),
-    (Bug::KOffByOne, "pressure_follows_eq_2_5"),
-    (Bug::HourglassDoubled, "delta_is_the_cell_rms_of_the_bilinear_strain_rate"),
-    (Bug::NoMomentumAdvection, "advection_terms_are_mass_times_u_grad_u"),
-    (Bug::MaskOneNodeShort, "structure_mask_is_symmetric_about_the_centre_line"),
-    (Bug::ParticleDroppedAtCellEdge, "every_particle_reaches_the_grid"),
-    (Bug::TensionCutoffInverted, "tension_cut_off_acts_only_on_tensile_stress"),
-    (Bug::AdvectionDtTwice, "uniform_flow_moves_particles_by_u_dt"),
-];
 
 fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), String> {
     if ok {
@@ -53,11 +24,10 @@ fn check(ok: bool, what: impl FnOnce() -> String) -> Result<(), String> {
     }
 }
 
-/// Eq. 2.5 evaluated here from the scene's P* and K, against the pressure stage, at
-/// concentrations 0.5-1 and thicknesses 0.5-3 m. Tolerance 1e-14 relative: the same formula,
-/// one exp and three products.
-fn pressure_follows_eq_2_5() -> Result<(), String> {
-    let r = Rheology::default();
+/// Eq. 2.5 evaluated here from the nominal P* = 15 kN/m^2 and K = 20, against the pressure
+/// stage given `r`, at concentrations 0.5-1 and thicknesses 0.5-3 m. Tolerance 1e-14 relative:
+/// the same formula, one exp and three products.
+fn pressure_follows_eq_2_5(r: &Rheology) -> Result<(), String> {
     let grid = Grid::new(4, 3, 10.0);
     let mut f = IceFields::zeros(&grid);
     for c in 0..grid.cells() {
@@ -65,7 +35,7 @@ fn pressure_follows_eq_2_5() -> Result<(), String> {
         f.thickness[c] = 0.5 + 2.5 * ((c * 7) % grid.cells()) as f64 / grid.cells() as f64;
     }
     let mut p = vec![0.0; grid.cells()];
-    pressure(&r, &f, &mut p);
+    pressure(r, &f, &mut p);
     for c in 0..grid.cells() {
         let expected = 15e3 * f.thickness[c] * (-20.0 * (1.0 - f.concentration[c])).exp();
         check((p[c] - expected).abs() <= 1e-14 * expected, || {
@@ -76,11 +46,10 @@ fn pressure_follows_eq_2_5() -> Result<(), String> {
 }
 
 /// With eta = p sin(phi)/Delta, the principal stresses of a deforming cell stand in the ratio
-/// (1 + sin phi)/(1 - sin phi) of the scene's phi (40 deg: 4.60). Tolerance 1e-9 relative
-/// (round-off of a few operations on O(p) numbers).
-fn plastic_stress_ratio() -> Result<(), String> {
-    let r = Rheology { friction_angle_deg: 40.0, ..Rheology::default() };
-    let mc = MohrCoulomb::new(&r, 0.0);
+/// (1 + sin phi)/(1 - sin phi) of the nominal phi = 40 deg (4.60), the rheology stage given
+/// `r`. Tolerance 1e-9 relative (round-off of a few operations on O(p) numbers).
+fn plastic_stress_ratio(r: &Rheology) -> Result<(), String> {
+    let mc = MohrCoulomb::new(r, 0.0);
     let g = Gradients { ux: -2e-3, uy: 5e-4, vx: 1e-4, vy: 7e-4, hu: 0.0, hv: 0.0 };
     let p = 1.2e4;
     let (big, small) = mc.stress(p, mc.eta(p, g.delta()), &g).principal();
@@ -207,7 +176,7 @@ fn mask_is_symmetric() -> Result<(), String> {
 
 /// Particles on a regular lattice that puts many of them on cell edges and grid lines: the grid
 /// holds their whole area and volume (Eq. A.6-A.7 with weights summing to one). 1e-12 relative.
-fn every_particle_reaches_the_grid() -> Result<(), String> {
+fn particles_reach_the_grid() -> Result<(), String> {
     let grid = Grid::new(10, 6, 10.0);
     let mut p = Particles::default();
     for a in 0..=40 {
@@ -260,8 +229,25 @@ fn uniform_flow_moves_particles() -> Result<(), String> {
 /// (ten relaxation times), with P* = 1 N/m^2 so that the patch's spreading at its edges (a
 /// pressure of ~2e-3 N/m against a drag of ~3 N per node) does not reach its middle:
 /// tolerance 1e-3 relative covers the e^-10 transient and the solver's 1e-5 m/s tolerance.
-fn free_drift_balance() -> Result<(), String> {
-    let scene = Scene::default()
+fn free_drift_balance(perturb: impl Fn(&mut Scene)) -> Result<(), String> {
+    let nominal = free_drift_scene()?;
+    let mut scene = nominal.clone();
+    perturb(&mut scene);
+    let (mut sim, mut state) = Simulation::new(&scene).map_err(|e| e.to_string())?;
+    for _ in 0..scene.steps() {
+        sim.step(&mut state).map_err(|e| e.to_string())?;
+    }
+    let d = &nominal.drift;
+    let expected = d.speed + d.wind_speed * (d.air_drag * d.air_density / (d.water_drag * d.water_density)).sqrt();
+    // The patch has drifted about 270 m toward -x; its middle is near x = 310 m.
+    let g = sim.grid;
+    let n = g.node((310.0 / g.dx) as usize, g.ny / 2);
+    let speed = -state.u[n];
+    check((speed - expected).abs() <= 1e-3 * expected, || format!("drift speed {speed} m/s, balance {expected} m/s"))
+}
+
+fn free_drift_scene() -> Result<Scene, String> {
+    Scene::default()
         .with_overrides(&[
             "domain.length=800",
             "domain.width=100",
@@ -278,39 +264,87 @@ fn free_drift_balance() -> Result<(), String> {
             "time.dt=10",
             "time.duration=400",
         ])
-        .map_err(|e| e.to_string())?;
-    let (mut sim, mut state) = Simulation::new(&scene).map_err(|e| e.to_string())?;
-    for _ in 0..scene.steps() {
-        sim.step(&mut state).map_err(|e| e.to_string())?;
-    }
-    let d = &scene.drift;
-    let expected = d.speed + d.wind_speed * (d.air_drag * d.air_density / (d.water_drag * d.water_density)).sqrt();
-    // The patch has drifted about 270 m toward -x; its middle is near x = 310 m.
-    let g = sim.grid;
-    let n = g.node((310.0 / g.dx) as usize, g.ny / 2);
-    let speed = -state.u[n];
-    check((speed - expected).abs() <= 1e-3 * expected, || format!("drift speed {speed} m/s, balance {expected} m/s"))
+        .map_err(|e| e.to_string())
 }
 
-#[test]
-fn every_stage_claim_holds_without_a_planted_bug() {
-    for (name, claim) in CLAIMS {
-        if let Err(e) = claim() {
-            panic!("{name}: {e}");
-        }
+fn holds(name: &str, r: Result<(), String>) {
+    if let Err(e) = r {
+        panic!("{name}: {e}");
+    }
+}
+
+fn fails(name: &str, r: Result<(), String>) {
+    match r {
+        Err(found) => eprintln!("{name} caught: {found}"),
+        Ok(()) => panic!("{name}: the claim holds with the defect planted"),
     }
 }
 
 #[test]
-fn every_planted_bug_is_caught_by_its_claim() {
-    let mut missed = Vec::new();
-    for (bug, name) in CATCHES {
-        let claim = CLAIMS.iter().find(|(n, _)| *n == name).expect("a named claim").1;
-        match planted::with(bug, claim) {
-            Err(found) => eprintln!("{bug:?} caught by {name}: {found}"),
-            Ok(()) => missed.push(format!("{bug:?} (by {name})")),
-        }
-    }
-    assert!(missed.is_empty(), "planted bugs not caught: {missed:?}");
-    assert_eq!(CATCHES.len(), Bug::ALL.len(), "every planted bug has a claim that catches it");
+fn pressure_follows_eq_2_5_of_the_scenes_p_star_and_k() {
+    holds("pressure", pressure_follows_eq_2_5(&Rheology::default()));
+}
+
+/// P* 1 % too large, or K one too large, given to the stage: Eq. 2.5 of the nominal values fails.
+#[test]
+fn pressure_claim_fails_for_p_star_one_percent_off_or_k_off_by_one() {
+    let r = Rheology::default();
+    fails("P* x 1.01", pressure_follows_eq_2_5(&Rheology { p_star: 1.01 * r.p_star, ..r.clone() }));
+    fails("K + 1", pressure_follows_eq_2_5(&Rheology { k: r.k + 1.0, ..r }));
+}
+
+#[test]
+fn plastic_stress_stands_in_the_passive_ratio_of_the_scene_phi() {
+    holds("ratio", plastic_stress_ratio(&Rheology { friction_angle_deg: 40.0, ..Rheology::default() }));
+}
+
+/// sin(phi) 1 % too large given to the rheology stage: the ratio is no longer Kp of 40 deg.
+#[test]
+fn stress_ratio_claim_fails_for_sin_phi_one_percent_off() {
+    let phi = (1.01 * 40f64.to_radians().sin()).asin().to_degrees();
+    fails("sin(phi) x 1.01", plastic_stress_ratio(&Rheology { friction_angle_deg: phi, ..Rheology::default() }));
+}
+
+#[test]
+fn tension_cut_off_acts_only_on_tensile_stress() {
+    holds("cut-off", tension_cut_off());
+}
+
+#[test]
+fn delta_is_the_cell_rms_of_the_bilinear_strain_rate() {
+    holds("Delta", delta_is_cell_rms());
+}
+
+#[test]
+fn advection_terms_are_mass_times_u_grad_u() {
+    holds("advection terms", advection_terms());
+}
+
+#[test]
+fn structure_mask_is_symmetric_about_the_centre_line() {
+    holds("mask", mask_is_symmetric());
+}
+
+#[test]
+fn every_particle_reaches_the_grid() {
+    holds("particle to grid", particles_reach_the_grid());
+}
+
+#[test]
+fn uniform_flow_moves_particles_by_u_dt() {
+    holds("advection", uniform_flow_moves_particles());
+}
+
+#[test]
+fn free_drift_reaches_the_wind_and_water_balance() {
+    holds("free drift", free_drift_balance(|_| ()));
+}
+
+/// The water drag 10 % too large or too small given to the solver: the drift speed moves by
+/// about 5 % of the slip W sqrt(c_a rho_a / (c_w rho_w)) = 0.166 m/s (measured 0.6585 and
+/// 0.6752 m/s against the balance 0.6663 m/s), against the tolerance of 6.7e-4 m/s.
+#[test]
+fn free_drift_claim_fails_for_a_water_drag_ten_percent_off() {
+    fails("c_w x 1.1", free_drift_balance(|s| s.drift.water_drag *= 1.1));
+    fails("c_w x 0.9", free_drift_balance(|s| s.drift.water_drag *= 0.9));
 }

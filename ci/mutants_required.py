@@ -1,0 +1,85 @@
+"""The mutants that must be caught (ci/mutants-required.txt), resolved to cargo-mutants names.
+
+  mutants_required.py files LIST             the source files named in LIST
+  mutants_required.py filters LIST           one cargo-mutants --re filter a listed mutant
+  mutants_required.py check LIST OUTCOMES    exit 1 unless every listed mutant was run and caught
+"""
+import json
+import re
+import sys
+
+
+def entries(path):
+    for n, raw in enumerate(open(path), 1):
+        line = raw.rstrip("\n")
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        parts = [p.strip() for p in line.split(" | ")]
+        if len(parts) != 3:
+            sys.exit(f"{path}:{n}: expected 'file | marker | mutation', got {line!r}")
+        yield n, parts
+
+
+def pattern(path, n, file, marker, mutation):
+    """A regex matching exactly the listed mutant's name (file:line:col: mutation in fn)."""
+    if not marker:
+        return re.escape(file) + r":\d+:\d+: " + re.escape(mutation) + r"$"
+    text = marker.replace("^", "")
+    src = open(file).read().splitlines()
+    hits = [k for k, s in enumerate(src, 1) if text in s]
+    if len(hits) != 1:
+        sys.exit(f"{path}:{n}: marker {text!r} is on {len(hits)} lines of {file}, not one")
+    k = hits[0]
+    at = src[k - 1].index(text)
+    op = mutation.split()[1] if mutation.startswith("replace ") else None
+    col = r"\d+"
+    if "^" in marker:
+        col = str(at + marker.index("^") + 1)
+    elif op and marker.startswith(op):
+        col = str(at + 1)
+    return re.escape(f"{file}:{k}:") + col + ": " + re.escape(mutation) + r"( in .*)?$"
+
+
+def main():
+    verb, path = sys.argv[1], sys.argv[2]
+    items = [(n, p, pattern(path, n, *p)) for n, p in entries(path)]
+    if verb == "files":
+        print(" ".join(sorted({p[0] for _, p, _ in items})))
+    elif verb == "filters":
+        print("\n".join(rx for _, _, rx in items))
+    elif verb == "check":
+        outcomes = json.load(open(sys.argv[3]))["outcomes"]
+        names = {}
+        for o in outcomes:
+            m = o.get("scenario", {})
+            if isinstance(m, dict) and "Mutant" in m:
+                mut = m["Mutant"]
+                name = mut.get("name") or describe(mut)
+                names[name] = o["summary"]
+        bad = 0
+        for n, p, rx in items:
+            found = [(k, v) for k, v in names.items() if re.search(rx, k)]
+            if len(found) != 1:
+                print(f"MISSING  {path}:{n}: {' | '.join(p)} matched {len(found)} mutants run")
+                bad += 1
+                continue
+            k, v = found[0]
+            ok = v in ("CaughtMutant", "Timeout")
+            bad += not ok
+            print(f"{'caught ' if ok else 'MISSED '}  {k}  ({v})")
+        print(f"{len(items) - bad} of {len(items)} required mutants caught")
+        sys.exit(1 if bad else 0)
+    else:
+        sys.exit(__doc__)
+
+
+def describe(mut):
+    """cargo-mutants' name of a mutant from its JSON fields (file:line:col: description)."""
+    span = mut["span"]["start"]
+    fn = mut.get("function", {}) or {}
+    where = f" in {fn['function_name']}" if fn.get("function_name") else ""
+    return f"{mut['file']}:{span['line']}:{span['column']}: {mut.get('genre_description', '')}{where}"
+
+
+if __name__ == "__main__":
+    main()

@@ -11,9 +11,10 @@ out=target/mutants-required
 filters=$(python3 ci/mutants_required.py filters ci/mutants-required.txt)
 files=$(python3 ci/mutants_required.py files ci/mutants-required.txt)
 args=()
+[ -n "${MUTANTS_JOBS:-}" ] && args+=(-j "$MUTANTS_JOBS")
 for f in $files; do args+=(-f "$f"); done
 while IFS= read -r re; do args+=(-F "$re"); done <<< "$filters"
 # cargo-mutants exits non-zero when a mutant is missed; the verdict below is the one that counts.
 PROPTEST_CASES=16 cargo mutants --no-config --workspace --test-package icepic-solver \
-  --timeout-multiplier 3 -j "${MUTANTS_JOBS:-1}" --output "$out" "${args[@]}" "$@" || true
+  --timeout-multiplier 3 --output "$out" "${args[@]}" "$@" || true
 python3 ci/mutants_required.py check ci/mutants-required.txt "$out/mutants.out/outcomes.json"

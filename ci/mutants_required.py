@@ -48,7 +48,10 @@ def main():
     elif verb == "filters":
         print("\n".join(rx for _, _, rx in items))
     elif verb == "check":
-        outcomes = json.load(open(sys.argv[3]))["outcomes"]
+        try:
+            outcomes = json.load(open(sys.argv[3]))["outcomes"]
+        except OSError as e:
+            sys.exit(f"no cargo-mutants outcomes to check ({e}): did the run start?")
         names = {}
         for o in outcomes:
             m = o.get("scenario", {})

@@ -118,7 +118,7 @@ fn a_report_with_a_panic_or_a_forbidden_stop_is_classified_as_a_failure() {
     assert_eq!(judge(&case, &r, &mut References::default()).outcome, Judged::Pass);
     let mut stopped = r.clone();
     stopped.error = Some(RunError::NonFinite {
-        stage: "momentum",
+        stage: icepic_solver::Stage::Momentum,
         step: 3,
         time: 3.0,
         quantity: "velocity",

@@ -41,7 +41,7 @@ fn main() {
             }
         }
         let (cpu, out) = best.expect("two runs");
-        let sum = |f: fn(&icepic_solver::simulation::StageTimes) -> f64| {
+        let sum = |f: fn(&icepic_solver::diagnostics::StageTimes) -> f64| {
             out.diagnostics.iter().map(|d| f(&d.times)).sum::<f64>()
         };
         println!(

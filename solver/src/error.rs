@@ -129,11 +129,31 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
+/// The stage of a step ([`crate::simulation`]) that produced a non-finite value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    Advect,
+    Pressure,
+    Momentum,
+    Force,
+}
+
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(match self {
+            Stage::Advect => "advect",
+            Stage::Pressure => "pressure",
+            Stage::Momentum => "momentum",
+            Stage::Force => "force",
+        })
+    }
+}
+
 /// A run that produced a non-finite value, or was asked to do something it cannot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RunError {
     #[error("non-finite {quantity} in stage '{stage}' at step {step} (t = {time} s), {location}")]
-    NonFinite { stage: &'static str, step: usize, time: f64, quantity: &'static str, location: String },
+    NonFinite { stage: Stage, step: usize, time: f64, quantity: &'static str, location: String },
     /// The nonlinear solve of a step ended far from balance: its velocities are not a result.
     #[error(
         "momentum solve diverged at step {step} (t = {time} s): residual {residual:.3e} m/s at {location} after \

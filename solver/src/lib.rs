@@ -10,6 +10,7 @@
 //! callers read scenes and write results.
 
 pub mod advection;
+pub mod diagnostics;
 pub mod error;
 pub mod force;
 pub mod grid;
@@ -22,6 +23,7 @@ pub mod planted;
 pub mod pressure;
 pub mod rheology;
 pub mod ridging;
+pub mod run;
 pub mod scene;
 pub mod settings;
 pub mod shock_viscosity;
@@ -32,11 +34,13 @@ pub mod stress_divergence;
 pub mod structure;
 pub mod weights;
 
-pub use error::{RunError, SceneError};
+pub use diagnostics::{StepDiagnostics, StepRecord};
+pub use error::{RunError, SceneError, Stage};
 pub use force::ForceSample;
+pub use run::{RunOutput, RunStopped, Summary};
 pub use scene::Scene;
 pub use settings::{LinearMethod, MomentumTransport, NonlinearMethod, SolverSettings};
-pub use simulation::{RunOutput, RunStopped, Simulation, State, StepDiagnostics, StepRecord, Summary};
+pub use simulation::{Simulation, State};
 
 /// The solver's version, recorded with every result.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -31,9 +31,11 @@
 //! deterministic as a fixed one. Each accepted step records its dt and the attempts rejected
 //! before it ([`RejectedAttempt`]) in its diagnostics; forces are recorded at accepted steps.
 
-use crate::error::RunError;
+use crate::diagnostics::StepRecord;
+pub use crate::diagnostics::{RejectReason, RejectedAttempt};
+use crate::error::{RunError, Stage};
 use crate::scene::Scene;
-use crate::simulation::{Simulation, State, StepRecord};
+use crate::simulation::{Simulation, State};
 
 /// Growth factor of the step after `GROW_AFTER` accepted steps in a row.
 pub const GROWTH: f64 = 1.5;
@@ -45,36 +47,6 @@ pub const GROW_AFTER: u32 = 5;
 /// so a margin of 1/0.6 between the target and the bound leaves few attempts rejected (the
 /// rejected counts: the book's Convergence page).
 pub const PRESSURE_CHANGE_TARGET: f64 = 0.6;
-
-/// Why an attempt was rejected.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RejectReason {
-    /// The solve ended above [`DIVERGED_RESIDUAL`].
-    Diverged,
-    /// The solve ended above the tolerance but below [`DIVERGED_RESIDUAL`].
-    Unconverged,
-    /// A linear system was not positive definite.
-    NotPositiveDefinite,
-    /// A non-finite velocity, residual or force.
-    NonFinite,
-    /// The step's splitting-error estimate exceeded `time.max_pressure_change`.
-    PressureChange,
-}
-
-/// One rejected attempt at a step.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RejectedAttempt {
-    /// The attempted time step (s).
-    pub dt: f64,
-    pub reason: RejectReason,
-    /// The solve's final scaled residual (m/s); 0 where the solve gave none.
-    pub residual: f64,
-    /// The attempt's splitting-error estimate ([`crate::pressure::relative_change`]); 0 where
-    /// the attempt stopped before its pressure stage.
-    #[serde(default)]
-    pub pressure_change: f64,
-}
 
 /// Chooses each step's dt and retries failed steps (module docs).
 #[derive(Debug, Clone)]
@@ -162,7 +134,9 @@ impl StepControl {
                 Ok(rec) => Some((RejectReason::Unconverged, rec.diagnostics.momentum.residual)),
                 Err(RunError::Diverged { residual, .. }) => Some((RejectReason::Diverged, *residual)),
                 Err(RunError::NotPositiveDefinite { .. }) => Some((RejectReason::NotPositiveDefinite, 0.0)),
-                Err(RunError::NonFinite { stage: "momentum" | "force", .. }) => Some((RejectReason::NonFinite, 0.0)),
+                Err(RunError::NonFinite { stage: Stage::Momentum | Stage::Force, .. }) => {
+                    Some((RejectReason::NonFinite, 0.0))
+                }
                 Err(_) => return outcome,
             };
             let Some((reason, residual)) = failure else {

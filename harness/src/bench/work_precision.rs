@@ -13,7 +13,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use icepic_solver::simulation::StageTimes;
+use icepic_solver::diagnostics::StageTimes;
 use icepic_solver::{ForceSample, Scene, Simulation};
 use serde::{Deserialize, Serialize};
 

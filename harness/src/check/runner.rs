@@ -4,7 +4,7 @@
 
 use std::ops::ControlFlow;
 
-use icepic_solver::simulation::StepRecord;
+use icepic_solver::diagnostics::StepRecord;
 use icepic_solver::{ForceSample, Scene, Simulation, State, StepDiagnostics, Summary};
 use serde::{Deserialize, Serialize};
 

@@ -47,32 +47,32 @@ fn fixture() -> Fixture {
 /// The u system of App. B at the fixture's velocities (eta, drag and inertia from them).
 fn u_system(f: &Fixture) -> SymmetricSystem {
     let sim = &f.sim;
-    let g = sim.grid;
+    let g = *sim.grid();
     let mut eta = vec![0.0; g.cells()];
-    viscosities(&g, &sim.rheology, &sim.pressure, &f.state.u, &f.state.v, &mut eta);
+    viscosities(&g, sim.rheology(), &f.state.pressure, &f.state.u, &f.state.v, &mut eta);
     let mut stencil = vec![[0.0; 9]; g.nodes()];
     viscous_stencil(&g, &eta, &mut stencil);
     let mut sys = SymmetricSystem::new(g, 1);
-    let dt = sim.scene.time.dt;
-    let drag = sim.forcing.water_drag;
+    let dt = sim.scene().time.dt;
+    let drag = sim.forcing().water_drag;
     for n in 0..g.nodes() {
-        let (a, m) = (sim.nodes.area[n], sim.nodes.mass[n]);
-        let d = drag * (f.state.u[n] - sim.forcing.water[0]).hypot(f.state.v[n]);
+        let (a, m) = (sim.nodes().area[n], sim.nodes().mass[n]);
+        let d = drag * (f.state.u[n] - sim.forcing().water[0]).hypot(f.state.v[n]);
         let scale = a * (m / dt + d);
         sys.scale[n] = scale;
         let row = sys.stencil_mut(n);
         row.copy_from_slice(&stencil[n]);
         row[CENTRE] += scale;
-        sys.rhs[n] = a * (m * f.u_old[n] / dt + d * sim.forcing.water[0]);
-        sys.fixed[n] = sim.nodes.fixed_u[n];
+        sys.rhs[n] = a * (m * f.u_old[n] / dt + d * sim.forcing().water[0]);
+        sys.fixed[n] = sim.nodes().fixed_u[n];
     }
     sys
 }
 
 fn stages(c: &mut Criterion) {
     let f = fixture();
-    let g = f.sim.grid;
-    let dt = f.sim.scene.time.dt;
+    let g = *f.sim.grid();
+    let dt = f.sim.scene().time.dt;
     let mut group = c.benchmark_group("stage");
     group.sample_size(20);
 
@@ -123,7 +123,7 @@ fn stages(c: &mut Criterion) {
             BatchSize::LargeInput,
         )
     });
-    let mut fields = f.sim.fields.clone();
+    let mut fields = f.sim.ice().clone();
     group.bench_function("particles_to_grid", |b| {
         b.iter(|| particles_to_grid(&g, black_box(&f.state.particles), &mut fields))
     });
@@ -138,11 +138,11 @@ fn stages(c: &mut Criterion) {
     });
     let mut p = vec![0.0; g.cells()];
     group.bench_function("pressure", |b| {
-        b.iter(|| pressure::pressure(&f.sim.scene.rheology, black_box(&f.sim.fields), &mut p))
+        b.iter(|| pressure::pressure(&f.sim.scene().rheology, black_box(f.sim.ice()), &mut p))
     });
     let mut eta = vec![0.0; g.cells()];
     group.bench_function("viscosities", |b| {
-        b.iter(|| viscosities(&g, &f.sim.rheology, &f.sim.pressure, black_box(&f.state.u), &f.state.v, &mut eta))
+        b.iter(|| viscosities(&g, f.sim.rheology(), &f.state.pressure, black_box(&f.state.u), &f.state.v, &mut eta))
     });
     let sys = u_system(&f);
     let mut x = f.state.u.clone();
@@ -158,20 +158,20 @@ fn stages(c: &mut Criterion) {
     let sparse = ("newton_sparse_cholesky", NonlinearMethod::Newton, Factorisation::Tiled);
     let mut tangent = None;
     for (name, nonlinear, factorisation) in methods.into_iter().chain([sparse]) {
-        let mut settings = f.sim.scene.solver.clone();
+        let mut settings = f.sim.scene().solver.clone();
         settings.nonlinear = nonlinear;
         settings.factorisation = factorisation;
         // The banded rows name their solver: the default is the sparse one.
         settings.linear = if name == sparse.0 { LinearMethod::SparseCholesky } else { LinearMethod::Direct };
         let m = Momentum {
             grid: &g,
-            rheology: &f.sim.rheology,
+            rheology: f.sim.rheology(),
             settings: &settings,
             dt,
-            pressure: &f.sim.pressure,
-            shock_viscosity: &f.sim.shock_viscosity,
-            nodes: &f.sim.nodes,
-            forcing: f.sim.forcing,
+            pressure: &f.state.pressure,
+            shock_viscosity: f.sim.shock_viscosity(),
+            nodes: f.sim.nodes(),
+            forcing: f.sim.forcing(),
             u_old: &f.u_old,
             v_old: &f.v_old,
         };
@@ -179,7 +179,7 @@ fn stages(c: &mut Criterion) {
         let mut eta = vec![0.0; g.cells()];
         // One solve outside the bench (which a filter may skip) leaves the step's last tangent.
         let (mut u, mut v) = (f.u_old.clone(), f.v_old.clone());
-        m.solve(&mut u, &mut v, &mut eta, &mut work).expect("solves");
+        m.solve(&mut u, &mut v, &mut eta, &mut work).expect("solves").report;
         tangent = work.last_system().cloned();
         group.bench_function(name, |b| {
             b.iter_batched_ref(

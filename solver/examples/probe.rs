@@ -19,7 +19,7 @@ fn main() {
     while !control.done(&state) {
         let r = control.advance(&mut sim, &mut state).unwrap();
         let m = &r.diagnostics.momentum;
-        let (i, j) = sim.grid.node_ij(m.residual_node);
+        let (i, j) = sim.grid().node_ij(m.residual_node);
         let h: Vec<String> = m
             .residual_history
             .iter()

@@ -8,6 +8,7 @@
 //! Fx is along the drift (toward -x), so ice pushing the structure downstream gives Fx > 0.
 
 use crate::grid::Grid;
+use crate::momentum::StressForces;
 use crate::rheology::MohrCoulomb;
 use crate::scene::Structure;
 use crate::shock_viscosity;
@@ -29,13 +30,13 @@ pub struct ForceSample {
     pub max_stress: f64,
 }
 
-/// Method (a) from nodal forces (N) of the stress.
-pub fn mask_reaction(mask: &[bool], fu: &[f64], fv: &[f64]) -> (f64, f64) {
+/// Method (a) from the nodal forces (N) of the stress that the momentum solve returned.
+pub fn mask_reaction(mask: &[bool], stress: &StressForces) -> (f64, f64) {
     let (mut fx, mut fy) = (0.0, 0.0);
     for n in 0..mask.len() {
         if mask[n] {
-            fx -= fu[n];
-            fy += fv[n];
+            fx -= stress.fu[n];
+            fy += stress.fv[n];
         }
     }
     (fx, fy)
@@ -51,20 +52,26 @@ pub fn face_line(grid: &Grid, s: &Structure) -> (usize, std::ops::Range<usize>) 
     (col, lo..hi.max(lo + 1))
 }
 
+/// The cell fields the stress is made of (N/m, N s/m per cell): pressure p, viscosity eta and
+/// the shock-viscosity coefficient zeta ([`crate::shock_viscosity`]).
+#[derive(Debug, Clone, Copy)]
+pub struct CellStress<'a> {
+    pub pressure: &'a [f64],
+    pub eta: &'a [f64],
+    pub zeta: &'a [f64],
+}
+
 /// Method (b) and the largest stress next to the structure, from the stress of the rheology
-/// and the shock viscosity `zeta` (see [`crate::shock_viscosity`]).
-#[allow(clippy::too_many_arguments)]
+/// and the shock viscosity at the velocities (u, v).
 pub fn line_force_and_max_stress(
     grid: &Grid,
     mc: &MohrCoulomb,
     structures: &[Structure],
     mask: &[bool],
-    p: &[f64],
-    eta: &[f64],
-    zeta: &[f64],
-    u: &[f64],
-    v: &[f64],
+    cells: CellStress,
+    (u, v): (&[f64], &[f64]),
 ) -> (f64, f64, f64) {
+    let CellStress { pressure: p, eta, zeta } = cells;
     // The rheology's stress plus the isotropic shock-viscosity stress q (compressive).
     let stress = |i: usize, j: usize| {
         let c = grid.cell(i, j);

@@ -19,9 +19,9 @@ use std::time::Instant;
 use crate::advection;
 use crate::diagnostics::{StageTimes, StepDiagnostics, StepRecord};
 use crate::error::{RunError, Stage};
-use crate::force::{self, ForceSample};
+use crate::force::{self, CellStress, ForceSample};
 use crate::grid::Grid;
-use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Work};
+use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Solved, StressForces, Work};
 use crate::particle_momentum;
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
@@ -52,33 +52,74 @@ pub struct State {
     pub outflow_volume: f64,
     /// Particle volume at t = 0 (m^3).
     pub initial_volume: f64,
-    /// The pressure of the last step (N/m per cell; empty before the first), against which the
-    /// next step measures its splitting error ([`crate::pressure::relative_change`]).
+    /// The pressure of the last step (Eq. 2.5, N/m per cell; empty before the first), which its
+    /// momentum solve held fixed and against which the next step measures its splitting error
+    /// ([`crate::pressure::relative_change`]).
     pub pressure: Vec<f64>,
     /// The floe-length law's smoothed rate g per cell (1/s) of the last step, the next solve's
     /// start ([`crate::momentum::floe_length`]); empty for the paper's law and before the first.
     pub rates: Vec<f64>,
 }
 
+/// The scene, what is derived from it, and the step's fields; observers read them through the
+/// accessors below (read-only), the step's stages write them.
 #[derive(Clone)]
 pub struct Simulation {
-    pub scene: Scene,
-    pub grid: Grid,
-    pub rheology: MohrCoulomb,
+    scene: Scene,
+    grid: Grid,
+    rheology: MohrCoulomb,
     /// Structure nodes (no slip).
-    pub mask: Vec<bool>,
-    pub nodes: NodeData,
-    pub forcing: Forcing,
-    pub fields: IceFields,
-    pub pressure: Vec<f64>,
+    mask: Vec<bool>,
+    nodes: NodeData,
+    forcing: Forcing,
+    fields: IceFields,
+    /// The buffer the next pressure is computed into; the pressure itself is the state's.
+    spare_pressure: Vec<f64>,
     /// Shock-viscosity coefficient per cell (N s/m), see [`crate::shock_viscosity`].
-    pub shock_viscosity: Vec<f64>,
+    shock_viscosity: Vec<f64>,
     /// Viscosity from the latest velocities (N s/m).
-    pub eta: Vec<f64>,
+    eta: Vec<f64>,
     /// With `MomentumTransport::Particles`: the momentum the particles carry to the cells
     /// (h A u, m^2/s), see [`crate::particle_momentum`].
     carried: (Vec<f64>, Vec<f64>),
     work: Work,
+}
+
+/// Read-only views of the step's fields (after a step: the fields it computed; the pressure is
+/// [`State::pressure`]).
+impl Simulation {
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    pub fn rheology(&self) -> &MohrCoulomb {
+        &self.rheology
+    }
+    /// Structure nodes (no slip).
+    pub fn mask(&self) -> &[bool] {
+        &self.mask
+    }
+    /// Per-node area, mass, fixed components and advection of the last momentum solve.
+    pub fn nodes(&self) -> &NodeData {
+        &self.nodes
+    }
+    pub fn forcing(&self) -> Forcing {
+        self.forcing
+    }
+    /// Concentration and thickness per cell after ridging.
+    pub fn ice(&self) -> &IceFields {
+        &self.fields
+    }
+    /// Shock-viscosity coefficient per cell (N s/m), see [`crate::shock_viscosity`].
+    pub fn shock_viscosity(&self) -> &[f64] {
+        &self.shock_viscosity
+    }
+    /// Viscosity eta at the solved velocities (N s/m per cell).
+    pub fn eta(&self) -> &[f64] {
+        &self.eta
+    }
 }
 
 impl Simulation {
@@ -121,7 +162,7 @@ impl Simulation {
             nodes,
             forcing,
             fields: IceFields::zeros(&grid),
-            pressure: vec![0.0; grid.cells()],
+            spare_pressure: vec![0.0; grid.cells()],
             shock_viscosity: vec![0.0; grid.cells()],
             eta: vec![0.0; grid.cells()],
             carried: (vec![0.0; grid.cells()], vec![0.0; grid.cells()]),
@@ -146,11 +187,11 @@ impl Simulation {
         timed(&mut times.particles_to_grid, || self.particles_to_grid(state));
         let ridging = timed(&mut times.ridging, || self.ridging(state));
         let pressure_change = timed(&mut times.pressure, || self.pressure(state, &at))?;
-        let report = timed(&mut times.momentum, || self.momentum(state, &at))?;
-        let force = timed(&mut times.force, || self.force(state, &at))?;
+        let solved = timed(&mut times.momentum, || self.momentum(state, &at))?;
+        let force = timed(&mut times.force, || self.force(state, &solved.stress_forces, &at))?;
         state.step = at.step;
         state.time = at.time;
-        state.pressure.clone_from(&self.pressure);
+        let report = solved.report;
         let diagnostics = self.diagnostics(state, &at, report, ridging, pressure_change, times);
         Ok(StepRecord { force, diagnostics })
     }
@@ -182,23 +223,27 @@ impl Simulation {
         (ridged, state.particles.total_volume() - volume_before)
     }
 
-    /// Stage 4: the pressure (Eq. 2.5) and the shock viscosity; returns the splitting-error
-    /// estimate against the last step's pressure.
-    fn pressure(&mut self, state: &State, at: &StepAt) -> Result<f64, RunError> {
+    /// Stage 4: the pressure (Eq. 2.5) into the state and the shock viscosity; returns the
+    /// splitting-error estimate against the last step's pressure.
+    fn pressure(&mut self, state: &mut State, at: &StepAt) -> Result<f64, RunError> {
         let g = &self.grid;
-        pressure(&self.scene.rheology, &self.fields, &mut self.pressure);
-        if let Some(c) = (0..g.cells()).find(|&c| !self.pressure[c].is_finite()) {
+        let mut p = std::mem::take(&mut self.spare_pressure);
+        p.resize(g.cells(), 0.0);
+        pressure(&self.scene.rheology, &self.fields, &mut p);
+        if let Some(c) = (0..g.cells()).find(|&c| !p[c].is_finite()) {
+            self.spare_pressure = p;
             let (i, j) = g.cell_ij(c);
             return Err(at.non_finite(Stage::Pressure, "pressure", format!("cell ({i}, {j})")));
         }
-        let pressure_change = relative_change(&state.pressure, &self.pressure);
+        let pressure_change = relative_change(&state.pressure, &p);
+        self.spare_pressure = std::mem::replace(&mut state.pressure, p);
         shock_viscosity::coefficients(
             g,
             &self.scene.rheology,
             self.scene.ice.density,
             self.scene.solver.shock_viscosity,
             &self.fields,
-            &self.pressure,
+            &state.pressure,
             &mut self.shock_viscosity,
         );
         Ok(pressure_change)
@@ -206,7 +251,7 @@ impl Simulation {
 
     /// Stage 5: the momentum solve (Eq. 2.1 by App. B) for the new grid velocity, checked for
     /// divergence and non-finite values; with momentum on the particles, their update.
-    fn momentum(&mut self, state: &mut State, at: &StepAt) -> Result<MomentumReport, RunError> {
+    fn momentum(&mut self, state: &mut State, at: &StepAt) -> Result<Solved, RunError> {
         let g = self.grid;
         let carry = self.scene.solver.carries_momentum_on_particles();
         let (u_old, v_old) = (state.u.clone(), state.v.clone());
@@ -227,7 +272,7 @@ impl Simulation {
             rheology: &self.rheology,
             settings: solver,
             dt: at.dt,
-            pressure: &self.pressure,
+            pressure: &state.pressure,
             shock_viscosity: &self.shock_viscosity,
             nodes: &self.nodes,
             forcing: self.forcing,
@@ -235,7 +280,7 @@ impl Simulation {
             v_old: &v_old,
         };
         self.work.rates.clone_from(&state.rates);
-        let report =
+        let solved =
             momentum.solve(&mut state.u, &mut state.v, &mut self.eta, &mut self.work).map_err(|e| match e {
                 MomentumError::NotPositiveDefinite { node } => {
                     let (i, j) = g.node_ij(node);
@@ -248,7 +293,7 @@ impl Simulation {
                 }
             })?;
         state.rates.clone_from(&self.work.rates);
-        check_solution(&g, state, &report, at)?;
+        check_solution(&g, state, &solved.report, at)?;
         if carry {
             particle_momentum::update_particle_velocities(
                 &g,
@@ -258,24 +303,20 @@ impl Simulation {
                 solver.flip,
             );
         }
-        Ok(report)
+        Ok(solved)
     }
 
     /// Stage 6: the force on the structure, both ways ([`crate::force`]).
-    fn force(&self, state: &State, at: &StepAt) -> Result<ForceSample, RunError> {
-        // The solve ended with the residual at the final velocities, so work.fu/fv hold the
-        // stress forces of eta(u^{n+1}) at u^{n+1}.
-        let (fx, fy) = force::mask_reaction(&self.mask, &self.work.fu, &self.work.fv);
+    fn force(&self, state: &State, stress: &StressForces, at: &StepAt) -> Result<ForceSample, RunError> {
+        let (fx, fy) = force::mask_reaction(&self.mask, stress);
+        let cells = CellStress { pressure: &state.pressure, eta: &self.eta, zeta: &self.shock_viscosity };
         let (fx_line, fy_line, max_stress) = force::line_force_and_max_stress(
             &self.grid,
             &self.rheology,
             self.scene.structures(),
             &self.mask,
-            &self.pressure,
-            &self.eta,
-            &self.shock_viscosity,
-            &state.u,
-            &state.v,
+            cells,
+            (&state.u, &state.v),
         );
         if ![fx, fy, fx_line, fy_line, max_stress].iter().all(|f| f.is_finite()) {
             return Err(at.non_finite(Stage::Force, "force", "structure".into()));

@@ -105,7 +105,7 @@ impl StepControl {
         let speed = state.u.iter().zip(&state.v).fold(0.0_f64, |m, (u, v)| m.max(u.hypot(*v)));
         let mut dt = self.dt.min(self.dt_max);
         if speed > 0.0 {
-            dt = dt.min(self.cfl * sim.grid.dx / speed);
+            dt = dt.min(self.cfl * sim.grid().dx / speed);
         }
         let remaining = self.duration - state.time;
         if dt >= remaining * (1.0 - END_TOLERANCE) {

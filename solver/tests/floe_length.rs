@@ -22,21 +22,21 @@ fn scene(length: f64) -> Scene {
 #[test]
 fn the_tension_cut_off_holds_with_a_floe_length() {
     let (mut sim, mut state) = Simulation::new(&scene(40.0)).unwrap();
-    let g = sim.grid;
+    let g = *sim.grid();
     let mut above_local = 0usize;
-    for _ in 0..sim.scene.steps() {
+    for _ in 0..sim.scene().steps() {
         let rec = sim.step(&mut state).unwrap();
         assert!(rec.diagnostics.momentum.converged, "step {} did not converge", rec.diagnostics.step);
         for i in 0..g.nx {
             for j in 0..g.ny {
                 let c = g.cell(i, j);
-                let p = sim.pressure[c];
+                let p = state.pressure[c];
                 if p == 0.0 {
                     continue;
                 }
-                let radius = sim.eta[c] * Gradients::of_cell(&g, i, j, &state.u, &state.v).delta_centre();
+                let radius = sim.eta()[c] * Gradients::of_cell(&g, i, j, &state.u, &state.v).delta_centre();
                 assert!(radius <= p * (1.0 + 1e-12), "cell ({i}, {j}): eta Delta = {radius:e} > p = {p:e}");
-                above_local += usize::from(radius > p * sim.rheology.sin_phi * (1.0 + 1e-9));
+                above_local += usize::from(radius > p * sim.rheology().sin_phi * (1.0 + 1e-9));
             }
         }
     }

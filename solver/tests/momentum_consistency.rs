@@ -5,6 +5,7 @@ use icepic_solver::grid::slot;
 use icepic_solver::momentum::newton::ARMIJO;
 use icepic_solver::momentum::potential::potential_change;
 use icepic_solver::momentum::{Momentum, MomentumReport, Work};
+use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::settings::{LinearMethod, NonlinearMethod, SolverSettings};
 use icepic_solver::strain::{strain_operator, Gradients};
 use icepic_solver::stress_divergence::{explicit_forces, nodal_forces, viscous_stencil, Component};
@@ -39,14 +40,14 @@ fn deforming() -> (Simulation, State) {
 /// The velocities of `state` plus smooth fields of amplitude `au` (u) and `av` (v) on the free
 /// nodes: a point away from the step's solution.
 fn perturbed(sim: &Simulation, state: &State, au: f64, av: f64) -> (Vec<f64>, Vec<f64>) {
-    let g = sim.grid;
+    let g = *sim.grid();
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
     for n in 0..g.nodes() {
         let (i, j) = g.node_ij(n);
-        if !sim.nodes.fixed_u[n] {
+        if !sim.nodes().fixed_u[n] {
             u[n] += au * ((i as f64 * 0.3).sin() + (j as f64 * 0.2).cos());
         }
-        if !sim.nodes.fixed_v[n] {
+        if !sim.nodes().fixed_v[n] {
             v[n] += av * (i as f64 * 0.17 + j as f64 * 0.4).sin();
         }
     }
@@ -56,15 +57,15 @@ fn perturbed(sim: &Simulation, state: &State, au: f64, av: f64) -> (Vec<f64>, Ve
 #[test]
 fn residual_is_the_gradient_of_the_step_potential() {
     let (sim, state) = deforming();
-    assert_residual_is_the_gradient(&sim, &state);
+    assert_residual_is_the_gradient(&sim, &state, sim.rheology());
 }
 
 /// The directional derivative of the step's potential along a fixed direction, by central
 /// differences, against the residual's (R . d), at a point off the solution.
-fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
-    let m = next_step(sim, state, &sim.scene.solver, sim.scene.time.dt);
+fn assert_residual_is_the_gradient(sim: &Simulation, state: &State, rheology: &MohrCoulomb) {
+    let m = Momentum { rheology, ..next_step(sim, state, &sim.scene().solver, sim.scene().time.dt) };
     // A point away from the solution: perturb the velocities smoothly.
-    let g = sim.grid;
+    let g = *sim.grid();
     let (u, v) = perturbed(sim, state, 0.05, 0.03);
     let mut work = Work::new(&g);
     let mut eta = vec![0.0; g.cells()];
@@ -72,7 +73,7 @@ fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
     let b = strain_operator(g.dx);
     let d: Vec<f64> = (0..2 * g.nodes())
         .map(|k| {
-            let fixed = if k % 2 == 0 { sim.nodes.fixed_u[k / 2] } else { sim.nodes.fixed_v[k / 2] };
+            let fixed = if k % 2 == 0 { sim.nodes().fixed_u[k / 2] } else { sim.nodes().fixed_v[k / 2] };
             if fixed {
                 0.0
             } else {
@@ -84,7 +85,7 @@ fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
     let compressed = (0..g.nx)
         .flat_map(|i| (0..g.ny).map(move |j| (i, j)))
         .filter(|&(i, j)| {
-            sim.shock_viscosity[g.cell(i, j)] > 0.0 && Gradients::of_cell(&g, i, j, &u, &v).divergence() < 0.0
+            sim.shock_viscosity()[g.cell(i, j)] > 0.0 && Gradients::of_cell(&g, i, j, &u, &v).divergence() < 0.0
         })
         .count();
     assert!(compressed > 0, "no compressed cell with shock viscosity");
@@ -99,9 +100,9 @@ fn assert_residual_is_the_gradient(sim: &Simulation, state: &State) {
 #[test]
 fn stress_forces_do_work_equal_to_minus_the_stress_power() {
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
-    nodal_forces(&g, &sim.pressure, &sim.eta, &state.u, &state.v, &mut fu, &mut fv);
+    nodal_forces(&g, &state.pressure, sim.eta(), &state.u, &state.v, &mut fu, &mut fv);
     let work: f64 = (0..g.nodes()).map(|n| fu[n] * state.u[n] + fv[n] * state.v[n]).sum();
     let mut power = 0.0;
     let mut magnitude = 0.0;
@@ -109,7 +110,7 @@ fn stress_forces_do_work_equal_to_minus_the_stress_power() {
         for j in 0..g.ny {
             let c = g.cell(i, j);
             let gr = Gradients::of_cell(&g, i, j, &state.u, &state.v);
-            let term = g.cell_area() * (sim.eta[c] * gr.delta().powi(2) - sim.pressure[c] * gr.divergence());
+            let term = g.cell_area() * (sim.eta()[c] * gr.delta().powi(2) - state.pressure[c] * gr.divergence());
             power += term;
             magnitude += term.abs();
         }
@@ -122,15 +123,15 @@ fn shock_viscosity_forces_do_work_equal_to_minus_its_power() {
     // q = zeta max(-div u, 0) is an extra pressure: its nodal forces do work q div u per unit
     // area (negative: it resists compression), to round-off.
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
-    icepic_solver::shock_viscosity::add_forces(&g, &sim.shock_viscosity, &state.u, &state.v, &mut fu, &mut fv);
+    icepic_solver::shock_viscosity::add_forces(&g, sim.shock_viscosity(), &state.u, &state.v, &mut fu, &mut fv);
     let work: f64 = (0..g.nodes()).map(|n| fu[n] * state.u[n] + fv[n] * state.v[n]).sum();
     let (mut power, mut magnitude) = (0.0, 0.0);
     for i in 0..g.nx {
         for j in 0..g.ny {
             let gr = Gradients::of_cell(&g, i, j, &state.u, &state.v);
-            let q = icepic_solver::shock_viscosity::stress(sim.shock_viscosity[g.cell(i, j)], &gr);
+            let q = icepic_solver::shock_viscosity::stress(sim.shock_viscosity()[g.cell(i, j)], &gr);
             let term = g.cell_area() * q * gr.divergence();
             power += term;
             magnitude += term.abs();
@@ -171,16 +172,16 @@ fn explicit_forces_minus_the_viscous_operator_are_the_full_stress_forces() {
     // pressure gradient and the cross terms in the other component). The split is exact: the
     // two parts add up to `nodal_forces` at any velocity, hourglass terms included.
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let (u, v) = (&state.u, &state.v);
     let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
-    nodal_forces(&g, &sim.pressure, &sim.eta, u, v, &mut fu, &mut fv);
+    nodal_forces(&g, &state.pressure, sim.eta(), u, v, &mut fu, &mut fv);
     let mut stencil = vec![[0.0; 9]; g.nodes()];
-    viscous_stencil(&g, &sim.eta, &mut stencil);
+    viscous_stencil(&g, sim.eta(), &mut stencil);
     let (ku, kv) = (apply_stencil(&g, &stencil, u), apply_stencil(&g, &stencil, v));
     let (mut eu, mut ev) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
-    explicit_forces(&g, &sim.pressure, &sim.eta, u, v, Component::U, &mut eu);
-    explicit_forces(&g, &sim.pressure, &sim.eta, u, v, Component::V, &mut ev);
+    explicit_forces(&g, &state.pressure, sim.eta(), u, v, Component::U, &mut eu);
+    explicit_forces(&g, &state.pressure, sim.eta(), u, v, Component::V, &mut ev);
     // Round-off: 1e-12 of the size of the terms summed at the node (the stencil's, and the
     // forces' themselves, whose cell contributions are of the order of p dx).
     let force_scale = fu.iter().chain(&fv).fold(0.0f64, |m, f| m.max(f.abs()));
@@ -200,7 +201,7 @@ fn explicit_forces_minus_the_viscous_operator_are_the_full_stress_forces() {
 
 /// The step's settings for `nonlinear`, solved to a scaled residual of 1e-9 m/s.
 fn tight(sim: &Simulation, nonlinear: NonlinearMethod, max: u32) -> SolverSettings {
-    let mut settings = sim.scene.solver.clone();
+    let mut settings = sim.scene().solver.clone();
     settings.nonlinear = nonlinear;
     settings.pseudo_tolerance = 1e-9;
     settings.max_pseudo_iterations = max;
@@ -210,14 +211,14 @@ fn tight(sim: &Simulation, nonlinear: NonlinearMethod, max: u32) -> SolverSettin
 /// The momentum problem of the step of `dt` after `state`, solved with `settings`.
 fn next_step<'a>(sim: &'a Simulation, state: &'a State, settings: &'a SolverSettings, dt: f64) -> Momentum<'a> {
     Momentum {
-        grid: &sim.grid,
-        rheology: &sim.rheology,
+        grid: sim.grid(),
+        rheology: sim.rheology(),
         settings,
         dt,
-        pressure: &sim.pressure,
-        shock_viscosity: &sim.shock_viscosity,
-        nodes: &sim.nodes,
-        forcing: sim.forcing,
+        pressure: &state.pressure,
+        shock_viscosity: sim.shock_viscosity(),
+        nodes: sim.nodes(),
+        forcing: sim.forcing(),
         u_old: &state.u,
         v_old: &state.v,
     }
@@ -225,11 +226,11 @@ fn next_step<'a>(sim: &'a Simulation, state: &'a State, settings: &'a SolverSett
 
 /// The next step's momentum solve from `state` with `settings`.
 fn solve_step(sim: &Simulation, state: &State, settings: &SolverSettings) -> (Vec<f64>, Vec<f64>, MomentumReport) {
-    let g = sim.grid;
-    let m = next_step(sim, state, settings, sim.scene.time.dt);
+    let g = *sim.grid();
+    let m = next_step(sim, state, settings, sim.scene().time.dt);
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
     let mut eta = vec![0.0; g.cells()];
-    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap().report;
     (u, v, report)
 }
 
@@ -244,7 +245,7 @@ fn the_zhang_hibler_loop_and_newton_reach_the_same_step_solution() {
     // `momentum::potential`), so with tight tolerances they land on the same velocities: a
     // check on the paper's path (its right-hand side and its two levels) by the default one.
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let (un, vn, newton) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::Newton, 60));
     let (uz, vz, zh) = solve_step(&sim, &state, &tight(&sim, NonlinearMethod::ZhangHibler, 5000));
     let (newton, zh) = (converged(newton, "Newton"), converged(zh, "Zhang-Hibler"));
@@ -308,21 +309,21 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     // (every node then has a relative speed to the water) and the step is 1000 s, so that at
     // the open-water nodes the drag's Hessian, not the inertia A M / dt, is the tangent.
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let settings = tight(&sim, NonlinearMethod::Newton, 1);
     let m = next_step(&sim, &state, &settings, 1000.0);
     let u = state.u.clone();
-    let v: Vec<f64> = (0..g.nodes()).map(|n| if sim.nodes.fixed_v[n] { 0.0 } else { state.v[n] + 0.3 }).collect();
+    let v: Vec<f64> = (0..g.nodes()).map(|n| if sim.nodes().fixed_v[n] { 0.0 } else { state.v[n] + 0.3 }).collect();
     let (u, v) = (&u, &v);
     let smooth = |i: usize, j: usize| {
         let c = g.cell(i, j);
         let gr = Gradients::of_cell(&g, i, j, u, v);
         let div = icepic_solver::shock_viscosity::divergence(&gr);
-        sim.pressure[c] > 0.0 && gr.delta() > 1e-5 && (sim.shock_viscosity[c] == 0.0 || div.abs() > 1e-6)
+        state.pressure[c] > 0.0 && gr.delta() > 1e-5 && (sim.shock_viscosity()[c] == 0.0 || div.abs() > 1e-6)
     };
     let water = |n: usize| {
         let (i, j) = g.node_ij(n);
-        g.cells_around(i, j).all(|(ci, cj)| sim.pressure[g.cell(ci, cj)] == 0.0)
+        g.cells_around(i, j).all(|(ci, cj)| state.pressure[g.cell(ci, cj)] == 0.0)
     };
     let ice = |n: usize| {
         let (i, j) = g.node_ij(n);
@@ -335,10 +336,10 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     assert!(in_ice >= 20 && in_water >= 20, "{in_ice} ice and {in_water} open-water nodes in the support");
     let mut d = vec![0.0; 2 * g.nodes()];
     for (k, &n) in support.iter().enumerate() {
-        if !sim.nodes.fixed_u[n] {
+        if !sim.nodes().fixed_u[n] {
             d[2 * n] = ((k * 7 % 5) as f64 - 2.0) / 2.0;
         }
-        if !sim.nodes.fixed_v[n] {
+        if !sim.nodes().fixed_v[n] {
             d[2 * n + 1] = ((k * 3 % 7) as f64 - 3.0) / 3.0;
         }
     }
@@ -346,7 +347,7 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     let mut work = Work::new(&g);
     let (mut un, mut vn) = (u.clone(), v.clone());
     let mut eta = vec![0.0; g.cells()];
-    m.solve(&mut un, &mut vn, &mut eta, &mut work).unwrap();
+    m.solve(&mut un, &mut vn, &mut eta, &mut work).unwrap().report;
     let h = work.last_system().expect("Newton assembled its tangent");
     let residual_at = |t: f64| {
         let shifted = |k: usize| -> Vec<f64> { (0..g.nodes()).map(|n| [u, v][k][n] + t * d[2 * n + k]).collect() };
@@ -416,13 +417,13 @@ fn the_line_search_takes_the_first_halved_newton_step_that_decreases_the_potenti
     // test's margin -2.3e4 W at t = 1/8 and +5.2e3 W at t = 1/4 (R.d = -5.0e5 W; the potential
     // is a rate of work, N times m/s).
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let settings = tight(&sim, NonlinearMethod::Newton, 1);
     let m = next_step(&sim, &state, &settings, 50.0);
     let (u0, v0) = perturbed(&sim, &state, 0.03, 0.03);
     let (mut u, mut v) = (u0.clone(), v0.clone());
     let mut eta = vec![0.0; g.cells()];
-    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap();
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut Work::new(&g)).unwrap().report;
     assert_eq!((report.pseudo_iterations, report.line_search_failures), (1, 0), "{report:?}");
     let k = report.line_search_halvings;
     assert!(k >= 1, "the full step was accepted: this start does not test the backtracking");
@@ -467,15 +468,15 @@ fn the_paper_paths_linear_residual_is_scaled_by_each_nodes_inertia_and_drag() {
     // Point SOR stops on |b - A x| / (A_n (M/dt + D)), a velocity (m/s), where A_n (M/dt + D) is
     // the node's own diagonal term, the row's centre without the viscous operator's.
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let mut settings = tight(&sim, NonlinearMethod::ZhangHibler, 1);
     settings.linear = LinearMethod::Sor;
     settings.max_sor_sweeps = 3;
-    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let m = next_step(&sim, &state, &settings, sim.scene().time.dt);
     let (mut u, mut v) = (state.u.clone(), state.v.clone());
     let mut eta = vec![0.0; g.cells()];
     let mut work = Work::new(&g);
-    let report = m.solve(&mut u, &mut v, &mut eta, &mut work).unwrap();
+    let report = m.solve(&mut u, &mut v, &mut eta, &mut work).unwrap().report;
     let sys = work.last_system().expect("the loop keeps its last system");
     for n in 0..g.nodes() {
         let (row, viscous) = (sys.diagonal(n), work.stencil[n][icepic_solver::grid::CENTRE]);
@@ -497,21 +498,24 @@ fn a_relaxation_time_enters_the_viscosity_the_residual_and_newtons_tangent_alike
     // residual is the potential's gradient), and Newton's tangent must carry the p tau I of its
     // Hessian, or the last iterations stop squaring the residual. tau = 5 s: at Delta = 1e-2 1/s
     // the rate term p tau Delta is 8 % of p sin(phi), and some cells deform faster (asserted).
-    let (mut sim, state) = deforming();
-    sim.rheology.relaxation_time = 5.0;
-    assert_residual_is_the_gradient(&sim, &state);
-    let g = sim.grid;
-    let settings = sim.scene.solver.clone();
-    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let (sim, state) = deforming();
+    let rheology = MohrCoulomb { relaxation_time: 5.0, ..*sim.rheology() };
+    assert_residual_is_the_gradient(&sim, &state, &rheology);
+    let g = *sim.grid();
+    let settings = sim.scene().solver.clone();
+    let m = Momentum { rheology: &rheology, ..next_step(&sim, &state, &settings, sim.scene().time.dt) };
     let mut eta = vec![0.0; g.cells()];
     m.residual(&state.u, &state.v, &mut eta, &mut Work::new(&g));
     let mut plastic = 0;
     for i in 0..g.nx {
         for j in 0..g.ny {
             let c = g.cell(i, j);
-            let (p, delta) = (sim.pressure[c], Gradients::of_cell(&g, i, j, &state.u, &state.v).delta());
-            let expected =
-                if p > 0.0 { p * sim.rheology.sin_phi / delta.max(sim.rheology.delta_floor) + p * 5.0 } else { 0.0 };
+            let (p, delta) = (state.pressure[c], Gradients::of_cell(&g, i, j, &state.u, &state.v).delta());
+            let expected = if p > 0.0 {
+                p * sim.rheology().sin_phi / delta.max(sim.rheology().delta_floor) + p * 5.0
+            } else {
+                0.0
+            };
             assert!((eta[c] - expected).abs() <= 1e-15 * expected, "cell ({i}, {j}): eta {:e} vs {expected:e}", eta[c]);
             plastic += usize::from(p > 0.0 && delta > 1e-2);
         }
@@ -549,9 +553,9 @@ fn the_loop_stops_as_soon_as_its_residual_has_stalled_or_is_no_longer_finite() {
         }
     }
     let (sim, state) = deforming();
-    let g = sim.grid;
+    let g = *sim.grid();
     let settings = tight(&sim, NonlinearMethod::Newton, 60);
-    let m = next_step(&sim, &state, &settings, sim.scene.time.dt);
+    let m = next_step(&sim, &state, &settings, sim.scene().time.dt);
     let run = |poison: bool| {
         let (mut u, mut v) = (state.u.clone(), state.v.clone());
         let mut eta = vec![0.0; g.cells()];
@@ -601,7 +605,7 @@ fn a_newton_iteration_that_cannot_descend_is_counted_as_a_failed_line_search() {
     };
     let (mut u1, mut v1) = (u.clone(), v.clone());
     let mut eta = vec![0.0; g.cells()];
-    let report = m.solve(&mut u1, &mut v1, &mut eta, &mut Work::new(&g)).unwrap();
+    let report = m.solve(&mut u1, &mut v1, &mut eta, &mut Work::new(&g)).unwrap().report;
     assert_eq!(report.residual_history, vec![0.0; 4]);
     assert_eq!((report.pseudo_iterations, report.line_search_failures, report.line_search_halvings), (3, 3, 0));
     assert_eq!((u1, v1), (u, v), "a zero step leaves the velocities as they were");

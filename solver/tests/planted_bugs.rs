@@ -286,7 +286,7 @@ fn free_drift_balance() -> Result<(), String> {
     let d = &scene.drift;
     let expected = d.speed + d.wind_speed * (d.air_drag * d.air_density / (d.water_drag * d.water_density)).sqrt();
     // The patch has drifted about 270 m toward -x; its middle is near x = 310 m.
-    let g = sim.grid;
+    let g = *sim.grid();
     let n = g.node((310.0 / g.dx) as usize, g.ny / 2);
     let speed = -state.u[n];
     check((speed - expected).abs() <= 1e-3 * expected, || format!("drift speed {speed} m/s, balance {expected} m/s"))

@@ -152,7 +152,7 @@ fn run_checked(scene: &Scene) -> Result<Vec<Step>, TestCaseError> {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let p = &state.particles;
         prop_assert!(finite(&state.u) && finite(&state.v), "velocity at step {}", d.step);
-        prop_assert!(finite(&sim.pressure) && finite(&sim.eta), "pressure or eta at step {}", d.step);
+        prop_assert!(finite(&state.pressure) && finite(sim.eta()), "pressure or eta at step {}", d.step);
         prop_assert!(
             finite(&p.x) && finite(&p.y) && finite(&p.area) && finite(&p.volume),
             "particles at step {}",

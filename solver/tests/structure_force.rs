@@ -6,8 +6,9 @@
 //! -p + eta (u_x - v_y), eta (u_y + v_x) and the shock viscosity's q = zeta max(-div u, 0).
 
 use approx::assert_relative_eq;
-use icepic_solver::force::{face_line, line_force_and_max_stress, mask_reaction};
+use icepic_solver::force::{face_line, line_force_and_max_stress, mask_reaction, CellStress};
 use icepic_solver::grid::Grid;
+use icepic_solver::momentum::StressForces;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::scene::{Rheology, Shape, Structure};
 use icepic_solver::structure::node_mask;
@@ -43,7 +44,7 @@ fn the_mask_reaction_is_minus_the_stress_force_on_the_masked_nodes() {
     let fv = [2.0, 100.0, -0.5, 7.0];
     // The ice pushes the structure against the stress force it feels: Fx = -sum fu; Fy is
     // counted +y, the sign convention of the nodal v-forces (section 2.3, method (a)).
-    assert_eq!(mask_reaction(&mask, &fu, &fv), (8.0, 1.5));
+    assert_eq!(mask_reaction(&mask, &StressForces { fu: fu.to_vec(), fv: fv.to_vec() }), (8.0, 1.5));
 }
 
 /// Fields for method (b): velocity u = a x + b y, v = c x + d y; pressure rising downstream
@@ -96,7 +97,8 @@ impl Fields {
     fn method_b(&self) -> (f64, f64, f64) {
         let mc = MohrCoulomb::new(&Rheology::default(), 1e-10);
         let s = std::slice::from_ref(&self.structure);
-        line_force_and_max_stress(&self.grid, &mc, s, &self.mask, &self.p, &self.eta, &self.zeta, &self.u, &self.v)
+        let cells = CellStress { pressure: &self.p, eta: &self.eta, zeta: &self.zeta };
+        line_force_and_max_stress(&self.grid, &mc, s, &self.mask, cells, (&self.u, &self.v))
     }
 }
 

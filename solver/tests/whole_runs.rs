@@ -21,8 +21,8 @@ fn drifting(overrides: &[&str], steps: usize) -> (Simulation, icepic_solver::Sta
     s.structure = Structures::Many(vec![]);
     let (mut sim, mut state) = Simulation::new(&s).unwrap();
     let x0 = state.particles.x.clone();
-    let mut f0 = IceFields::zeros(&sim.grid);
-    particles_to_grid(&sim.grid, &state.particles, &mut f0);
+    let mut f0 = IceFields::zeros(sim.grid());
+    particles_to_grid(sim.grid(), &state.particles, &mut f0);
     for _ in 0..steps {
         let r = sim.step(&mut state).unwrap();
         assert!(r.diagnostics.momentum.converged);
@@ -38,11 +38,11 @@ fn drifting(overrides: &[&str], steps: usize) -> (Simulation, icepic_solver::Sta
 fn uniform_drift_without_a_structure_stays_uniform() {
     let steps = 40;
     let (sim, state, x0, f0) = drifting(&["rheology.p_star=1e-9"], steps);
-    let g = sim.grid;
-    let v = sim.scene.drift.speed;
+    let g = *sim.grid();
+    let v = sim.scene().drift.speed;
     let worst = (0..g.nodes()).map(|n| (state.u[n] + v).abs().max(state.v[n].abs())).fold(0.0, f64::max);
     assert!(worst < 1e-12, "velocity deviates by {worst:e} m/s");
-    let travel = v * steps as f64 * sim.scene.time.dt;
+    let travel = v * steps as f64 * sim.scene().time.dt;
     // Particles are laid out column by column from x = 0, and only the first columns leave,
     // so the survivors keep their order: particle k started as k + removed.
     let removed = x0.len() - state.particles.len();
@@ -67,7 +67,7 @@ fn uniform_drift_without_a_structure_stays_uniform() {
 #[test]
 fn drifting_cover_stays_rigid_away_from_its_free_edges() {
     let (sim, state, _, _) = drifting(&[], 10);
-    let g = sim.grid;
+    let g = *sim.grid();
     // The edge disturbance is a few cells deep after 10 s; keep 15 cells clear.
     let interior: Vec<usize> =
         (15..g.nx - 15).flat_map(|i| (0..=g.ny).map(move |j| (i, j))).map(|(i, j)| g.node(i, j)).collect();

@@ -77,7 +77,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             state.u.iter_mut().for_each(|u| *u = 0.0);
-            let g = sim.grid;
+            let g = *sim.grid();
             let (i0, i1) = (g.nx / 4, 3 * g.nx / 4);
             let every = (scene.steps() / 10).max(1);
             for n in 0..scene.steps() {

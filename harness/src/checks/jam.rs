@@ -657,7 +657,7 @@ pub fn compare(
     let a_mid = 0.5 * (p.concentration + model.at(0.0).jam_concentration.min(1.0));
     let mut samples = Vec::new();
     let run = Simulation::run_with(&s, |sim, state, rec| {
-        let cols = column_means(&sim.fields, nx, ny);
+        let cols = column_means(sim.ice(), nx, ny);
         let front = front_from_field(&cols, r.cell_size, p.width, a_mid);
         let edge = (0..nx).rev().find(|&i| cols[i] > 0.5 * p.concentration).unwrap_or(0);
         let at_front = ((p.width + front) / r.cell_size).round() as usize;
@@ -667,7 +667,7 @@ pub fn compare(
             fx: rec.force.fx,
             front,
             jam_concentration: arrested_concentration(&cols, r.cell_size, p.width, front),
-            incoming_speed: -state.u[sim.grid.node(ahead, ny / 2)],
+            incoming_speed: -state.u[sim.grid().node(ahead, ny / 2)],
         });
         ControlFlow::Continue(())
     });

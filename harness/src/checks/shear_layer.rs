@@ -114,7 +114,7 @@ pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
             u_old: &u_old,
             v_old: &v_old,
         };
-        let report = m.solve(&mut u, &mut v, &mut eta, &mut work).map_err(|e| e.to_string())?;
+        let report = m.solve(&mut u, &mut v, &mut eta, &mut work).map_err(|e| e.to_string())?.report;
         unconverged += usize::from(!report.converged);
         steps += 1;
         let change = u.iter().zip(&u_old).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -288,9 +288,9 @@ pub fn hard_steps(scene: &Scene) -> Result<Vec<StepHistory>, String> {
 }
 
 fn packed_at_structure(sim: &Simulation) -> bool {
-    let g = sim.grid;
+    let g = *sim.grid();
     (0..g.nx).any(|i| {
         (0..g.ny)
-            .any(|j| sim.fields.concentration[g.cell(i, j)] >= PACKED && g.corners(i, j).iter().any(|&n| sim.mask[n]))
+            .any(|j| sim.ice().concentration[g.cell(i, j)] >= PACKED && g.corners(i, j).iter().any(|&n| sim.mask()[n]))
     })
 }

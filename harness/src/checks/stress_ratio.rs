@@ -122,8 +122,8 @@ pub struct CellStress {
 /// The velocity gradient (u_x, u_y, v_x, v_y) of the bilinear field of cell (i, j) at local
 /// coordinates (a, b) in [0, 1]^2.
 fn gradient_at(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], a: f64, b: f64) -> [f64; 4] {
-    let [n00, n10, n01, n11] = sim.grid.corners(i, j);
-    let dx = sim.grid.dx;
+    let [n00, n10, n01, n11] = sim.grid().corners(i, j);
+    let dx = sim.grid().dx;
     let along = |w: &[f64]| ((w[n10] - w[n00]) * (1.0 - b) + (w[n11] - w[n01]) * b) / dx;
     let across = |w: &[f64]| ((w[n01] - w[n00]) * (1.0 - a) + (w[n11] - w[n10]) * a) / dx;
     [along(u), across(u), along(v), across(v)]
@@ -156,7 +156,7 @@ impl CellStress {
             r2 += points[k].mohr().1.powi(2);
             d2 += (g[0] - g[3]).powi(2) + (g[1] + g[2]).powi(2);
         }
-        let speed = sim.grid.corners(i, j).iter().map(|&n| u[n].abs() + v[n].abs()).sum();
+        let speed = sim.grid().corners(i, j).iter().map(|&n| u[n].abs() + v[n].abs()).sum();
         CellStress {
             p,
             q,
@@ -245,6 +245,7 @@ fn fraction(n: usize, of: usize) -> f64 {
 #[allow(clippy::too_many_arguments)]
 pub fn census(
     sim: &Simulation,
+    state: &State,
     sin_phi: f64,
     u: &[f64],
     v: &[f64],
@@ -254,17 +255,17 @@ pub fn census(
     into: &mut Census,
 ) {
     let kp = (1.0 + sin_phi) / (1.0 - sin_phi);
-    let g = &sim.grid;
+    let g = sim.grid();
     for i in 0..g.nx {
         for j in 0..g.ny {
             let c = g.cell(i, j);
-            let p = sim.pressure[c];
+            let p = state.pressure[c];
             if p <= 0.0 || !keep(i, j) {
                 continue;
             }
             into.ice += 1;
             let s = CellStress::of(sim, i, j, u, v, p, eta[c], zeta[c]);
-            if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) {
+            if !sim.rheology().is_plastic(s.delta, PLASTIC_MARGIN) {
                 into.viscous += 1;
                 continue;
             }
@@ -292,16 +293,16 @@ pub fn census(
 
 /// The cell viscosities eta = p sin(phi)/max(Delta, floor) of velocities (u, v), evaluated by the
 /// harness (Delta from the Gauss points) with the scene's sin(phi).
-fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f64> {
-    let g = &sim.grid;
+fn viscosities_of(sim: &Simulation, state: &State, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f64> {
+    let g = sim.grid();
     let mut eta = vec![0.0; g.cells()];
     for i in 0..g.nx {
         for j in 0..g.ny {
             let c = g.cell(i, j);
-            let p = sim.pressure[c];
+            let p = state.pressure[c];
             if p > 0.0 {
                 let d = CellStress::of(sim, i, j, u, v, p, 0.0, 0.0).delta;
-                eta[c] = p * sin_phi / d.max(sim.rheology.delta_floor);
+                eta[c] = p * sin_phi / d.max(sim.rheology().delta_floor);
             }
         }
     }
@@ -334,9 +335,9 @@ fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f6
         (prev.u, prev.v)
     };
     let sin_phi = scene.rheology.sin_phi();
-    let eta = viscosities_of(&sim, sin_phi, &ul, &vl);
+    let eta = viscosities_of(&sim, &after, sin_phi, &ul, &vl);
     let mut c = Census::default();
-    census(&sim, sin_phi, &after.u, &after.v, &eta, &sim.shock_viscosity, |_, _| true, &mut c);
+    census(&sim, &after, sin_phi, &after.u, &after.v, &eta, sim.shock_viscosity(), |_, _| true, &mut c);
     Ok((c, iters, converged, residual))
 }
 
@@ -398,7 +399,7 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
         let sin_phi = scene.rheology.sin_phi() * sin_phi_scale;
         let mut cen = Census::default();
         let run = runner::run_observed(&scene, |sim, state, _| {
-            census(sim, sin_phi, &state.u, &state.v, &sim.eta, &sim.shock_viscosity, |_, _| true, &mut cen);
+            census(sim, state, sin_phi, &state.u, &state.v, sim.eta(), sim.shock_viscosity(), |_, _| true, &mut cen);
         });
         let m = cen.max_in_bounds();
         any_plastic &= cen.plastic() > 0;
@@ -550,7 +551,7 @@ pub fn uniaxial_scene(level: Level) -> Scene {
 pub fn uniaxial(level: Level) -> CheckResult {
     let scene = uniaxial_scene(level);
     let kp = passive_ratio(scene.rheology.friction_angle_deg);
-    let g = Simulation::new(&scene).map(|(s, _)| s.grid).ok();
+    let g = Simulation::new(&scene).map(|(s, _)| *s.grid()).ok();
     // Away from the ends: not the two columns next to the wall, not the last four upstream
     // columns (the ice edge recedes there; no ice enters at x = length).
     let (nx, wall_col) = g.map_or((0, 0), |g| (g.nx, (100.0 / g.dx).round() as usize));
@@ -560,19 +561,19 @@ pub fn uniaxial(level: Level) -> CheckResult {
     let (mut ice, mut viscous) = (0usize, 0usize);
     let mut max_v: f64 = 0.0;
     let run = runner::run_observed(&scene, |sim, state, _| {
-        let g = &sim.grid;
+        let g = sim.grid();
         for i in 0..g.nx {
             for j in 0..g.ny {
                 let c = g.cell(i, j);
-                let p = sim.pressure[c];
+                let p = state.pressure[c];
                 if p <= 0.0 || !keep(i, j) {
                     continue;
                 }
                 ice += 1;
-                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta[c], sim.shock_viscosity[c]);
+                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta()[c], sim.shock_viscosity()[c]);
                 let ux = gradient_at(sim, i, j, &state.u, &state.v, 0.5, 0.5)[0];
-                if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) || ux >= 0.0 {
-                    viscous += usize::from(!sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN));
+                if !sim.rheology().is_plastic(s.delta, PLASTIC_MARGIN) || ux >= 0.0 {
+                    viscous += usize::from(!sim.rheology().is_plastic(s.delta, PLASTIC_MARGIN));
                     continue;
                 }
                 // The cell mean of the deviator (the mean of the Gauss points) and of the stress:

@@ -70,7 +70,7 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
     match Simulation::new(solver_scene) {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
-            let g = sim.grid;
+            let g = *sim.grid();
             // The middle half in x: the ends lose ice.
             let (i0, i1) = (g.nx / 4, 3 * g.nx / 4);
             let every = (solver_scene.steps() / 10).max(1);

@@ -55,15 +55,15 @@ impl FieldSnapshot {
     /// viscosities, evaluated as the solver's face-line force does (`MohrCoulomb::stress` with
     /// the tension cut-off, plus the shock viscosity's stress).
     pub fn capture(sim: &Simulation, state: &State) -> FieldSnapshot {
-        let g = sim.grid;
+        let g = *sim.grid();
         let mut sigma_xx = vec![0.0; g.cells()];
         for i in 0..g.nx {
             for j in 0..g.ny {
                 let c = g.cell(i, j);
-                if sim.pressure[c] > 0.0 {
+                if state.pressure[c] > 0.0 {
                     let grads = Gradients::of_cell(&g, i, j, &state.u, &state.v);
-                    sigma_xx[c] = -sim.rheology.stress(sim.pressure[c], sim.eta[c], &grads).xx
-                        + icepic_solver::shock_viscosity::stress(sim.shock_viscosity[c], &grads);
+                    sigma_xx[c] = -sim.rheology().stress(state.pressure[c], sim.eta()[c], &grads).xx
+                        + icepic_solver::shock_viscosity::stress(sim.shock_viscosity()[c], &grads);
                 }
             }
         }
@@ -72,9 +72,9 @@ impl FieldSnapshot {
             nx: g.nx,
             ny: g.ny,
             dx: g.dx,
-            concentration: sim.fields.concentration.clone(),
-            thickness: sim.fields.thickness.clone(),
-            pressure: sim.pressure.clone(),
+            concentration: sim.ice().concentration.clone(),
+            thickness: sim.ice().thickness.clone(),
+            pressure: state.pressure.clone(),
             sigma_xx,
             u: state.u.clone(),
             v: state.v.clone(),

@@ -195,10 +195,10 @@ pub fn run_hard_case(scene: &Scene) -> HardCaseReport {
             let speed = state.u.iter().zip(&state.v).map(|(u, v)| u.hypot(*v)).fold(0.0, f64::max);
             report.max_speed = report.max_speed.max(speed);
             report.last = Some(LastFields {
-                grid: sim.grid,
+                grid: *sim.grid(),
                 u: state.u.clone(),
                 v: state.v.clone(),
-                concentration: sim.fields.concentration.clone(),
+                concentration: sim.ice().concentration.clone(),
             });
             out.forces.push(rec.force);
             out.diagnostics.push(rec.diagnostics.clone());
@@ -231,8 +231,8 @@ fn first_non_finite(
     let checks: [(&'static str, bool); 9] = [
         ("u", all(&state.u)),
         ("v", all(&state.v)),
-        ("pressure", all(&sim.pressure)),
-        ("eta", all(&sim.eta)),
+        ("pressure", all(&state.pressure)),
+        ("eta", all(sim.eta())),
         ("particle x", all(&p.x)),
         ("particle y", all(&p.y)),
         ("particle area", all(&p.area)),

@@ -75,15 +75,15 @@ impl Momentum<'_> {
     }
 
     /// Solve for u^{n+1}, v^{n+1} in place (they enter holding u^n, v^n) by the method the
-    /// settings name, and leave eta(u^{n+1}) in `eta`, the stress forces at u^{n+1} in
-    /// `work.fu/fv`.
+    /// settings name, and leave eta(u^{n+1}) in `eta`; returns the report and the stress forces
+    /// at u^{n+1} (the loop ends with the residual at the final velocities).
     pub fn solve(
         &self,
         u: &mut [f64],
         v: &mut [f64],
         eta: &mut [f64],
         work: &mut Work,
-    ) -> Result<MomentumReport, MomentumError> {
+    ) -> Result<Solved, MomentumError> {
         let (result, dofs_per_node) = match self.settings.nonlinear {
             NonlinearMethod::ZhangHibler => {
                 let mut method = zhang_hibler::ZhangHibler::new(self.grid.nodes());
@@ -101,12 +101,29 @@ impl Momentum<'_> {
                 (iteration::iterate(self, &mut method, u, v, eta, work), 2)
             }
         };
-        result.map_err(|e| match e {
+        let report = result.map_err(|e| match e {
             LinearError::NotPositiveDefinite { dof } => {
                 MomentumError::NotPositiveDefinite { node: dof / dofs_per_node }
             }
-        })
+        })?;
+        Ok(Solved { report, stress_forces: StressForces { fu: work.fu.clone(), fv: work.fv.clone() } })
     }
+}
+
+/// What a momentum solve gives besides the velocities.
+#[derive(Debug, Clone)]
+pub struct Solved {
+    pub report: MomentumReport,
+    pub stress_forces: StressForces,
+}
+
+/// The stress-divergence force on each node at the solved velocities (N): of the rheology's
+/// stress with eta(u^{n+1}), and of the shock viscosity ([`crate::stress_divergence`]). The force
+/// stage sums it over the structure nodes ([`crate::force::mask_reaction`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StressForces {
+    pub fu: Vec<f64>,
+    pub fv: Vec<f64>,
 }
 
 /// Scratch buffers reused across steps (the solver holds no state of its own): forces and

@@ -18,7 +18,7 @@ use icepic_solver::particle_to_grid::particles_to_grid;
 use icepic_solver::rheology::viscosities;
 use icepic_solver::settings::{Factorisation, LinearMethod, NonlinearMethod};
 use icepic_solver::stress_divergence::viscous_stencil;
-use icepic_solver::{advection, pressure, ridging, Scene, Simulation, State};
+use icepic_solver::{particle_advection, pressure, ridging, weights, Scene, Simulation, State};
 
 const WARM_STEPS: usize = 30;
 
@@ -79,7 +79,7 @@ fn stages(c: &mut Criterion) {
     group.bench_function("advection", |b| {
         b.iter_batched_ref(
             || f.state.particles.clone(),
-            |p| black_box(advection::advect(&g, &f.state.u, &f.state.v, dt, p)),
+            |p| black_box(particle_advection::advect(&g, &f.state.u, &f.state.v, dt, p)),
             BatchSize::LargeInput,
         )
     });
@@ -88,7 +88,7 @@ fn stages(c: &mut Criterion) {
         b.iter(|| {
             let mut s = 0.0;
             for k in 0..p.len() {
-                let (u, v) = advection::velocity_at(&g, &f.state.u, &f.state.v, p.x[k], p.y[k]);
+                let (u, v) = weights::velocity_at(&g, &f.state.u, &f.state.v, p.x[k], p.y[k]);
                 s += u + v;
             }
             black_box(s)
@@ -171,6 +171,7 @@ fn stages(c: &mut Criterion) {
             pressure: &f.state.pressure,
             shock_viscosity: f.sim.shock_viscosity(),
             nodes: f.sim.nodes(),
+            advection: f.sim.advection(),
             forcing: f.sim.forcing(),
             u_old: &f.u_old,
             v_old: &f.v_old,
@@ -219,14 +220,14 @@ fn stages(c: &mut Criterion) {
     group.finish();
 }
 
-/// The position update of [`advection::advect`] (midpoint rule, wall reflection), without the
+/// The position update of [`particle_advection::advect`] (midpoint rule, wall reflection), without the
 /// removal at the open edges.
 fn advect_positions(g: &icepic_solver::grid::Grid, u: &[f64], v: &[f64], dt: f64, x: &mut [f64], y: &mut [f64]) {
     let width = g.width();
     for (px, py) in x.iter_mut().zip(y.iter_mut()) {
-        let (u0, v0) = advection::velocity_at(g, u, v, *px, *py);
+        let (u0, v0) = weights::velocity_at(g, u, v, *px, *py);
         let (xm, ym) = (*px + 0.5 * dt * u0, (*py + 0.5 * dt * v0).clamp(0.0, width));
-        let (um, vm) = advection::velocity_at(g, u, v, xm, ym);
+        let (um, vm) = weights::velocity_at(g, u, v, xm, ym);
         *px += dt * um;
         let yn = *py + dt * vm;
         *py = if yn < 0.0 {

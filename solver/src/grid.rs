@@ -71,6 +71,15 @@ impl Grid {
             .flat_map(move |ci| js.into_iter().map(move |cj| (ci, cj)))
             .filter(move |&(ci, cj)| ci < self.nx && cj < self.ny)
     }
+    /// The sum of `f(cell)` over the in-domain cells around node (i, j), in the order of
+    /// [`Grid::cells_around`] (the node mass and the carried momentum sum the same way).
+    pub fn sum_around(&self, i: usize, j: usize, f: impl Fn(usize) -> f64) -> f64 {
+        let mut sum = 0.0;
+        for (ci, cj) in self.cells_around(i, j) {
+            sum += f(self.cell(ci, cj));
+        }
+        sum
+    }
 }
 
 /// Slot of the neighbour at (di, dj) in {-1, 0, 1}^2 in a node's 9-point neighbourhood (the

@@ -4,18 +4,19 @@
 //! potential by default, or the paper's Zhang-Hibler pseudo-time scheme).
 //!
 //! The step is in [`simulation`]; each stage has its own module, named for the paper's terms:
-//! [`advection`], [`particle_to_grid`], [`ridging`], [`pressure`], [`momentum`] (with its
+//! [`particle_advection`], [`particle_to_grid`], [`ridging`], [`pressure`], [`momentum_advection`], [`momentum`] (with its
 //! linear solvers in [`linear`]) and [`force`]. The discrete strain rates are in [`strain`],
 //! the rheology in [`rheology`], the stress divergence in [`stress_divergence`]. No I/O:
 //! callers read scenes and write results.
 
-pub mod advection;
 pub mod diagnostics;
 pub mod error;
 pub mod force;
 pub mod grid;
 pub mod linear;
 pub mod momentum;
+pub mod momentum_advection;
+pub mod particle_advection;
 pub mod particle_momentum;
 pub mod particle_to_grid;
 pub mod particles;
@@ -39,7 +40,7 @@ pub use error::{RunError, SceneError, Stage};
 pub use force::ForceSample;
 pub use run::{RunOutput, RunStopped, Summary};
 pub use scene::Scene;
-pub use settings::{LinearMethod, MomentumTransport, NonlinearMethod, SolverSettings};
+pub use settings::{LinearMethod, MomentumTransport, NonlinearMethod, SolverSettings, Transport};
 pub use simulation::{Simulation, State};
 
 /// The solver's version, recorded with every result.

@@ -320,8 +320,20 @@ impl Scene {
         (self.time.duration / self.time.dt).round() as usize
     }
 
-    /// Check every value against its allowed range; the error names the key.
+    /// Check every value against its allowed range, table by table; the error names the key.
     pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_domain()?;
+        self.validate_structures()?;
+        self.validate_ice()?;
+        self.validate_drift()?;
+        self.validate_rheology()?;
+        self.validate_time()?;
+        self.solver.validate()?;
+        Ok(())
+    }
+
+    /// `[domain]`: positive sizes, whole multiples of the cell size, the node limit.
+    fn validate_domain(&self) -> Result<(), SceneError> {
         use crate::error::check::*;
         let d = &self.domain;
         positive("domain.cell_size", d.cell_size)?;
@@ -346,7 +358,13 @@ impl Scene {
                 limit: format!("at most {MAX_NODES} nodes: raise domain.cell_size or shrink the domain"),
             });
         }
+        Ok(())
+    }
 
+    /// `[structure]` (each of `[[structure]]`): a positive width, wholly inside the domain, covering a node.
+    fn validate_structures(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
+        let d = &self.domain;
         let shapes = self.structures();
         for (n, s) in shapes.iter().enumerate() {
             let key = |f: &str| {
@@ -386,7 +404,13 @@ impl Scene {
                 ));
             }
         }
+        Ok(())
+    }
 
+    /// `[ice]`: the cover inside the domain, the particle limit.
+    fn validate_ice(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
+        let d = &self.domain;
         let i = &self.ice;
         positive("ice.thickness", i.thickness)?;
         in_range_open_closed("ice.concentration", i.concentration, 0.0, 1.0)?;
@@ -411,7 +435,12 @@ impl Scene {
                 limit: format!("at most {MAX_PARTICLES:.0e}: lower ice.particles_per_cell or raise domain.cell_size"),
             });
         }
+        Ok(())
+    }
 
+    /// `[drift]`: speeds, drag coefficients and densities.
+    fn validate_drift(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
         let r = &self.drift;
         non_negative("drift.speed", r.speed)?;
         finite("drift.wind_speed", r.wind_speed)?;
@@ -419,7 +448,12 @@ impl Scene {
         positive("drift.water_density", r.water_density)?;
         non_negative("drift.air_drag", r.air_drag)?;
         positive("drift.air_density", r.air_density)?;
+        Ok(())
+    }
 
+    /// `[rheology]`: the law's constants; the floe length needs Newton's method.
+    fn validate_rheology(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
         let h = &self.rheology;
         in_range_open("rheology.friction_angle_deg", h.friction_angle_deg, 0.0, 90.0)?;
         positive("rheology.p_star", h.p_star)?;
@@ -434,7 +468,12 @@ impl Scene {
                 "0 with solver.nonlinear = \"zhang_hibler\" (the floe-length law is solved by Newton's method only)",
             ));
         }
+        Ok(())
+    }
 
+    /// `[time]`: the step, the duration, the step limit and the adaptive controller's keys.
+    fn validate_time(&self) -> Result<(), SceneError> {
+        use crate::error::check::*;
         let t = &self.time;
         positive("time.dt", t.dt)?;
         positive("time.duration", t.duration)?;
@@ -487,7 +526,6 @@ impl Scene {
                 });
             }
         }
-        self.solver.validate()?;
         Ok(())
     }
 

@@ -145,10 +145,31 @@ impl Default for SolverSettings {
     }
 }
 
+/// The momentum advection of a run ([`crate::momentum_advection`]), from the scene's two keys
+/// `solver.momentum_advection` (on or off) and `solver.momentum_transport` (which form).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Transport {
+    /// No advection terms (`momentum_advection = false`).
+    Off,
+    /// The node's velocity at its departure point (`momentum_transport = "semi_lagrangian"`).
+    SemiLagrangian,
+    /// The momentum the particles carry (`momentum_transport = "particles"`).
+    Particles,
+}
+
 impl SolverSettings {
+    /// The momentum advection the two keys select.
+    pub fn transport(&self) -> Transport {
+        match (self.momentum_advection, self.momentum_transport) {
+            (false, _) => Transport::Off,
+            (true, MomentumTransport::SemiLagrangian) => Transport::SemiLagrangian,
+            (true, MomentumTransport::Particles) => Transport::Particles,
+        }
+    }
+
     /// Whether the particles carry momentum (the advection terms on, in the `particles` form).
     pub fn carries_momentum_on_particles(&self) -> bool {
-        self.momentum_advection && self.momentum_transport == MomentumTransport::Particles
+        self.transport() == Transport::Particles
     }
 
     pub fn validate(&self) -> Result<(), SceneError> {

@@ -3,7 +3,8 @@
 //! 2. particles to grid: concentration and thickness (Eq. A.6, A.7);
 //! 3. ridging correction (App. A);
 //! 4. pressure (Eq. 2.5);
-//! 5. momentum solve (Eq. 2.1 by App. B) for the new grid velocity;
+//! 5. momentum: the node masses and the momentum advection at u^n ([`crate::momentum_advection`]),
+//!    then the momentum solve (Eq. 2.1 by App. B) for the new grid velocity;
 //! 6. the force on the structure (see [`crate::force`]).
 //!
 //! Step 1 of the next step maps the new velocities back to the particles (Eq. A.3).
@@ -16,12 +17,13 @@
 
 use std::time::Instant;
 
-use crate::advection;
 use crate::diagnostics::{StageTimes, StepDiagnostics, StepRecord};
 use crate::error::{RunError, Stage};
 use crate::force::{self, CellStress, ForceSample};
 use crate::grid::Grid;
 use crate::momentum::{Forcing, Momentum, MomentumError, MomentumReport, NodeData, Solved, StressForces, Work};
+use crate::momentum_advection::{Carried, MomentumAdvection};
+use crate::particle_advection;
 use crate::particle_momentum;
 use crate::particle_to_grid::{particles_to_grid, IceFields};
 use crate::particles::Particles;
@@ -30,6 +32,7 @@ use crate::pressure::{pressure, relative_change};
 use crate::rheology::MohrCoulomb;
 use crate::ridging::{self, RidgingReport};
 use crate::scene::Scene;
+use crate::settings::Transport;
 use crate::shock_viscosity;
 use crate::structure;
 
@@ -71,6 +74,8 @@ pub struct Simulation {
     /// Structure nodes (no slip).
     mask: Vec<bool>,
     nodes: NodeData,
+    /// The momentum advection stage's output ([`crate::momentum_advection`]).
+    advection: MomentumAdvection,
     forcing: Forcing,
     fields: IceFields,
     /// The buffer the next pressure is computed into; the pressure itself is the state's.
@@ -101,9 +106,13 @@ impl Simulation {
     pub fn mask(&self) -> &[bool] {
         &self.mask
     }
-    /// Per-node area, mass, fixed components and advection of the last momentum solve.
+    /// Per-node area, mass and fixed components of the last momentum solve.
     pub fn nodes(&self) -> &NodeData {
         &self.nodes
+    }
+    /// The momentum advection the last momentum solve started from.
+    pub fn advection(&self) -> &MomentumAdvection {
+        &self.advection
     }
     pub fn forcing(&self) -> Forcing {
         self.forcing
@@ -139,7 +148,7 @@ impl Simulation {
         let water_drag = d.water_drag * d.water_density * if planted::is(Bug::DragSign) { -1.0 } else { 1.0 };
         let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let mut particles = Particles::initial(scene);
-        if scene.solver.carries_momentum_on_particles() {
+        if scene.solver.transport() == Transport::Particles {
             particles.u = vec![-scene.drift.speed; particles.len()];
             particles.v = vec![0.0; particles.len()];
         }
@@ -159,6 +168,7 @@ impl Simulation {
             rheology: MohrCoulomb::new(&scene.rheology, scene.solver.delta_min),
             scene: scene.clone(),
             mask,
+            advection: MomentumAdvection::zeros(nodes.area.len()),
             nodes,
             forcing,
             fields: IceFields::zeros(&grid),
@@ -187,7 +197,10 @@ impl Simulation {
         timed(&mut times.particles_to_grid, || self.particles_to_grid(state));
         let ridging = timed(&mut times.ridging, || self.ridging(state));
         let pressure_change = timed(&mut times.pressure, || self.pressure(state, &at))?;
-        let solved = timed(&mut times.momentum, || self.momentum(state, &at))?;
+        let solved = timed(&mut times.momentum, || {
+            self.momentum_advection(state, &at);
+            self.momentum(state, &at)
+        })?;
         let force = timed(&mut times.force, || self.force(state, &solved.stress_forces, &at))?;
         state.step = at.step;
         state.time = at.time;
@@ -199,7 +212,7 @@ impl Simulation {
     /// Stage 1: advect the particles with the last grid velocity (App. A).
     fn advect(&mut self, state: &mut State, at: &StepAt) -> Result<(), RunError> {
         let p = &mut state.particles;
-        state.outflow_volume += advection::advect(&self.grid, &state.u, &state.v, at.dt, p);
+        state.outflow_volume += particle_advection::advect(&self.grid, &state.u, &state.v, at.dt, p);
         match (0..p.len()).find(|&k| !(p.x[k].is_finite() && p.y[k].is_finite())) {
             Some(k) => Err(at.non_finite(Stage::Advect, "particle position", format!("particle {k}"))),
             None => Ok(()),
@@ -210,7 +223,7 @@ impl Simulation {
     /// the particles the momentum they carry.
     fn particles_to_grid(&mut self, state: &State) {
         particles_to_grid(&self.grid, &state.particles, &mut self.fields);
-        if self.scene.solver.carries_momentum_on_particles() {
+        if self.scene.solver.transport() == Transport::Particles {
             let (mu, mv) = &mut self.carried;
             particle_momentum::momentum_to_cells(&self.grid, &state.particles, mu, mv);
         }
@@ -249,24 +262,22 @@ impl Simulation {
         Ok(pressure_change)
     }
 
-    /// Stage 5: the momentum solve (Eq. 2.1 by App. B) for the new grid velocity, checked for
+    /// Stage 5a: the node masses (section 2.3) and the momentum advection of App. B at u^n
+    /// ([`crate::momentum_advection`]) in the form the scene selects.
+    fn momentum_advection(&mut self, state: &State, at: &StepAt) {
+        let g = &self.grid;
+        let solver = &self.scene.solver;
+        self.nodes.update_mass(g, &self.fields, self.scene.ice.density, solver.min_thickness);
+        let carried = Carried { fields: &self.fields, mu: &self.carried.0, mv: &self.carried.1 };
+        self.advection.update(solver.transport(), g, &self.nodes, carried, (&state.u, &state.v), at.dt);
+    }
+
+    /// Stage 5b: the momentum solve (Eq. 2.1 by App. B) for the new grid velocity, checked for
     /// divergence and non-finite values; with momentum on the particles, their update.
     fn momentum(&mut self, state: &mut State, at: &StepAt) -> Result<Solved, RunError> {
         let g = self.grid;
-        let carry = self.scene.solver.carries_momentum_on_particles();
         let (u_old, v_old) = (state.u.clone(), state.v.clone());
         let solver = &self.scene.solver;
-        self.nodes.update(
-            &g,
-            &self.fields,
-            self.scene.ice.density,
-            solver.min_thickness,
-            solver.momentum_advection,
-            carry.then_some((&self.carried.0[..], &self.carried.1[..])),
-            &u_old,
-            &v_old,
-            at.dt,
-        );
         let momentum = Momentum {
             grid: &g,
             rheology: &self.rheology,
@@ -275,6 +286,7 @@ impl Simulation {
             pressure: &state.pressure,
             shock_viscosity: &self.shock_viscosity,
             nodes: &self.nodes,
+            advection: &self.advection,
             forcing: self.forcing,
             u_old: &u_old,
             v_old: &v_old,
@@ -294,12 +306,12 @@ impl Simulation {
             })?;
         state.rates.clone_from(&self.work.rates);
         check_solution(&g, state, &solved.report, at)?;
-        if carry {
+        if solver.transport() == Transport::Particles {
             particle_momentum::update_particle_velocities(
                 &g,
                 &mut state.particles,
                 (&state.u, &state.v),
-                (&self.nodes.start_u, &self.nodes.start_v),
+                (&self.advection.start_u, &self.advection.start_v),
                 solver.flip,
             );
         }

@@ -1,9 +1,9 @@
 //! Claims about the momentum advection terms of App. B in semi-Lagrangian form
-//! (`solver/src/momentum/advection.rs`).
+//! (`solver/src/momentum_advection.rs`).
 
 use icepic_solver::grid::Grid;
-use icepic_solver::momentum::advection::momentum_advection;
 use icepic_solver::momentum::NodeData;
+use icepic_solver::momentum_advection::MomentumAdvection;
 
 fn nodes(g: &Grid) -> NodeData {
     let mut nd = NodeData::new(g, &vec![false; g.nodes()]);
@@ -18,7 +18,7 @@ fn nodes(g: &Grid) -> NodeData {
 #[test]
 fn the_departure_value_stays_within_the_range_of_the_velocities() {
     let g = Grid::new(20, 12, 10.0);
-    let mut nd = nodes(&g);
+    let nd = nodes(&g);
     // A deterministic rough field: a checkerboard on a shear, speeds up to 5 m/s.
     let (u, v): (Vec<f64>, Vec<f64>) = (0..g.nodes())
         .map(|n| {
@@ -28,12 +28,13 @@ fn the_departure_value_stays_within_the_range_of_the_velocities() {
         })
         .unzip();
     let dt = 10.0;
-    momentum_advection(&g, &mut nd, &u, &v, dt);
+    let mut adv = MomentumAdvection::zeros(g.nodes());
+    adv.semi_lagrangian(&g, &nd, (&u, &v), dt);
     let range = |f: &[f64]| f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| (lo.min(x), hi.max(x)));
     let ((ulo, uhi), (vlo, vhi)) = (range(&u), range(&v));
     for n in 0..g.nodes() {
-        let ud = u[n] - nd.adv_u[n] * dt / nd.mass[n];
-        let vd = v[n] - nd.adv_v[n] * dt / nd.mass[n];
+        let ud = u[n] - adv.adv_u[n] * dt / nd.mass[n];
+        let vd = v[n] - adv.adv_v[n] * dt / nd.mass[n];
         assert!(ud >= ulo - 1e-12 && ud <= uhi + 1e-12, "node {n}: departure u {ud}");
         assert!(vd >= vlo - 1e-12 && vd <= vhi + 1e-12, "node {n}: departure v {vd}");
     }
@@ -46,18 +47,19 @@ fn the_departure_value_stays_within_the_range_of_the_velocities() {
 #[test]
 fn the_term_is_u_grad_u_to_first_order_in_dt() {
     let g = Grid::new(20, 4, 10.0);
-    let mut nd = nodes(&g);
+    let nd = nodes(&g);
     let s = 0.01;
     let u: Vec<f64> = (0..g.nodes()).map(|n| s * g.node_xy(g.node_ij(n).0, 0).0).collect();
     let v = vec![0.0; g.nodes()];
     for dt in [1.0, 0.1] {
-        momentum_advection(&g, &mut nd, &u, &v, dt);
+        let mut adv = MomentumAdvection::zeros(g.nodes());
+        adv.semi_lagrangian(&g, &nd, (&u, &v), dt);
         for n in 0..g.nodes() {
             let x = g.node_xy(g.node_ij(n).0, 0).0;
             let expected = s * s * x * (1.0 - 0.5 * s * dt);
-            let got = nd.adv_u[n] / nd.mass[n];
+            let got = adv.adv_u[n] / nd.mass[n];
             assert!((got - expected).abs() <= 1e-12 * (s * s * x).max(1e-12), "x = {x}: {got} vs {expected}");
-            assert_eq!(nd.adv_v[n], 0.0);
+            assert_eq!(adv.adv_v[n], 0.0);
         }
     }
 }
@@ -72,16 +74,17 @@ fn fixed_nodes_get_no_advection() {
     nd.mass.iter_mut().for_each(|m| *m = 100.0);
     let u: Vec<f64> = (0..g.nodes()).map(|n| 0.1 * (n % 5) as f64 - 0.5).collect();
     let v: Vec<f64> = (0..g.nodes()).map(|n| 0.07 * (n % 3) as f64).collect();
-    momentum_advection(&g, &mut nd, &u, &v, 1.0);
+    let mut adv = MomentumAdvection::zeros(g.nodes());
+    adv.semi_lagrangian(&g, &nd, (&u, &v), 1.0);
     for n in 0..g.nodes() {
         if nd.fixed_u[n] {
-            assert_eq!(nd.adv_u[n], 0.0);
+            assert_eq!(adv.adv_u[n], 0.0);
         }
         if nd.fixed_v[n] {
-            assert_eq!(nd.adv_v[n], 0.0);
+            assert_eq!(adv.adv_v[n], 0.0);
         }
     }
-    assert!(nd.adv_u.iter().any(|&a| a != 0.0));
+    assert!(adv.adv_u.iter().any(|&a| a != 0.0));
 }
 
 /// The same in both components: for u = s x, v = s y (a diverging flow, bilinear
@@ -92,7 +95,7 @@ fn fixed_nodes_get_no_advection() {
 #[test]
 fn the_term_is_u_grad_u_in_both_components_of_a_diverging_flow() {
     let g = Grid::new(12, 10, 10.0);
-    let mut nd = nodes(&g);
+    let nd = nodes(&g);
     let s = 0.01;
     let xy = |n: usize| {
         let (i, j) = g.node_ij(n);
@@ -101,13 +104,14 @@ fn the_term_is_u_grad_u_in_both_components_of_a_diverging_flow() {
     let u: Vec<f64> = (0..g.nodes()).map(|n| s * xy(n).0).collect();
     let v: Vec<f64> = (0..g.nodes()).map(|n| s * xy(n).1).collect();
     for dt in [1.0, 0.1] {
-        momentum_advection(&g, &mut nd, &u, &v, dt);
+        let mut adv = MomentumAdvection::zeros(g.nodes());
+        adv.semi_lagrangian(&g, &nd, (&u, &v), dt);
         for n in 0..g.nodes() {
             let (x, y) = xy(n);
             let shrink = 1.0 - 0.5 * s * dt;
             // The side walls fix v (full slip): no advection force there.
             let (eu, ev) = (s * s * x * shrink, if nd.fixed_v[n] { 0.0 } else { s * s * y * shrink });
-            let (gu, gv) = (nd.adv_u[n] / nd.mass[n], nd.adv_v[n] / nd.mass[n]);
+            let (gu, gv) = (adv.adv_u[n] / nd.mass[n], adv.adv_v[n] / nd.mass[n]);
             assert!((gu - eu).abs() <= 1e-12 * (s * s * x).max(1e-12), "u at ({x}, {y}), dt {dt}: {gu} vs {eu}");
             assert!((gv - ev).abs() <= 1e-12 * (s * s * y).max(1e-12), "v at ({x}, {y}), dt {dt}: {gv} vs {ev}");
         }

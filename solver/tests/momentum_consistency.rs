@@ -5,6 +5,7 @@ use icepic_solver::grid::slot;
 use icepic_solver::momentum::newton::ARMIJO;
 use icepic_solver::momentum::potential::potential_change;
 use icepic_solver::momentum::{Momentum, MomentumReport, Work};
+use icepic_solver::momentum_advection::MomentumAdvection;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::settings::{LinearMethod, NonlinearMethod, SolverSettings};
 use icepic_solver::strain::{strain_operator, Gradients};
@@ -218,6 +219,7 @@ fn next_step<'a>(sim: &'a Simulation, state: &'a State, settings: &'a SolverSett
         pressure: &state.pressure,
         shock_viscosity: sim.shock_viscosity(),
         nodes: sim.nodes(),
+        advection: sim.advection(),
         forcing: sim.forcing(),
         u_old: &state.u,
         v_old: &state.v,
@@ -599,6 +601,7 @@ fn a_newton_iteration_that_cannot_descend_is_counted_as_a_failed_line_search() {
         pressure: &zero,
         shock_viscosity: &zero,
         nodes: &nodes,
+        advection: &MomentumAdvection::zeros(g.nodes()),
         forcing: Forcing { water: [-0.5, 0.0], water_drag: 5.643, air_stress: None },
         u_old: &u,
         v_old: &v,

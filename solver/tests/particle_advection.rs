@@ -5,8 +5,8 @@
 //! X + dt U(X + dt/2 U(X)).
 
 use approx::assert_relative_eq;
-use icepic_solver::advection::advect;
 use icepic_solver::grid::Grid;
+use icepic_solver::particle_advection::advect;
 use icepic_solver::particles::Particles;
 
 /// Node velocities of the linear field u = a x + b y + u0, v = c x + d y + v0.

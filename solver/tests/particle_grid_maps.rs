@@ -4,11 +4,13 @@
 
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::NodeData;
+use icepic_solver::momentum_advection::{Carried, MomentumAdvection};
 use icepic_solver::particle_momentum::{momentum_to_cells, update_particle_velocities};
 use icepic_solver::particle_to_grid::{particles_to_grid, IceFields};
 use icepic_solver::particles::Particles;
 use icepic_solver::ridging;
 use icepic_solver::weights;
+use icepic_solver::Transport;
 use proptest::prelude::*;
 
 /// Round-off allowance for sums of O(1e4) terms of size O(1): 1e-12 relative.
@@ -151,10 +153,13 @@ fn the_particles_momentum_reaches_the_nodes_whole() {
     momentum_to_cells(&grid, &p, &mut mu, &mut mv);
     let mut nodes = NodeData::new(&grid, &vec![false; grid.nodes()]);
     let (u, v) = (vec![0.0; grid.nodes()], vec![0.0; grid.nodes()]);
-    nodes.update(&grid, &fields, 1.0, 1e-9, true, Some((&mu, &mv)), &u, &v, 1.0);
+    nodes.update_mass(&grid, &fields, 1.0, 1e-9);
+    let mut advection = MomentumAdvection::zeros(grid.nodes());
+    advection.update(Transport::Particles, &grid, &nodes, Carried { fields: &fields, mu: &mu, mv: &mv }, (&u, &v), 1.0);
     let particles_u: f64 = (0..p.len()).map(|k| p.volume[k] * p.u[k]).sum();
     let particles_v: f64 = (0..p.len()).map(|k| p.volume[k] * p.v[k]).sum();
-    let (gu, gv) = (grid_momentum(&grid, &fields, &nodes.start_u), grid_momentum(&grid, &fields, &nodes.start_v));
+    let (gu, gv) =
+        (grid_momentum(&grid, &fields, &advection.start_u), grid_momentum(&grid, &fields, &advection.start_v));
     let scale: f64 = p.volume.iter().sum();
     assert!((gu - particles_u).abs() <= MOMENTUM_ROUND_OFF * scale, "u: grid {gu} vs particles {particles_u}");
     assert!((gv - particles_v).abs() <= MOMENTUM_ROUND_OFF * scale, "v: grid {gv} vs particles {particles_v}");
@@ -174,7 +179,10 @@ fn the_grids_momentum_change_reaches_the_particles_whole() {
         momentum_to_cells(&grid, &p, &mut mu, &mut mv);
         let mut nodes = NodeData::new(&grid, &vec![false; grid.nodes()]);
         let zero = vec![0.0; grid.nodes()];
-        nodes.update(&grid, &fields, 1.0, 1e-9, true, Some((&mu, &mv)), &zero, &zero, 1.0);
+        nodes.update_mass(&grid, &fields, 1.0, 1e-9);
+        let mut advection = MomentumAdvection::zeros(grid.nodes());
+        let carried = Carried { fields: &fields, mu: &mu, mv: &mv };
+        advection.update(Transport::Particles, &grid, &nodes, carried, (&zero, &zero), 1.0);
         // A solved velocity field: anything, here a shear and a bump.
         let (u, v): (Vec<f64>, Vec<f64>) = (0..grid.nodes())
             .map(|n| {
@@ -184,11 +192,11 @@ fn the_grids_momentum_change_reaches_the_particles_whole() {
             .unzip();
         let before: f64 = (0..p.len()).map(|k| p.volume[k] * p.u[k]).sum();
         let before_v: f64 = (0..p.len()).map(|k| p.volume[k] * p.v[k]).sum();
-        update_particle_velocities(&grid, &mut p, (&u, &v), (&nodes.start_u, &nodes.start_v), flip);
+        update_particle_velocities(&grid, &mut p, (&u, &v), (&advection.start_u, &advection.start_v), flip);
         let after: f64 = (0..p.len()).map(|k| p.volume[k] * p.u[k]).sum();
         let after_v: f64 = (0..p.len()).map(|k| p.volume[k] * p.v[k]).sum();
-        let du: Vec<f64> = u.iter().zip(&nodes.start_u).map(|(a, b)| a - b).collect();
-        let dv: Vec<f64> = v.iter().zip(&nodes.start_v).map(|(a, b)| a - b).collect();
+        let du: Vec<f64> = u.iter().zip(&advection.start_u).map(|(a, b)| a - b).collect();
+        let dv: Vec<f64> = v.iter().zip(&advection.start_v).map(|(a, b)| a - b).collect();
         let scale: f64 = p.volume.iter().sum();
         let (gu, gv) = (grid_momentum(&grid, &fields, &du), grid_momentum(&grid, &fields, &dv));
         assert!((after - before - gu).abs() <= MOMENTUM_ROUND_OFF * scale, "flip {flip}: u {} vs {gu}", after - before);

@@ -7,6 +7,7 @@
 
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::NodeData;
+use icepic_solver::momentum_advection::{Carried, MomentumAdvection};
 use icepic_solver::particle_to_grid::{particles_to_grid, IceFields};
 use icepic_solver::particles::Particles;
 use icepic_solver::planted::{self, Bug};
@@ -14,7 +15,7 @@ use icepic_solver::pressure::pressure;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::scene::{Rheology, Shape, Structure};
 use icepic_solver::strain::Gradients;
-use icepic_solver::{advection, structure, Scene, Simulation};
+use icepic_solver::{particle_advection, structure, Scene, Simulation, Transport};
 
 type Claim = fn() -> Result<(), String>;
 
@@ -168,18 +169,22 @@ fn advection_terms() -> Result<(), String> {
         v[n] = 0.1 + b * y;
     }
     let dt = 1.0;
-    nodes.update(&grid, &fields, 910.0, 0.05, true, None, &u, &v, dt);
+    nodes.update_mass(&grid, &fields, 910.0, 0.05);
+    let mut advection = MomentumAdvection::zeros(grid.nodes());
+    let no_carried = Carried { fields: &fields, mu: &[], mv: &[] };
+    advection.update(Transport::SemiLagrangian, &grid, &nodes, no_carried, (&u, &v), dt);
     for i in 1..grid.nx {
         for j in 1..grid.ny {
             let n = grid.node(i, j);
             let m = 910.0 * 1.35;
             let (eu, ev) = (m * u[n] * a * (1.0 - 0.5 * a * dt), m * v[n] * b * (1.0 - 0.5 * b * dt));
             check(
-                (nodes.adv_u[n] - eu).abs() <= 1e-12 * eu.abs() && (nodes.adv_v[n] - ev).abs() <= 1e-12 * ev.abs(),
+                (advection.adv_u[n] - eu).abs() <= 1e-12 * eu.abs()
+                    && (advection.adv_v[n] - ev).abs() <= 1e-12 * ev.abs(),
                 || {
                     format!(
                         "node ({i}, {j}): advection ({}, {}) N/m^2, expected ({eu}, {ev})",
-                        nodes.adv_u[n], nodes.adv_v[n]
+                        advection.adv_u[n], advection.adv_v[n]
                     )
                 },
             )?;
@@ -243,7 +248,7 @@ fn uniform_flow_moves_particles() -> Result<(), String> {
     }
     let before = p.clone();
     let dt = 3.0;
-    advection::advect(&grid, &u, &v, dt, &mut p);
+    particle_advection::advect(&grid, &u, &v, dt, &mut p);
     for k in 0..before.len() {
         let (ex, ey) = (before.x[k] - 0.5 * dt, before.y[k] + 0.2 * dt);
         check((p.x[k] - ex).abs() < 1e-12 && (p.y[k] - ey).abs() < 1e-12, || {

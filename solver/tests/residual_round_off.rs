@@ -8,6 +8,7 @@
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::residual::{round_off_forces, ROUND_OFF_ALLOWANCE, ROUND_OFF_FACTOR};
 use icepic_solver::momentum::{Forcing, Momentum, NodeData, Work};
+use icepic_solver::momentum_advection::MomentumAdvection;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::settings::SolverSettings;
 
@@ -44,6 +45,7 @@ fn each_node_is_given_the_round_off_of_the_stress_terms_of_its_cells() {
 struct FreeNode {
     grid: Grid,
     nodes: NodeData,
+    advection: MomentumAdvection,
     u: Vec<f64>,
     v: Vec<f64>,
     u_old: Vec<f64>,
@@ -71,9 +73,10 @@ fn free_node(delta: f64) -> FreeNode {
     let (mut u_old, mut v_old) = (u.clone(), v.clone());
     (u[free], u_old[free], v[free], v_old[free]) = (1.0, 0.75, 0.5, -0.25);
     // Per unit area, u: M (u - u^n)/dt = 2, D (u - U_w) = -1.875; v: 6 and -2.5.
-    nodes.adv_u[free] = -0.125 + delta;
-    nodes.adv_v[free] = -3.5 + 3.0 * delta;
-    FreeNode { grid, nodes, u, v, u_old, v_old, free }
+    let mut advection = MomentumAdvection::zeros(grid.nodes());
+    advection.adv_u[free] = -0.125 + delta;
+    advection.adv_v[free] = -3.5 + 3.0 * delta;
+    FreeNode { grid, nodes, advection, u, v, u_old, v_old, free }
 }
 
 /// The scaled residual the loop would stop on, with tolerance `tol`, and its node.
@@ -91,6 +94,7 @@ fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
         pressure: &zero,
         shock_viscosity: &zero,
         nodes: &f.nodes,
+        advection: &f.advection,
         forcing: Forcing { water: WATER, water_drag: WATER_DRAG, air_stress: None },
         u_old: &f.u_old,
         v_old: &f.v_old,
@@ -98,7 +102,7 @@ fn residual(f: &FreeNode, tol: f64) -> (f64, usize) {
     let mut eta = vec![0.0; g.cells()];
     let mut work = Work::new(&g);
     let worst = m.residual(&f.u, &f.v, &mut eta, &mut work);
-    let (adv_u, adv_v) = (f.nodes.adv_u[f.free], f.nodes.adv_v[f.free]);
+    let (adv_u, adv_v) = (f.advection.adv_u[f.free], f.advection.adv_v[f.free]);
     if adv_u.is_finite() && adv_v.is_finite() {
         assert_eq!((work.ru[f.free], work.rv[f.free]), (AREA * (adv_u + 0.125), AREA * (adv_v + 3.5)));
     }
@@ -148,7 +152,7 @@ fn a_node_with_one_residual_component_not_finite_reads_nan() {
     // f64::max drops a NaN: max(|NaN|, |rv|) is |rv|, so each component is tested on its own.
     for component in [0, 1] {
         let mut f = free_node(2f64.powi(-44));
-        let adv = if component == 0 { &mut f.nodes.adv_u } else { &mut f.nodes.adv_v };
+        let adv = if component == 0 { &mut f.advection.adv_u } else { &mut f.advection.adv_v };
         adv[f.free] = f64::NAN;
         let (r, node) = residual(&f, 1e-5);
         assert!(r.is_nan() && node == f.free, "component {component}: {r:e} at node {node}");

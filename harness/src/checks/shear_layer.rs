@@ -30,6 +30,7 @@
 
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::{Forcing, Momentum, NodeData, Work};
+use icepic_solver::momentum_advection::MomentumAdvection;
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::strain::Gradients;
 use icepic_solver::SolverSettings;
@@ -75,6 +76,7 @@ pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
         })
         .collect();
     let mut nodes = NodeData::new(&grid, &vec![false; grid.nodes()]);
+    let mut advection = MomentumAdvection::zeros(grid.nodes());
     for n in 0..grid.nodes() {
         let (i, j) = grid.node_ij(n);
         nodes.mass[n] = ICE_MASS;
@@ -89,7 +91,7 @@ pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
                 .flatten()
                 .map(|row| sign * 0.5 * dy * pressure[grid.cell(cell, row)])
                 .sum();
-            nodes.adv_u[n] = push / nodes.area[n];
+            advection.adv_u[n] = push / nodes.area[n];
         }
     }
     let mut u: Vec<f64> =
@@ -110,6 +112,7 @@ pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
             pressure: &pressure,
             shock_viscosity: &shock,
             nodes: &nodes,
+            advection: &advection,
             forcing,
             u_old: &u_old,
             v_old: &v_old,

@@ -5,7 +5,7 @@
 //! block is solved alone. (Hand-written: some 60 lines; no crate we know offers a banded SPD
 //! factor without a large dependency.)
 
-use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
+use super::seam::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
 pub use crate::settings::Factorisation;
 
 /// Rows per block of the tiled factorisation; every row stores `ROW_BLOCK - 1` zeros before its

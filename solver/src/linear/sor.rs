@@ -2,7 +2,7 @@
 //! residual rather than on the size of the last update (with eta ~ 1e22 an update
 //! test passes after two sweeps while rigid zones have not moved).
 
-use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
+use super::seam::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
 
 /// Point SOR as a [`LinearSolver`] (the settings' `sor_omega`, `linear_tolerance`,
 /// `max_sor_sweeps`).

@@ -32,7 +32,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
 use super::banded::solve_node_block;
-use super::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
+use super::seam::{LinearError, LinearOutcome, LinearSolver, StopReason, SymmetricSystem};
 use crate::grid::{slot, Grid};
 
 /// Fill-reducing ordering of the active dofs.

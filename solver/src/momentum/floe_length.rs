@@ -49,8 +49,9 @@
 use super::iteration::NonlinearIteration;
 use super::newton::{add_cell_block, add_node_terms, CellOperators, ARMIJO};
 use super::potential::{add_cell_change, node_change, trial_strain};
+use super::problem::Momentum;
 use super::report::MomentumReport;
-use super::{Momentum, Work};
+use super::work::Work;
 use crate::linear::LinearError;
 use crate::shock_viscosity;
 use crate::strain::{norm4, Gradients};

@@ -3,8 +3,9 @@
 //! iteration limit is reached, it stops changing ([`super::report::stalled`]) or it is no longer
 //! finite, and record why ([`super::report::NonlinearStop`]).
 
+use super::problem::Momentum;
 use super::report::{stalled, MomentumReport};
-use super::{Momentum, Work};
+use super::work::Work;
 use crate::linear::LinearError;
 
 /// One nonlinear method: an iteration from the current velocities.

@@ -12,8 +12,9 @@
 
 use super::iteration::NonlinearIteration;
 use super::potential::potential_change;
+use super::problem::Momentum;
 use super::report::MomentumReport;
-use super::{Momentum, Work};
+use super::work::Work;
 use crate::linear::{LinearError, SymmetricSystem};
 use crate::shock_viscosity;
 use crate::strain::{norm4, strain_operator, Gradients};
@@ -162,7 +163,7 @@ impl NonlinearIteration for Newton {
         // short step t, w = (1 - t) n + t w_Newton drifts back to the yield surface, and a cell
         // on its way to rigid then looks nearly plastic to the next tangent, which overshoots
         // it (the backtracking then halved the step once more each iteration).
-        update_dual(m, u, v, d, 1.0, b, floor, &mut self.dual);
+        update_dual(m, (&*u, &*v), d, 1.0, b, floor, &mut self.dual);
         for n in 0..nn {
             u[n] += step * d[2 * n];
             v[n] += step * d[2 * n + 1];
@@ -292,11 +293,9 @@ fn tangent(e: &[f64; 4], w: &[f64; 4], floor: f64) -> [[f64; 4]; 4] {
 
 /// The dual update after a step t d: w = e/max(|e|, f) + T B (t d) at the old e, projected
 /// onto |w| <= 1 (the yield condition). [`Newton`] calls it with t = 1, the full Newton step.
-#[allow(clippy::too_many_arguments)]
 fn update_dual(
     m: &Momentum,
-    u: &[f64],
-    v: &[f64],
+    (u, v): (&[f64], &[f64]),
     d: &[f64],
     t: f64,
     b: &[[f64; 8]; 4],

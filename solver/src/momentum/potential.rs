@@ -9,7 +9,7 @@
 //! shock viscosity ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is
 //! zeta B_div^T B_div in compressed cells).
 
-use super::Momentum;
+use super::problem::Momentum;
 use crate::strain::{norm4, Gradients, AX, AY};
 
 /// psi of the module docs, per unit p sin(phi).
@@ -41,7 +41,7 @@ pub fn node_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], dpn: usize, t:
         let (ex, ey) = (u[n] - wx, v[n] - wy);
         let (s0, s1) = (ex.hypot(ey), (ex + du).hypot(ey + dv));
         let drag = cr / 3.0 * (s1 - s0) * (s1 * s1 + s1 * s0 + s0 * s0);
-        total += a * (inertia + nd.adv_u[n] * du + nd.adv_v[n] * dv + drag - ax * du - ay * dv);
+        total += a * (inertia + m.advection.adv_u[n] * du + m.advection.adv_v[n] * dv + drag - ax * du - ay * dv);
     }
     total
 }

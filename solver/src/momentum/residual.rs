@@ -1,7 +1,8 @@
 //! The nonlinear residual of Eq. 2.1 on the nodes, the loop's stopping measure, and the bound
 //! on its round-off.
 
-use super::{Momentum, Work};
+use super::problem::Momentum;
+use super::work::Work;
 use crate::grid::Grid;
 use crate::rheology::viscosities;
 use crate::stress_divergence::nodal_forces;
@@ -52,12 +53,12 @@ impl Momentum<'_> {
             let ru = if nd.fixed_u[n] {
                 0.0
             } else {
-                a * (m * (u[n] - self.u_old[n]) / self.dt + nd.adv_u[n] + d * (u[n] - wx) - ax) - work.fu[n]
+                a * (m * (u[n] - self.u_old[n]) / self.dt + self.advection.adv_u[n] + d * (u[n] - wx) - ax) - work.fu[n]
             };
             let rv = if nd.fixed_v[n] {
                 0.0
             } else {
-                a * (m * (v[n] - self.v_old[n]) / self.dt + nd.adv_v[n] + d * (v[n] - wy) - ay) - work.fv[n]
+                a * (m * (v[n] - self.v_old[n]) / self.dt + self.advection.adv_v[n] + d * (v[n] - wy) - ay) - work.fv[n]
             };
             work.ru[n] = ru;
             work.rv[n] = rv;

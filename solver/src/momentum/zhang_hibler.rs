@@ -14,8 +14,9 @@
 //! [`crate::stress_divergence::explicit_forces`].
 
 use super::iteration::NonlinearIteration;
+use super::problem::Momentum;
 use super::report::MomentumReport;
-use super::{Momentum, Work};
+use super::work::Work;
 use crate::grid::CENTRE;
 use crate::linear::{LinearError, StopReason, SymmetricSystem};
 use crate::rheology::viscosities;
@@ -85,7 +86,7 @@ fn level(
     let mut linear = work.take_linear(m.settings);
     let mut result = Ok(());
     for comp in [Component::U, Component::V] {
-        assemble(m, comp, &eta, ul, vl, u, v, &mut sys, work);
+        assemble(m, comp, &eta, (ul, vl), (&*u, &*v), &mut sys, work);
         let x = match comp {
             Component::U => &mut *u,
             Component::V => &mut *v,
@@ -115,15 +116,12 @@ fn level(
 
 /// Assemble the system for one component with eta and D from `(ul, vl)` (the linearisation
 /// point) and the other component taken from `(u, v)`.
-#[allow(clippy::too_many_arguments)]
 fn assemble(
     m: &Momentum,
     comp: Component,
     eta: &[f64],
-    ul: &[f64],
-    vl: &[f64],
-    u: &[f64],
-    v: &[f64],
+    (ul, vl): (&[f64], &[f64]),
+    (u, v): (&[f64], &[f64]),
     sys: &mut SymmetricSystem,
     work: &mut Work,
 ) {
@@ -134,10 +132,10 @@ fn assemble(
     crate::shock_viscosity::add_component_forces(g, m.shock_viscosity, u, v, comp == Component::U, &mut work.expl);
     let (old, adv, fixed, w, air) = match comp {
         Component::U => {
-            (m.u_old, &nd.adv_u, &nd.fixed_u, m.forcing.water[0], m.forcing.air_stress.map_or(0.0, |a| a[0]))
+            (m.u_old, &m.advection.adv_u, &nd.fixed_u, m.forcing.water[0], m.forcing.air_stress.map_or(0.0, |a| a[0]))
         }
         Component::V => {
-            (m.v_old, &nd.adv_v, &nd.fixed_v, m.forcing.water[1], m.forcing.air_stress.map_or(0.0, |a| a[1]))
+            (m.v_old, &m.advection.adv_v, &nd.fixed_v, m.forcing.water[1], m.forcing.air_stress.map_or(0.0, |a| a[1]))
         }
     };
     for n in 0..g.nodes() {

@@ -7,22 +7,7 @@
 use crate::grid::Grid;
 use crate::particles::Particles;
 use crate::planted::{self, Bug};
-use crate::weights;
-
-/// Velocity at (x, y) from the node velocities (Eq. A.3).
-#[inline]
-pub fn velocity_at(grid: &Grid, u: &[f64], v: &[f64], x: f64, y: f64) -> (f64, f64) {
-    let (i, j, w) = weights::bilinear(x, y, grid.dx, 0.0, grid.nx + 1, grid.ny + 1);
-    let n = grid.node(i, j);
-    let s = grid.ny + 1;
-    let idx = [n, n + s, n + 1, n + s + 1];
-    let (mut up, mut vp) = (0.0, 0.0);
-    for k in 0..4 {
-        up += w[k] * u[idx[k]];
-        vp += w[k] * v[idx[k]];
-    }
-    (up, vp)
-}
+use crate::weights::velocity_at;
 
 /// Advect every particle by one step; returns the volume that left through the open edges.
 pub fn advect(grid: &Grid, u: &[f64], v: &[f64], dt: f64, p: &mut Particles) -> f64 {

@@ -10,7 +10,11 @@ that is a prefix of it (`crate::momentum::Work` names `momentum`, `crate::moment
 names `momentum::newton`); declaring a child (`mod b;`) is not a use of it.
 
 Usage: python3 ci/check-import-cycles.py [CRATE_SRC_DIR ...]   (default: the workspace crates)
-       python3 ci/check-import-cycles.py --self-test            (plants a circle, expects exit 1)"""
+       python3 ci/check-import-cycles.py --self-test            (plants circles, checks they are found)
+
+It fails on a circle planted in the real solver, e.g.
+  cp -r solver/src /tmp/plant && sed -i '1i use crate::run::Summary;' /tmp/plant/diagnostics.rs
+  python3 ci/check-import-cycles.py /tmp/plant   # diagnostics -> run -> diagnostics, exit 1"""
 import os
 import re
 import sys

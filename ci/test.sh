@@ -4,6 +4,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo fmt --all -- --check
+# No module import circle (a.rs uses b, b.rs uses a, or longer) in the solver and the command
+# line; the self-test plants one and must find it. harness/ (check and record with their children)
+# and viz/ (report and report_run) still have circles: the script without arguments lists them.
+python3 ci/check-import-cycles.py --self-test
+python3 ci/check-import-cycles.py solver/src src
 # No incremental cache on CI: a clean clone never reuses it, and it doubles the disk the build needs.
 if [[ "${CI:-}" == "true" ]]; then export CARGO_INCREMENTAL=0; fi
 cargo test --workspace

@@ -1,7 +1,7 @@
 //! Momentum carried by the particles (`solver.momentum_transport = "particles"`): the velocity
 //! of the ice arrives at a node with the ice's mass, so the transport conserves momentum.
 //!
-//! Why: with the paper's grid-side advection terms (App. B; [`crate::momentum::advection`])
+//! Why: with the paper's grid-side advection terms (App. B; [`crate::momentum_advection`])
 //! the inertia of a node is M^{n+1} (u^{n+1} - u^n(x_d)) / dt, the node's new mass times the
 //! change of the velocity field at its departure point. Where moving ice runs into ice at
 //! rest (the compaction front of a jam) the node behind the front is at rest, u^n(x_d) = 0,

@@ -52,7 +52,7 @@ pub enum NonlinearMethod {
 
 /// Which velocity a node's ice brings into the step, the u^n of the inertia term
 /// M (u^{n+1} - u^n) / dt once the momentum advection of App. B is added (see
-/// [`crate::momentum::advection`]).
+/// [`crate::momentum_advection`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MomentumTransport {

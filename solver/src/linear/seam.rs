@@ -18,7 +18,7 @@ pub struct SymmetricSystem {
     /// Residual scale per dof, area (M/dt + D) (N per m/s): r / scale is a velocity (m/s), the
     /// velocity change the unbalanced force would make over one step against inertia and drag
     /// alone. Stopping on this scaled residual, not on the size of the last update, is what
-    /// tells a converged solve from one that has stalled (see [`sor`]).
+    /// tells a converged solve from one that has stalled (see [`super::sor`]).
     pub scale: Vec<f64>,
     /// Nodes that are corners of a cell with stress (whose rows may couple to other nodes). The
     /// other nodes' rows are d x d blocks solved alone, and a direct solver leaves them out.

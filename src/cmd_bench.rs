@@ -1,7 +1,7 @@
 //! `icepic bench speed-error`: the work-precision report (harness/src/bench/work_precision.rs;
 //! the diagram viz/src/work_precision.rs).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use icepic_harness::bench::work_precision::{self, Plan};
 
@@ -66,13 +66,28 @@ fn speed_error(args: SpeedErrorArgs) -> i32 {
         println!("{}", work_precision::stage_line(r));
     }
     let dir = if dir.as_os_str().is_empty() { PathBuf::from(".") } else { dir };
-    if let Err(e) = std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display())).and_then(|_| {
-        work_precision::write_json(&report, &json)?;
-        icepic_viz::work_precision::write_diagram(&report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))
-    }) {
+    if let Err(e) = write(&report, &dir, &json) {
         eprintln!("error: {e}");
         return 1;
     }
     println!("wrote {}, speed_error.svg and speed_error.png in {}", json.display(), dir.display());
     0
+}
+
+/// Why the report's files were not written.
+#[derive(Debug, thiserror::Error)]
+enum WriteError {
+    #[error(transparent)]
+    Dir(#[from] crate::error::FileError),
+    #[error(transparent)]
+    Json(#[from] work_precision::BenchError),
+    #[error(transparent)]
+    Diagram(#[from] icepic_viz::work_precision::DiagramError),
+}
+
+/// `speed_error.json` (at `json`), `speed_error.svg` and `speed_error.png` (in `dir`).
+fn write(report: &work_precision::Report, dir: &Path, json: &Path) -> Result<(), WriteError> {
+    crate::error::create_dir_all(dir)?;
+    work_precision::write_json(report, json)?;
+    Ok(icepic_viz::work_precision::write_diagram(report, &dir.join("speed_error.svg"), &dir.join("speed_error.png"))?)
 }

@@ -54,7 +54,12 @@ pub fn run(args: PlotArgs) -> i32 {
 }
 
 /// `icepic run --plot`: the figures into the --out folder, the fields captured at the peak.
-pub fn write_run_figures(dir: &Path, scene: &Scene, out: &RunOutput, fields: &FieldSnapshot) -> Result<(), String> {
+pub fn write_run_figures(
+    dir: &Path,
+    scene: &Scene,
+    out: &RunOutput,
+    fields: &FieldSnapshot,
+) -> Result<(), plot::PlotError> {
     let pics = plot::pictures(scene, &out.forces, fields)?;
     let files = plot::write_pictures(dir, &pics)?;
     eprintln!(

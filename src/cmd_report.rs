@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use icepic_harness::check::runner::Level;
 use icepic_harness::check::CheckResult;
 use icepic_harness::record::Provenance;
-use icepic_viz::report::{self, ReportInputs, StudyInput};
+use icepic_viz::report::{self, InputError, ReportInputs, StudyInput, Unavailable};
+
+use crate::error::FileError;
 
 #[derive(clap::Args)]
 pub struct ReportArgs {
@@ -65,36 +67,44 @@ pub fn run(args: ReportArgs) -> i32 {
             println!("wrote {} ({} KiB)", out.display(), html.len() / 1024);
             0
         }
-        Err((code, e)) => {
+        Err(e) => {
             eprintln!("error: {e}");
-            code
+            2
         }
     }
 }
 
 /// The file `--out` names: `report.html` inside it when it is a folder (one that exists, or a
 /// path ending in a separator, then created), else the path itself.
-fn report_path(out: &Path) -> Result<PathBuf, String> {
+fn report_path(out: &Path) -> Result<PathBuf, FileError> {
     let names_a_folder = out.as_os_str().to_string_lossy().ends_with(std::path::MAIN_SEPARATOR);
     if out.is_dir() || names_a_folder {
-        std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+        crate::error::create_dir_all(out)?;
         return Ok(out.join("report.html"));
     }
     Ok(out.to_path_buf())
 }
 
-fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
-    let bad = |e: String| (2, e);
+/// Why the report's inputs could not be gathered (exit code 2: bad input).
+#[derive(Debug, thiserror::Error)]
+enum BuildError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("--level {level}: {source}")]
+    Level { level: String, source: serde_json::Error },
+    #[error(transparent)]
+    RunPage(#[from] icepic_viz::report_run::RunPageError),
+}
+
+fn build(args: &ReportArgs) -> Result<ReportInputs, BuildError> {
     let (level, verify_source, results) = match &args.verify {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
-            let j: VerifyJson = serde_json::from_str(&text)
-                .map_err(|e| bad(format!("{}: not the output of icepic verify --json: {e}", p.display())))?;
+            let j: VerifyJson = crate::error::read_json(p, "not the output of icepic verify --json")?;
             (j.level, format!("results read from {}", p.display()), j.results)
         }
         None => {
             let level: Level = serde_json::from_value(serde_json::Value::String(args.level.clone()))
-                .map_err(|e| bad(format!("--level {}: {e}", args.level)))?;
+                .map_err(|source| BuildError::Level { level: args.level.clone(), source })?;
             let clock = std::time::Instant::now();
             let results = icepic_harness::check::suite::run_all(level, |name| {
                 eprintln!("report: verify {name} ({} s)", clock.elapsed().as_secs())
@@ -104,19 +114,19 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
     };
     let run_page = match &args.run {
         None => None,
-        Some(p) => Some(icepic_viz::report_run::RunPage::read(p, args.uncertainty.as_deref()).map_err(|e| (2, e))?),
+        Some(p) => Some(icepic_viz::report_run::RunPage::read(p, args.uncertainty.as_deref())?),
     };
     let bench = match &args.bench {
-        None => Err("run icepic bench speed-error and pass its speed_error.json with --bench FILE".to_string()),
-        Some(p) => std::fs::read_to_string(p)
-            .map_err(|e| format!("{}: {e}", p.display()))
-            .and_then(|t| serde_json::from_str(&t).map_err(|e| format!("{}: not JSON: {e}", p.display()))),
+        None => {
+            Err(Unavailable::NotGiven("run icepic bench speed-error and pass its speed_error.json with --bench FILE"))
+        }
+        Some(p) => read_bench(p).map_err(Unavailable::from),
     };
     let study = match &args.study {
-        None => {
-            Err("run icepic study and icepic validate kulluk into one folder and pass it with --study DIR".to_string())
-        }
-        Some(d) => StudyInput::read(d),
+        None => Err(Unavailable::NotGiven(
+            "run icepic study and icepic validate kulluk into one folder and pass it with --study DIR",
+        )),
+        Some(d) => StudyInput::read(d).map_err(Unavailable::from),
     };
     let p = Provenance::current();
     Ok(ReportInputs {
@@ -130,4 +140,10 @@ fn build(args: &ReportArgs) -> Result<ReportInputs, (i32, String)> {
         bench,
         study,
     })
+}
+
+/// The speed report's JSON (any JSON: the report reads it leniently).
+fn read_bench(p: &Path) -> Result<serde_json::Value, InputError> {
+    let text = std::fs::read_to_string(p).map_err(|source| InputError::Io { path: p.to_path_buf(), source })?;
+    serde_json::from_str(&text).map_err(|source| InputError::NotJson { path: p.to_path_buf(), source })
 }

@@ -5,7 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use icepic_harness::design_force::{design_force, DesignForce};
-use icepic_solver::{RunError, Scene};
+use icepic_solver::{RunError, Scene, SceneError};
+
+use crate::error::FileError;
 
 #[derive(clap::Args)]
 pub struct RunArgs {
@@ -50,16 +52,39 @@ struct RunJson<'a> {
     uncertainty: Option<&'a icepic_harness::uncertainty::Uncertainty>,
 }
 
+/// Why the scene to run could not be loaded (exit code 2).
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("{}: {source}", .path.display())]
+    Parse { path: PathBuf, source: SceneError },
+    /// A `--set` override does not apply.
+    #[error(transparent)]
+    Override(#[from] SceneError),
+}
+
+/// Why the files of `--out` could not be written (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Record(#[from] icepic_harness::record::RecordingError),
+    #[error(transparent)]
+    Write(#[from] icepic_harness::files::WriteError),
+}
+
 /// Load a scene file (or the default) and apply `--set` overrides.
-pub fn load_scene(path: Option<&Path>, set: &[String]) -> Result<Scene, String> {
+pub fn load_scene(path: Option<&Path>, set: &[String]) -> Result<Scene, LoadError> {
     let scene = match path {
         None => Scene::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            Scene::from_toml(&text).map_err(|e| format!("{}: {e}", p.display()))?
+            let text = crate::error::read_to_string(p)?;
+            Scene::from_toml(&text).map_err(|source| LoadError::Parse { path: p.to_path_buf(), source })?
         }
     };
-    scene.with_overrides(set).map_err(|e| e.to_string())
+    Ok(scene.with_overrides(set)?)
 }
 
 pub fn run(args: RunArgs) -> i32 {
@@ -113,9 +138,9 @@ pub fn run(args: RunArgs) -> i32 {
     let uncertainty = if args.uncertainty && keep {
         match crate::cmd_uncertainty::estimate(&scene, args.out.as_deref()) {
             Ok(u) => Some(u),
-            Err((code, e)) => {
+            Err(e) => {
                 eprintln!("error: {e}");
-                return code;
+                return e.exit_code();
             }
         }
     } else {
@@ -208,23 +233,20 @@ fn write_outputs(
     out: &icepic_solver::RunOutput,
     snapshots: &[icepic_harness::record::fields::FieldSnapshot],
     args: &RunArgs,
-) -> Result<(), String> {
+) -> Result<(), OutputError> {
     use icepic_harness::files::write_atomic;
     use icepic_harness::record::{self, Provenance, RecordingInput, SceneFile};
     let scene_file = match &args.scene {
-        Some(p) => Some(SceneFile {
-            name: p.display().to_string(),
-            text: std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?,
-        }),
+        Some(p) => Some(SceneFile { name: p.display().to_string(), text: crate::error::read_to_string(p)? }),
         None => None,
     };
     let input =
         RecordingInput { scene, scene_file, overrides: &args.set, provenance: Provenance::current(), golden: None };
     let fields = icepic_harness::record::fields::channels(snapshots);
-    let bytes = record::encode_with_channels(out, &input, &fields).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    write_atomic(&dir.join("run.mcap"), &bytes).map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes()).map_err(|e| e.to_string())?;
+    let bytes = record::encode_with_channels(out, &input, &fields)?;
+    crate::error::create_dir_all(dir)?;
+    write_atomic(&dir.join("run.mcap"), &bytes)?;
+    write_atomic(&dir.join("scene.toml"), scene.to_toml().as_bytes())?;
     if !args.csv {
         return Ok(());
     }
@@ -236,5 +258,5 @@ fn write_outputs(
             f.t, f.fx, f.fy, f.fx_line, f.fy_line, f.max_stress, d.momentum.pseudo_iterations, d.momentum.residual
         ));
     }
-    write_atomic(&dir.join("force.csv"), csv.as_bytes()).map_err(|e| e.to_string())
+    Ok(write_atomic(&dir.join("force.csv"), csv.as_bytes())?)
 }

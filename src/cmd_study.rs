@@ -96,16 +96,26 @@ pub struct RunStudyArgs {
     pub sbatch_options: Vec<String>,
 }
 
-fn parse_shape(s: &str) -> Result<Shape, String> {
-    Shape::ALL
-        .iter()
-        .copied()
-        .find(|x| x.name() == s)
-        .ok_or_else(|| format!("unknown shape '{s}': expected square, octagon, circle, diamond or rotated_square"))
+/// A `--shape` that is not one of the structure shapes.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown shape '{0}': expected square, octagon, circle, diamond or rotated_square")]
+pub struct UnknownShape(String);
+
+fn parse_shape(s: &str) -> Result<Shape, UnknownShape> {
+    Shape::ALL.iter().copied().find(|x| x.name() == s).ok_or_else(|| UnknownShape(s.to_string()))
+}
+
+/// Why the study's scenes could not be planned (exit code 2).
+#[derive(Debug, thiserror::Error)]
+enum SpecError {
+    #[error(transparent)]
+    Option(#[from] plan::PlanError),
+    #[error(transparent)]
+    Scene(#[from] icepic_solver::SceneError),
 }
 
 impl RunStudyArgs {
-    fn spec(&self) -> Result<StudySpec, String> {
+    fn spec(&self) -> Result<StudySpec, plan::PlanError> {
         let d = StudySpec::default();
         let resolution = match self.courant {
             Some(c) => self.resolution.with_courant(c, self.max_dt)?,
@@ -148,7 +158,8 @@ pub fn main(args: StudyArgs) -> i32 {
 }
 
 fn run_main(a: &RunStudyArgs) -> i32 {
-    let (plan, spec) = match a.spec().and_then(|spec| plan::plan(&spec).map(|p| (p, spec))) {
+    let planned = a.spec().map_err(SpecError::from).and_then(|spec| Ok((plan::plan(&spec)?, spec)));
+    let (plan, spec) = match planned {
         Ok(p) => p,
         Err(e) => {
             eprintln!("error: {e}");

@@ -7,13 +7,37 @@ use std::path::Path;
 use icepic_harness::uncertainty::{self, Uncertainty};
 use icepic_solver::Scene;
 
+use crate::error::FileError;
+
 /// Two runs at a time: the machine's cores, at most 2 (the study has two long runs, dx/2 and dx).
 fn threads() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get()).min(2)
 }
 
+/// Why the uncertainty study failed: its scenes (exit code 2) or its files (1).
+#[derive(Debug, thiserror::Error)]
+pub enum EstimateError {
+    #[error(transparent)]
+    Study(#[from] uncertainty::UncertaintyError),
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Write(#[from] icepic_harness::files::WriteError),
+    #[error(transparent)]
+    Figure(#[from] icepic_viz::figures::FigureError),
+}
+
+impl EstimateError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            EstimateError::Study(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
 /// Run the study, reporting each run on stderr, and write its files into `out` if given.
-pub fn estimate(scene: &Scene, out: Option<&Path>) -> Result<Uncertainty, (i32, String)> {
+pub fn estimate(scene: &Scene, out: Option<&Path>) -> Result<Uncertainty, EstimateError> {
     let threads = threads();
     eprintln!("uncertainty: 5 runs (2 dx, dx, dx/2; particles / 4; dt x 2), {threads} at a time");
     let u = uncertainty::estimate(scene, threads, |r| {
@@ -26,22 +50,21 @@ pub fn estimate(scene: &Scene, out: Option<&Path>) -> Result<Uncertainty, (i32, 
             r.peak_newtons * 1e-6,
             r.wall_seconds
         )
-    })
-    .map_err(|e| (2, e.to_string()))?;
+    })?;
     if let Some(dir) = out {
-        write(dir, &u).map_err(|e| (1, e))?;
+        write(dir, &u)?;
     }
     Ok(u)
 }
 
-fn write(dir: &Path, u: &Uncertainty) -> Result<(), String> {
+fn write(dir: &Path, u: &Uncertainty) -> Result<(), EstimateError> {
     use icepic_harness::files::write_atomic;
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::error::create_dir_all(dir)?;
     let json = serde_json::to_string_pretty(u).expect("the study serializes");
-    write_atomic(&dir.join("uncertainty.json"), json.as_bytes()).map_err(|e| e.to_string())?;
+    write_atomic(&dir.join("uncertainty.json"), json.as_bytes())?;
     let pic = icepic_viz::figures::render(&icepic_viz::uncertainty::chart(u))?;
-    write_atomic(&dir.join("uncertainty.png"), &pic.png).map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("uncertainty.svg"), pic.svg.as_bytes()).map_err(|e| e.to_string())
+    write_atomic(&dir.join("uncertainty.png"), &pic.png)?;
+    Ok(write_atomic(&dir.join("uncertainty.svg"), pic.svg.as_bytes())?)
 }
 
 /// The text block printed after the run's summary.

@@ -45,12 +45,20 @@ pub struct VerifyArgs {
     pub set: Vec<String>,
 }
 
-fn check_name(name: &str) -> Result<String, String> {
-    let names: Vec<&str> = icepic_harness::check::suite::CHECKS.iter().map(|c| c.name).collect();
-    if names.contains(&name) {
+/// A `--check` name that is not one of the suite's checks.
+#[derive(Debug, thiserror::Error)]
+#[error("no check '{name}'; the checks are {}", .checks.join(", "))]
+pub struct UnknownCheck {
+    name: String,
+    checks: Vec<&'static str>,
+}
+
+fn check_name(name: &str) -> Result<String, UnknownCheck> {
+    let checks: Vec<&'static str> = icepic_harness::check::suite::CHECKS.iter().map(|c| c.name).collect();
+    if checks.contains(&name) {
         Ok(name.to_string())
     } else {
-        Err(format!("no check '{name}'; the checks are {}", names.join(", ")))
+        Err(UnknownCheck { name: name.to_string(), checks })
     }
 }
 
@@ -87,10 +95,8 @@ pub fn run(args: VerifyArgs) -> i32 {
 }
 
 /// Saved results, re-judged against the known-failure table of their level.
-fn read_results(path: &std::path::Path) -> Result<(Level, Vec<CheckResult>), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let saved: VerifyOutput = serde_json::from_str(&text)
-        .map_err(|e| format!("{}: not the output of icepic verify --json: {e}", path.display()))?;
+fn read_results(path: &std::path::Path) -> Result<(Level, Vec<CheckResult>), crate::error::FileError> {
+    let saved: VerifyOutput = crate::error::read_json(path, "not the output of icepic verify --json")?;
     let mut results = saved.results;
     known_failures::mark(&mut results, saved.level);
     Ok((saved.level, results))

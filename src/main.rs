@@ -13,6 +13,7 @@ mod cmd_uncertainty;
 mod cmd_validate;
 mod cmd_verify;
 mod cmd_verify_hard;
+mod error;
 
 fn main() {
     // Output piped into a reader that stops early (`icepic study --list | head`) ends the

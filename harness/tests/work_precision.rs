@@ -26,7 +26,7 @@ fn a_small_plan_writes_a_json_report_that_reads_back() {
     };
     let report = work_precision::run(&plan, |_| {}).unwrap();
     assert_eq!(report.rows.len(), 2);
-    assert!(report.rows.iter().all(|r| r.status == "ok" && r.peak_error.is_finite() && r.l2_error.is_finite()));
+    assert!(report.rows.iter().all(|r| r.status.is_ok() && r.peak_error.is_finite() && r.l2_error.is_finite()));
     assert!(report.rows.iter().any(|r| r.pareto_peak) && report.rows.iter().any(|r| r.pareto_l2));
     assert_eq!(report.rows[1].steps, 3);
     let dir = tempfile::tempdir().unwrap();

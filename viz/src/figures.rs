@@ -30,15 +30,25 @@ pub struct Picture {
 pub trait Figure {
     /// Pixel size (width, height).
     fn size(&self) -> (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError>;
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("drawing: {e:?}")
+/// Why a figure could not be drawn or encoded.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// The drawing backend failed; its error (generic over the backend) as it describes itself.
+    #[error("drawing: {0}")]
+    Drawing(String),
+    #[error("PNG encoder: {0}")]
+    Png(#[source] image::ImageError),
+}
+
+fn err<E: std::fmt::Debug>(e: E) -> FigureError {
+    FigureError::Drawing(format!("{e:?}"))
 }
 
 /// Render a figure as PNG and SVG.
-pub fn render(fig: &impl Figure) -> Result<Picture, String> {
+pub fn render(fig: &impl Figure) -> Result<Picture, FigureError> {
     crate::fonts::register();
     let (w, h) = fig.size();
     let mut rgb = vec![0u8; (w * h * 3) as usize];
@@ -53,7 +63,7 @@ pub fn render(fig: &impl Figure) -> Result<Picture, String> {
         use image::ImageEncoder as _;
         image::codecs::png::PngEncoder::new(&mut png)
             .write_image(&rgb, w, h, image::ColorType::Rgb8)
-            .map_err(|e| format!("PNG encoder: {e}"))?;
+            .map_err(FigureError::Png)?;
     }
     let mut svg = String::new();
     {
@@ -159,7 +169,7 @@ impl Scale {
     }
 }
 
-fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scale: &Scale, top: u32) -> Result<(), String> {
+fn colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, scale: &Scale, top: u32) -> Result<(), FigureError> {
     let (lo, hi) = if scale.max > scale.min { (scale.min, scale.max) } else { (scale.min, scale.min + 1.0) };
     let mut chart = ChartBuilder::on(area)
         .margin_top(top)
@@ -258,7 +268,7 @@ impl MapFrame {
             >,
             DrawingArea<DB, Shift>,
         ),
-        String,
+        FigureError,
     > {
         let (w, _) = self.size();
         let (left, right) = root.split_horizontally(w - MAP_BAR);
@@ -288,7 +298,7 @@ impl MapFrame {
 fn draw_structures<DB: DrawingBackend, CT: CoordTranslate<From = (f64, f64)>>(
     chart: &mut ChartContext<'_, DB, CT>,
     structures: &[Structure],
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     for s in structures {
         let mut pts = outline(s);
         chart.draw_series(std::iter::once(Polygon::new(pts.clone(), WHITE.filled()))).map_err(err)?;
@@ -352,7 +362,7 @@ impl Figure for FieldMap {
     fn size(&self) -> (u32, u32) {
         self.frame.size()
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (mut chart, bar) = self.frame.chart(root)?;
         let dx = self.dx;
         let blank = |c: usize| self.blank.as_ref().is_some_and(|b| b[c]);
@@ -395,7 +405,7 @@ impl Figure for VelocityField {
     fn size(&self) -> (u32, u32) {
         self.frame.size()
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let s = &self.snapshot;
         let (mut chart, bar) = self.frame.chart(root)?;
         let dx = s.dx;
@@ -469,7 +479,7 @@ impl Figure for ForceHistory {
     fn size(&self) -> (u32, u32) {
         (900, 520)
     }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let mn = 1e-6;
         let t_max = self.samples.iter().map(|s| s.0).fold(0.0, f64::max).max(1e-9);
         let all = self.samples.iter().flat_map(|s| [s.1, s.2, s.3]);
@@ -631,7 +641,7 @@ impl XyChart {
         x: X,
         y: Y,
         y_range: (f64, f64),
-    ) -> Result<(), String>
+    ) -> Result<(), FigureError>
     where
         X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
         Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
@@ -718,7 +728,7 @@ impl XyChart {
     }
 
     /// The legend, one row a series, in its own strip below the plot.
-    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         for (k, s) in self.series.iter().enumerate() {
             let color = PALETTE[s.color.unwrap_or(k) % PALETTE.len()];
             let style = color.stroke_width(2);
@@ -746,7 +756,7 @@ impl Figure for XyChart {
         let (w, h) = self.size.unwrap_or((760, 480));
         (w, h + self.legend_height())
     }
-    fn draw<DB: DrawingBackend>(&self, full: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, full: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (root, legend) = full.split_vertically(full.dim_in_pixel().1 - self.legend_height());
         self.draw_legend(&legend)?;
         let root = &root;

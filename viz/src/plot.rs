@@ -73,8 +73,31 @@ fn frame(scene: &Scene, title: String) -> MapFrame {
     MapFrame { length: scene.domain.length, width: scene.domain.width, structures: scene.structures().to_vec(), title }
 }
 
+/// Why a run's figures could not be made; each names the file it concerns.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("{}: cannot read: {source}", .path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{}: {source}", .path.display())]
+    Decode { path: PathBuf, source: record::DecodeError },
+    #[error("{}: stored scene: {source}", .path.display())]
+    StoredScene { path: PathBuf, source: icepic_solver::SceneError },
+    #[error("{}: {source}", .path.display())]
+    Snapshots { path: PathBuf, source: snapshot::GridError },
+    #[error(transparent)]
+    Series(#[from] record::SeriesError),
+    #[error(transparent)]
+    Rerun(#[from] capture::RerunError),
+    #[error(transparent)]
+    Figure(#[from] figures::FigureError),
+    #[error("{}: {source}", .path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Write(#[from] icepic_harness::files::WriteError),
+}
+
 /// The four pictures of a run: force history (marking the fields' time) and the fields.
-pub fn pictures(scene: &Scene, forces: &[ForceSample], fields: &FieldSnapshot) -> Result<Vec<Picture>, String> {
+pub fn pictures(scene: &Scene, forces: &[ForceSample], fields: &FieldSnapshot) -> Result<Vec<Picture>, PlotError> {
     let what = describe_scene(scene);
     let t = fields.t;
     let history = ForceHistory {
@@ -95,13 +118,13 @@ pub fn pictures(scene: &Scene, forces: &[ForceSample], fields: &FieldSnapshot) -
 }
 
 /// Write the pictures of [`pictures`] into `dir` (each through a temporary file and a rename).
-pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir { path: dir.to_path_buf(), source })?;
     let mut files = Vec::new();
     for (stem, p) in FIGURES.iter().zip(pics) {
         for (ext, bytes) in [("png", p.png.as_slice()), ("svg", p.svg.as_bytes())] {
             let path = dir.join(format!("{stem}.{ext}"));
-            icepic_harness::files::write_atomic(&path, bytes).map_err(|e| e.to_string())?;
+            icepic_harness::files::write_atomic(&path, bytes)?;
             files.push(path);
         }
     }
@@ -110,7 +133,7 @@ pub fn write_pictures(dir: &Path, pics: &[Picture]) -> Result<Vec<PathBuf>, Stri
 
 /// `icepic plot`: the four figures of a run file into `dir`, the fields at `time` (default:
 /// the peak's time).
-pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutput, String> {
+pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutput, PlotError> {
     let (pics, source, requested_time) = pictures_of_file(path, time)?;
     let files = write_pictures(dir, &pics)?;
     Ok(PlotOutput { files, source, requested_time })
@@ -118,13 +141,14 @@ pub fn plot_file(path: &Path, dir: &Path, time: Option<f64>) -> Result<PlotOutpu
 
 /// The four pictures of a run file (as [`plot_file`], without writing them), where their
 /// fields came from, and the time asked for.
-pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>, FieldSource, f64), String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let rec = record::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
+pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>, FieldSource, f64), PlotError> {
+    let at = || path.to_path_buf();
+    let bytes = std::fs::read(path).map_err(|source| PlotError::Read { path: at(), source })?;
+    let rec = record::decode(&bytes).map_err(|source| PlotError::Decode { path: at(), source })?;
+    let scene = Scene::from_toml(rec.scene_toml()).map_err(|source| PlotError::StoredScene { path: at(), source })?;
     let forces = rec.forces()?;
     let requested_time = time.unwrap_or_else(|| force_metrics::peak_fx(&forces).t);
-    let snapshots = snapshot::read_snapshots(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let snapshots = snapshot::read_snapshots(&bytes).map_err(|source| PlotError::Snapshots { path: at(), source })?;
     let (fields, source) = match snapshots
         .into_iter()
         .min_by(|a, b| (a.t - requested_time).abs().total_cmp(&(b.t - requested_time).abs()))

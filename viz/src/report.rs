@@ -26,11 +26,39 @@ use serde_json::Value;
 use icepic_harness::bench::work_precision::Report;
 use icepic_harness::study::study_file::StudyFile;
 
-use crate::figures::{self, Picture, Series, XyChart};
+use crate::figures::{self, FigureError, Picture, Series, XyChart};
 use crate::work_precision;
 
+/// Why an input of the report (`--bench`, `--study`) has nothing to show: the section says so.
+#[derive(Debug, thiserror::Error)]
+pub enum Unavailable {
+    /// Not given: how to make it.
+    #[error("{0}")]
+    NotGiven(&'static str),
+    /// Given but not readable.
+    #[error(transparent)]
+    Unreadable(#[from] InputError),
+}
+
+/// Why a given input file or folder of the report cannot be read; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("{}: no such folder", .0.display())]
+    NoFolder(PathBuf),
+    #[error("{}: {source}", .path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: not JSON: {source}", .path.display())]
+    NotJson { path: PathBuf, source: serde_json::Error },
+    #[error(transparent)]
+    Recording(#[from] icepic_harness::record::RecordingError),
+    #[error(transparent)]
+    Series(#[from] icepic_harness::record::SeriesError),
+    #[error("{}: holds neither study.json, kulluk.json nor pictures", .0.display())]
+    Empty(PathBuf),
+}
+
 /// Everything the report shows.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct ReportInputs {
     /// The level the verification ran at (`quick`, ...), and where its results came from.
     pub level: String,
@@ -42,9 +70,9 @@ pub struct ReportInputs {
     /// The run page of one run file (`--run`), for a design review.
     pub run_page: Option<crate::report_run::RunPage>,
     /// The speed report's JSON (`--bench FILE`), or why it is missing.
-    pub bench: Result<Value, String>,
+    pub bench: Result<Value, Unavailable>,
     /// The study folder (`--study DIR`), or why it is missing.
-    pub study: Result<StudyInput, String>,
+    pub study: Result<StudyInput, Unavailable>,
 }
 
 /// What a study folder holds.
@@ -66,17 +94,17 @@ pub struct StudyInput {
 
 impl StudyInput {
     /// Read `dir/study.json`, `dir/kulluk.json`, `dir/*.png`, and the run files the study names.
-    pub fn read(dir: &Path) -> Result<StudyInput, String> {
+    pub fn read(dir: &Path) -> Result<StudyInput, InputError> {
         if !dir.is_dir() {
-            return Err(format!("{}: no such folder", dir.display()));
+            return Err(InputError::NoFolder(dir.to_path_buf()));
         }
-        let json = |name: &str| -> Result<Option<Value>, String> {
+        let json = |name: &str| -> Result<Option<Value>, InputError> {
             let p = dir.join(name);
             if !p.exists() {
                 return Ok(None);
             }
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            serde_json::from_str(&text).map(Some).map_err(|e| format!("{}: not JSON: {e}", p.display()))
+            let text = std::fs::read_to_string(&p).map_err(|source| InputError::Io { path: p.clone(), source })?;
+            serde_json::from_str(&text).map(Some).map_err(|source| InputError::NotJson { path: p, source })
         };
         let mut input = StudyInput { dir: dir.to_path_buf(), kulluk: json("kulluk.json")?, ..Default::default() };
         if let Some(v) = json("study.json")? {
@@ -86,27 +114,27 @@ impl StudyInput {
             }
         }
         let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
-            .map_err(|e| format!("{}: {e}", dir.display()))?
+            .map_err(|source| InputError::Io { path: dir.to_path_buf(), source })?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "png"))
             .collect();
         names.sort();
         for p in names {
-            let bytes = std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let bytes = std::fs::read(&p).map_err(|source| InputError::Io { path: p.clone(), source })?;
             input.images.push((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), bytes));
         }
         for s in input.study.iter().flat_map(|s| &s.shapes) {
             if let Some(h) = &s.history {
                 input.histories.push((s.shape.clone(), h.clone()));
             } else if let Some(run) = &s.run {
-                let rec = icepic_harness::record::read(&dir.join(run)).map_err(|e| e.to_string())?;
+                let rec = icepic_harness::record::read(&dir.join(run))?;
                 let (t, fx) = (rec.series("force.t")?, rec.series("force.fx")?);
                 input.histories.push((s.shape.clone(), t.into_iter().zip(fx).collect()));
             }
         }
         if input.study.is_none() && input.study_unmatched.is_none() && input.kulluk.is_none() && input.images.is_empty()
         {
-            return Err(format!("{}: holds neither study.json, kulluk.json nor pictures", dir.display()));
+            return Err(InputError::Empty(dir.to_path_buf()));
         }
         Ok(input)
     }
@@ -143,7 +171,7 @@ figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}
 details{margin:0.2em 0}summary{cursor:pointer}code{background:#f4f4f4;padding:0 3px}";
 
 /// The report as one HTML document.
-pub fn render(r: &ReportInputs) -> Result<String, String> {
+pub fn render(r: &ReportInputs) -> Result<String, FigureError> {
     let mut h = String::new();
     let _ = write!(
         h,
@@ -359,7 +387,7 @@ pub fn convergence_chart(study: &str, series: &[&ConvergenceSeries]) -> XyChart 
     }
 }
 
-fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), String> {
+fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), FigureError> {
     h.push_str("<h2 id=\"convergence\">Convergence</h2>\n");
     let all = convergence_series(results);
     if all.is_empty() {
@@ -380,12 +408,12 @@ fn convergence_section(h: &mut String, results: &[CheckResult]) -> Result<(), St
     Ok(())
 }
 
-fn speed_section(h: &mut String, bench: &Result<Value, String>) -> Result<(), String> {
+fn speed_section(h: &mut String, bench: &Result<Value, Unavailable>) -> Result<(), FigureError> {
     h.push_str("<h2 id=\"speed\">Work and precision</h2>\n");
     let bench = match bench {
         Ok(b) => b,
         Err(why) => {
-            h.push_str(&not_available("The work-precision diagram", why));
+            h.push_str(&not_available("The work-precision diagram", &why.to_string()));
             return Ok(());
         }
     };
@@ -443,15 +471,16 @@ fn scalar(v: &Value) -> String {
     }
 }
 
-fn study_sections(h: &mut String, study: &Result<StudyInput, String>) -> Result<(), String> {
+fn study_sections(h: &mut String, study: &Result<StudyInput, Unavailable>) -> Result<(), FigureError> {
     h.push_str("<h2 id=\"study\">Parametric study (Figs 6-9, Tables 1-2)</h2>\n");
     let input = match study {
         Ok(s) => s,
         Err(why) => {
-            h.push_str(&not_available("The parametric study", why));
+            let why = why.to_string();
+            h.push_str(&not_available("The parametric study", &why));
             h.push_str(&paper_tables_only());
             h.push_str("<h2 id=\"kulluk\">Kulluk</h2>\n");
-            h.push_str(&not_available("The Kulluk comparison", why));
+            h.push_str(&not_available("The Kulluk comparison", &why));
             return Ok(());
         }
     };

@@ -6,13 +6,13 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use icepic_harness::design_force::{design_force, DesignForce};
 use icepic_harness::uncertainty::Uncertainty;
 use icepic_solver::{ForceSample, Scene, Summary};
 
-use crate::figures::{self, Picture};
+use crate::figures::{self, FigureError, Picture};
 use crate::report::{escape, figure_html, not_available, table_html};
 
 /// What the run page shows.
@@ -29,30 +29,56 @@ pub struct RunPage {
     /// Where the fields came from (a snapshot, a rerun).
     pub fields_source: String,
     /// The uncertainty study, or why there is none.
-    pub uncertainty: Result<Uncertainty, String>,
+    pub uncertainty: Result<Uncertainty, NoUncertainty>,
+}
+
+/// A run page without an uncertainty study: there is no `uncertainty.json` beside the run file.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error(
+    "no uncertainty.json beside {}: run icepic run SCENE --uncertainty --out DIR, or pass --uncertainty FILE",
+    .run.display()
+)]
+pub struct NoUncertainty {
+    pub run: PathBuf,
+}
+
+/// Why the run page cannot be made; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum RunPageError {
+    #[error(transparent)]
+    Recording(#[from] icepic_harness::record::RecordingError),
+    #[error("{}: stored scene: {source}", .path.display())]
+    StoredScene { path: PathBuf, source: icepic_solver::SceneError },
+    #[error(transparent)]
+    Series(#[from] icepic_harness::record::SeriesError),
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    #[error("{}: {source}", .path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: not the uncertainty.json of icepic run --uncertainty: {source}", .path.display())]
+    NotUncertainty { path: PathBuf, source: serde_json::Error },
+    #[error("{}: no such file", .0.display())]
+    NoSuchFile(PathBuf),
 }
 
 impl RunPage {
     /// Read a run file (and `uncertainty.json` beside it unless `uncertainty` names one).
-    pub fn read(path: &Path, uncertainty: Option<&Path>) -> Result<RunPage, String> {
-        let rec = icepic_harness::record::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let scene = Scene::from_toml(rec.scene_toml()).map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
+    pub fn read(path: &Path, uncertainty: Option<&Path>) -> Result<RunPage, RunPageError> {
+        let rec = icepic_harness::record::read(path)?;
+        let scene = Scene::from_toml(rec.scene_toml())
+            .map_err(|source| RunPageError::StoredScene { path: path.to_path_buf(), source })?;
         let forces = rec.forces()?;
         let (figures, source, _) = crate::plot::pictures_of_file(path, None)?;
         let beside = path.with_file_name("uncertainty.json");
         let file = uncertainty.map(Path::to_path_buf).unwrap_or(beside);
         let uncertainty = if file.is_file() {
-            let text = std::fs::read_to_string(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-            Ok(serde_json::from_str(&text).map_err(|e| {
-                format!("{}: not the uncertainty.json of icepic run --uncertainty: {e}", file.display())
-            })?)
+            let text =
+                std::fs::read_to_string(&file).map_err(|source| RunPageError::Io { path: file.clone(), source })?;
+            Ok(serde_json::from_str(&text).map_err(|source| RunPageError::NotUncertainty { path: file, source })?)
         } else if uncertainty.is_some() {
-            return Err(format!("{}: no such file", file.display()));
+            return Err(RunPageError::NoSuchFile(file));
         } else {
-            Err(format!(
-                "no uncertainty.json beside {}: run icepic run SCENE --uncertainty --out DIR, or pass --uncertainty FILE",
-                path.display()
-            ))
+            Err(NoUncertainty { run: path.to_path_buf() })
         };
         Ok(RunPage {
             file: path.display().to_string(),
@@ -67,7 +93,7 @@ impl RunPage {
 }
 
 /// The page as HTML (a section of the report).
-pub fn render(h: &mut String, page: &RunPage) -> Result<(), String> {
+pub fn render(h: &mut String, page: &RunPage) -> Result<(), FigureError> {
     let d = design_force(&page.forces);
     let summary: Option<Summary> = page.metadata.get("summary").and_then(|s| serde_json::from_str(s).ok());
     h.push_str("<h2 id=\"run\">The run: design force</h2>\n");
@@ -89,7 +115,7 @@ pub fn render(h: &mut String, page: &RunPage) -> Result<(), String> {
     h.push_str("<h3 id=\"run-convergence\">Numerical uncertainty</h3>\n");
     match &page.uncertainty {
         Ok(u) => uncertainty_block(h, u)?,
-        Err(why) => h.push_str(&not_available("The uncertainty of this run's force", why)),
+        Err(why) => h.push_str(&not_available("The uncertainty of this run's force", &why.to_string())),
     }
     h.push_str("<h3>Known limitations that apply to this scene</h3>\n<ul>\n");
     for l in limitations(&page.scene, &d) {
@@ -184,7 +210,7 @@ fn warnings(h: &mut String, d: &DesignForce, s: Option<&Summary>) {
     }
 }
 
-fn uncertainty_block(h: &mut String, u: &Uncertainty) -> Result<(), String> {
+fn uncertainty_block(h: &mut String, u: &Uncertainty) -> Result<(), FigureError> {
     let pic = figures::render(&crate::uncertainty::chart(u))?;
     h.push_str(&figure_html(&pic, "Peak Fx against the cell size: the GCI band of the finest peak, the extrapolated value, and the particles' and the step's runs"));
     let rows: Vec<Vec<String>> = u

@@ -19,7 +19,7 @@ const ERROR_FLOOR: f64 = 1e-5;
 
 /// The diagram of `icepic bench speed-error`.
 pub fn diagram(report: &Report) -> XyChart {
-    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status == "ok" && r.time() > 0.0).collect();
+    let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status.is_ok() && r.time() > 0.0).collect();
     let measures: [(&str, fn(&Row) -> f64, fn(&Row) -> bool); 2] = [
         ("peak Fx error", |r| r.peak_error, |r| r.pareto_peak),
         ("L2 error of the Fx history", |r| r.l2_error, |r| r.pareto_l2),
@@ -83,12 +83,23 @@ pub fn by_label(report: &Report) -> Option<XyChart> {
     })
 }
 
+/// Why the work-precision diagram was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum DiagramError {
+    #[error("no completed setting to draw")]
+    NothingToDraw,
+    #[error(transparent)]
+    Figure(#[from] figures::FigureError),
+    #[error(transparent)]
+    Write(#[from] icepic_harness::files::WriteError),
+}
+
 /// Write [`diagram`] as SVG and PNG (each atomically).
-pub fn write_diagram(report: &Report, svg: &Path, png: &Path) -> Result<(), String> {
-    if !report.rows.iter().any(|r| r.status == "ok" && r.time() > 0.0) {
-        return Err("no completed setting to draw".into());
+pub fn write_diagram(report: &Report, svg: &Path, png: &Path) -> Result<(), DiagramError> {
+    if !report.rows.iter().any(|r| r.status.is_ok() && r.time() > 0.0) {
+        return Err(DiagramError::NothingToDraw);
     }
     let pic = figures::render(&diagram(report))?;
-    write_atomic(svg, pic.svg.as_bytes()).map_err(|e| e.to_string())?;
-    write_atomic(png, &pic.png).map_err(|e| e.to_string())
+    write_atomic(svg, pic.svg.as_bytes())?;
+    Ok(write_atomic(png, &pic.png)?)
 }

@@ -4,7 +4,7 @@
 
 use base64::Engine as _;
 use icepic_harness::check::{CheckResult, Expected, Table};
-use icepic_viz::report::{self, ReportInputs, StudyInput};
+use icepic_viz::report::{self, ReportInputs, StudyInput, Unavailable};
 use serde_json::json;
 
 fn grid_claim(study: &str, quantity: &str, h: [f64; 3], f: [f64; 3]) -> CheckResult {
@@ -45,7 +45,7 @@ fn results() -> Vec<CheckResult> {
     ]
 }
 
-fn inputs(bench: Result<serde_json::Value, String>, study: Result<StudyInput, String>) -> ReportInputs {
+fn inputs(bench: Result<serde_json::Value, Unavailable>, study: Result<StudyInput, Unavailable>) -> ReportInputs {
     ReportInputs {
         level: "test".into(),
         verify_source: "synthetic".into(),
@@ -101,7 +101,7 @@ fn report_is_self_contained_with_no_external_urls() {
     let bench = json!({"work_precision": [
         {"label": "newton", "wall_seconds": 1.0, "error": 1e-3}, {"label": "newton", "wall_seconds": 4.0, "error": 1e-5},
         {"label": "zhang_hibler", "wall_seconds": 3.0, "error": 1e-2}, {"label": "zhang_hibler", "wall_seconds": 9.0, "error": 1e-3}]});
-    let html = report::render(&inputs(Ok(bench), StudyInput::read(dir.path()))).unwrap();
+    let html = report::render(&inputs(Ok(bench), StudyInput::read(dir.path()).map_err(Unavailable::from))).unwrap();
     assert!(!html.contains("http://") && !html.contains("https://"), "no absolute URL anywhere");
     for attr in ["src=\"", "href=\""] {
         for rest in html.split(attr).skip(1) {
@@ -137,7 +137,11 @@ fn report_is_self_contained_with_no_external_urls() {
 
 #[test]
 fn report_says_not_available_for_missing_inputs() {
-    let html = report::render(&inputs(Err("run the speed report".into()), Err("run icepic study".into()))).unwrap();
+    let html = report::render(&inputs(
+        Err(Unavailable::NotGiven("run the speed report")),
+        Err(Unavailable::NotGiven("run icepic study")),
+    ))
+    .unwrap();
     assert!(html.contains("The work-precision diagram not available: run the speed report"));
     assert!(html.contains("The parametric study not available: run icepic study"));
     assert!(html.contains("The Kulluk comparison not available"));

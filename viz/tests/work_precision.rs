@@ -1,7 +1,7 @@
 //! The work-precision diagram of `icepic bench speed-error` and the report's diagram, drawn from
 //! a speed report (two settings made by hand: the solver is not run here).
 
-use icepic_harness::bench::work_precision::{Report, Row};
+use icepic_harness::bench::work_precision::{Report, Row, RunStatus};
 use icepic_viz::work_precision;
 
 fn report() -> Report {
@@ -13,7 +13,7 @@ fn report() -> Report {
         l2_error: l2,
         pareto_peak: front,
         pareto_l2: front,
-        status: "ok".into(),
+        status: RunStatus::Ok,
         ..Row::default()
     };
     Report {
@@ -22,7 +22,7 @@ fn report() -> Report {
         rows: vec![
             row("dt 1", 2.0, 1e-3, 2e-3, true),
             row("dt 2", 1.0, 5e-3, 4e-3, true),
-            Row { name: "cap 4".into(), status: "diverged".into(), ..Row::default() },
+            Row { name: "cap 4".into(), status: RunStatus::Stopped("diverged".into()), ..Row::default() },
         ],
         ..Report::default()
     }

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use icepic_solver::simulation::StageTimes;
-use icepic_solver::{ForceSample, Scene, Simulation};
+use icepic_solver::{ForceSample, Scene, SceneError, Simulation};
 use serde::{Deserialize, Serialize};
 
 use crate::force_metrics::{l2_relative_error, peak_fx};
@@ -32,8 +32,72 @@ impl Setting {
         Setting { name: name.into(), overrides: overrides.iter().map(|s| s.to_string()).collect() }
     }
 
-    pub fn scene(&self, base: &Scene) -> Result<Scene, String> {
-        base.with_overrides(&self.overrides).map_err(|e| format!("{}: {e}", self.name))
+    pub fn scene(&self, base: &Scene) -> Result<Scene, BenchError> {
+        base.with_overrides(&self.overrides)
+            .map_err(|source| BenchError::Setting { setting: self.name.clone(), source })
+    }
+}
+
+/// Why the work-precision report could not be made or written.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The plan's base overrides do not apply.
+    #[error(transparent)]
+    Base(#[from] SceneError),
+    /// A setting's overrides do not apply.
+    #[error("{setting}: {source}")]
+    Setting { setting: String, source: SceneError },
+    #[error("the reference run failed: {0}")]
+    ReferenceFailed(RunStatus),
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    #[error(transparent)]
+    Write(#[from] crate::files::WriteError),
+}
+
+/// How a setting's run ended, written into `speed_error.json` as `"ok"` or the reason the run
+/// stopped (`""` in a row that does not say).
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum RunStatus {
+    /// Ran to the end.
+    Ok,
+    /// Stopped (or could not start): why, as the solver said it.
+    Stopped(String),
+    /// Not recorded (a row read from a file without a status).
+    #[default]
+    Unknown,
+}
+
+impl RunStatus {
+    pub fn is_ok(&self) -> bool {
+        *self == RunStatus::Ok
+    }
+}
+
+impl From<String> for RunStatus {
+    fn from(s: String) -> RunStatus {
+        match s.as_str() {
+            "ok" => RunStatus::Ok,
+            "" => RunStatus::Unknown,
+            _ => RunStatus::Stopped(s),
+        }
+    }
+}
+
+impl From<RunStatus> for String {
+    fn from(s: RunStatus) -> String {
+        s.to_string()
+    }
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            RunStatus::Ok => f.write_str("ok"),
+            RunStatus::Stopped(why) => f.write_str(why),
+            RunStatus::Unknown => Ok(()),
+        }
     }
 }
 
@@ -191,13 +255,13 @@ pub struct Row {
     /// Per-stage wall time summed over the steps of the fastest run (s).
     pub stage_seconds: StageTimes,
     /// "ok" or why the run stopped.
-    pub status: String,
+    pub status: RunStatus,
 }
 
 impl Default for Row {
     /// A row with nothing measured: every number NaN, named "run".
     fn default() -> Row {
-        Row::unmeasured("run", &[], String::new())
+        Row::unmeasured("run", &[], RunStatus::Unknown)
     }
 }
 
@@ -212,7 +276,7 @@ impl Row {
     }
 
     /// A row with nothing measured yet (every number NaN) and this status.
-    fn unmeasured(name: &str, overrides: &[String], status: String) -> Row {
+    fn unmeasured(name: &str, overrides: &[String], status: RunStatus) -> Row {
         Row {
             name: name.into(),
             overrides: overrides.to_vec(),
@@ -268,12 +332,12 @@ struct Measured {
 fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
     let scene = match setting.scene(base) {
         Ok(s) => s,
-        Err(e) => return failed(setting, e),
+        Err(e) => return failed(setting, RunStatus::Stopped(e.to_string())),
     };
     let mut times = Vec::new();
     let mut best: Option<(f64, icepic_solver::RunOutput)> = None;
     let mut cpu_seconds = f64::NAN;
-    let mut status = "ok".to_string();
+    let mut status = RunStatus::Ok;
     for k in 0..plan.repeats.max(1) {
         let clock = Instant::now();
         let cpu = thread_cpu_seconds();
@@ -294,7 +358,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
                 }
             }
             Err(e) => {
-                status = e.to_string().chars().take(80).collect();
+                status = RunStatus::Stopped(e.to_string().chars().take(80).collect());
                 times.push(clock.elapsed().as_secs_f64());
                 break;
             }
@@ -340,7 +404,7 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
     Measured { forces: out.forces, row }
 }
 
-fn failed(setting: &Setting, status: String) -> Measured {
+fn failed(setting: &Setting, status: RunStatus) -> Measured {
     Measured { forces: Vec::new(), row: Row::unmeasured(&setting.name, &setting.overrides, status) }
 }
 
@@ -355,17 +419,17 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
 }
 
 /// Run the plan; `progress(line)` is told about each run as it ends.
-pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String> {
-    let base = Scene::default().with_overrides(&plan.base_overrides).map_err(|e| e.to_string())?;
+pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, BenchError> {
+    let base = Scene::default().with_overrides(&plan.base_overrides)?;
     // Warm-up: a short run of the first setting, untimed (caches, page faults, CPU clock).
     if let Some(first) = plan.settings.first() {
-        let warm = first.scene(&base)?.with_override("time.duration=10").map_err(|e| e.to_string())?;
+        let warm = first.scene(&base)?.with_override("time.duration=10")?;
         let _ = Simulation::run(&warm, |_, _| {});
     }
     let single = Plan { repeats: 1, ..plan.clone() };
     let reference = measure(&base, &plan.reference, &single);
-    if reference.row.status != "ok" {
-        return Err(format!("the reference run failed: {}", reference.row.status));
+    if !reference.row.status.is_ok() {
+        return Err(BenchError::ReferenceFailed(reference.row.status));
     }
     progress(&format!(
         "{:>8.1} s wall {:>8.1} s cpu  {}",
@@ -375,7 +439,7 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
     for setting in &plan.settings {
         let m = measure(&base, setting, plan);
         let mut row = m.row;
-        if row.status == "ok" {
+        if row.status.is_ok() {
             let peak_ref = reference.row.peak_fx_newtons;
             row.peak_error = (row.peak_fx_newtons - peak_ref).abs() / peak_ref;
             row.l2_error = l2_relative_error(&m.forces, &reference.forces);
@@ -447,7 +511,7 @@ pub fn table(report: &Report) -> String {
             r.mean_iterations,
             r.unconverged_steps,
             front,
-            if r.status == "ok" { String::new() } else { format!(" ({})", r.status) }
+            if r.status.is_ok() { String::new() } else { format!(" ({})", r.status) }
         ));
     }
     for limit in [0.01, 0.05] {
@@ -492,7 +556,7 @@ pub fn stage_line(r: &Row) -> String {
 
 /// Write the report as `speed_error.json` (pretty-printed, atomically). The diagram is drawn
 /// by `icepic_viz::work_precision`.
-pub fn write_json(report: &Report, path: &Path) -> Result<(), String> {
-    let json = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
-    crate::files::write_atomic(path, json.as_bytes()).map_err(|e| e.to_string())
+pub fn write_json(report: &Report, path: &Path) -> Result<(), BenchError> {
+    let json = serde_json::to_string_pretty(report)?;
+    Ok(crate::files::write_atomic(path, json.as_bytes())?)
 }

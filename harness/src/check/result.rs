@@ -487,19 +487,24 @@ pub struct SnapshotRow {
     pub pinned: Option<String>,
 }
 
+/// Claims that fail the gate, each as `id (verdict: why)`: they cannot enter a snapshot.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("claims that fail the gate cannot enter a snapshot: {}", .0.join(", "))]
+pub struct GateFailures(pub Vec<String>);
+
 /// The rounded rows of the reviewed snapshot: every claim, the known failures included with
 /// their values. A claim that fails the gate cannot enter a snapshot (a snapshot that holds a
 /// failure accepts it): the error lists them; a failure must be fixed or listed with its reason
 /// and pinned band in [`crate::check::known_failures::KNOWN_FAILURES`], an unexpected pass
 /// unlisted.
-pub fn snapshot_rows(results: &[CheckResult]) -> Result<Vec<SnapshotRow>, String> {
+pub fn snapshot_rows(results: &[CheckResult]) -> Result<Vec<SnapshotRow>, GateFailures> {
     let failed: Vec<String> = results
         .iter()
         .filter(|r| r.verdict.fails_gate())
         .map(|r| format!("{} ({}: {})", r.id, r.verdict.label(), r.why()))
         .collect();
     if !failed.is_empty() {
-        return Err(format!("claims that fail the gate cannot enter a snapshot: {}", failed.join(", ")));
+        return Err(GateFailures(failed));
     }
     Ok(results
         .iter()
@@ -558,7 +563,7 @@ mod tests {
         let pass = CheckResult::new("c", "c.ok", "", "", 0.5, Expected::AtMost { bound: 1.0 }, "");
         let fail = CheckResult::new("c", "c.bad", "", "", 2.0, Expected::AtMost { bound: 1.0 }, "");
         assert_eq!(snapshot_rows(std::slice::from_ref(&pass)).unwrap()[0].measured, "5.0e-1");
-        let err = snapshot_rows(&[pass, fail]).unwrap_err();
+        let err = snapshot_rows(&[pass, fail]).unwrap_err().to_string();
         assert!(err.contains("c.bad") && !err.contains("c.ok"), "{err}");
     }
 
@@ -627,7 +632,7 @@ mod tests {
         assert_eq!(rows[0].pinned.as_deref(), Some("in [1.5e0, 2.5e0]"));
         let mut x = at_most("c.x", 0.5);
         x.mark_known(Some(KnownMark::new("why", 1.5, 2.5)));
-        assert!(snapshot_rows(&[k, x]).unwrap_err().contains("c.x (UNEXPECTED PASS"));
+        assert!(snapshot_rows(&[k, x]).unwrap_err().to_string().contains("c.x (UNEXPECTED PASS"));
     }
 
     #[test]

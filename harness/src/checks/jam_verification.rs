@@ -42,7 +42,7 @@
 use crate::check::gci::{gci, Convergence};
 use crate::check::runner::Level;
 use crate::check::{Cell, CheckResult, Expected, Table};
-use crate::checks::jam::{compare, JamComparison, JamParameters, JamResolution};
+use crate::checks::jam::{compare, JamComparison, JamError, JamParameters, JamResolution};
 
 const CHECK: &str = "jam";
 
@@ -109,8 +109,8 @@ fn resolution(cell_size: f64, duration: f64) -> JamResolution {
     JamResolution { cell_size, particles_per_cell: 20.0, dt: 1.0, duration }
 }
 
-fn run(p: &JamParameters, cell_size: f64, duration: f64, window: (f64, f64)) -> Result<JamComparison, String> {
-    compare(p, &resolution(cell_size, duration), &["time.adaptive=true"], window).map_err(|e| e.to_string())
+fn run(p: &JamParameters, cell_size: f64, duration: f64, window: (f64, f64)) -> Result<JamComparison, JamError> {
+    compare(p, &resolution(cell_size, duration), &["time.adaptive=true"], window)
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
@@ -126,7 +126,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
 
 fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
     let id = |claim: &str| format!("{CHECK}.{}.{claim}", set.name);
-    let runs: Vec<(f64, Result<JamComparison, String>)> =
+    let runs: Vec<(f64, Result<JamComparison, JamError>)> =
         cells.iter().map(|&dx| (dx, run(&set.parameters, dx, DURATION, WINDOW))).collect();
     let mut table = Table::new(&[
         "cell_m",
@@ -157,7 +157,7 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
             Err(e) => {
                 let mut row: Vec<Cell> = vec![(*dx).into()];
                 row.extend(std::iter::repeat_with(|| f64::NAN.into()).take(8));
-                row.push(e.clone().into());
+                row.push(e.to_string().into());
                 table.push(row);
             }
         }
@@ -251,8 +251,7 @@ fn steady_claim() -> CheckResult {
     let p = JamParameters::paper();
     let dx = 20.0;
     let length = format!("domain.length={}", p.width + p.strip_length + STEADY_OPEN_WATER);
-    let r = compare(&p, &resolution(dx, STEADY_DURATION), &["time.adaptive=true", &length], STEADY_WINDOW)
-        .map_err(|e| e.to_string());
+    let r = compare(&p, &resolution(dx, STEADY_DURATION), &["time.adaptive=true", &length], STEADY_WINDOW);
     let mut table = Table::new(&["t_s", "fx_mn", "model_mn"]);
     let (measured, ok, why, drift) = match &r {
         Ok(c) => {

@@ -29,7 +29,7 @@
 //!
 
 use icepic_solver::grid::Grid;
-use icepic_solver::momentum::{Forcing, Momentum, NodeData, Work};
+use icepic_solver::momentum::{Forcing, Momentum, MomentumError, NodeData, Work};
 use icepic_solver::rheology::MohrCoulomb;
 use icepic_solver::strain::Gradients;
 use icepic_solver::SolverSettings;
@@ -61,7 +61,7 @@ pub struct Discrete {
 }
 
 /// Solve the layer with floe length `length` on cells of `dy` (see the module docs).
-pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
+pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, MomentumError> {
     let ny = (layer.width / dy).round() as usize;
     let grid = Grid::new(2, ny, dy);
     let sin_phi = 40f64.to_radians().sin();
@@ -114,7 +114,7 @@ pub fn solve(layer: &Layer, length: f64, dy: f64) -> Result<Discrete, String> {
             u_old: &u_old,
             v_old: &v_old,
         };
-        let report = m.solve(&mut u, &mut v, &mut eta, &mut work).map_err(|e| e.to_string())?;
+        let report = m.solve(&mut u, &mut v, &mut eta, &mut work)?;
         unconverged += usize::from(!report.converged);
         steps += 1;
         let change = u.iter().zip(&u_old).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -14,7 +14,7 @@
 
 use std::ops::ControlFlow;
 
-use icepic_solver::{Scene, Simulation};
+use icepic_solver::{RunError, Scene, Simulation};
 use serde::{Deserialize, Serialize};
 
 use crate::check::runner::{self, Level};
@@ -181,7 +181,10 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     .with_rounding(Rounding::RoundOff)
     .with_evidence(th)
     .require(found > 0, "no hard step was found")
-    .require(error.is_none(), format!("the run stopped: {}", error.clone().unwrap_or_default()));
+    .require(
+        error.is_none(),
+        format!("the run stopped: {}", error.as_ref().map(ToString::to_string).unwrap_or_default()),
+    );
     vec![every, budget, linear, hard_result]
 }
 
@@ -264,7 +267,7 @@ pub const PACKED: f64 = 0.98;
 
 /// Residual histories of the step of the peak force and of the first step with packed ice
 /// (concentration >= [`PACKED`]) in a cell touching the structure.
-pub fn hard_steps(scene: &Scene) -> Result<Vec<StepHistory>, String> {
+pub fn hard_steps(scene: &Scene) -> Result<Vec<StepHistory>, RunError> {
     let mut packed: Option<StepHistory> = None;
     let mut best: Option<(f64, StepHistory)> = None;
     Simulation::run_with(scene, |sim, _, rec| {
@@ -283,7 +286,7 @@ pub fn hard_steps(scene: &Scene) -> Result<Vec<StepHistory>, String> {
         }
         ControlFlow::Continue(())
     })
-    .map_err(|stopped| stopped.error.to_string())?;
+    .map_err(|stopped| stopped.error)?;
     Ok(best.map(|b| b.1).into_iter().chain(packed).collect())
 }
 

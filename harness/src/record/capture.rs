@@ -48,9 +48,18 @@ pub fn run_capturing(
     Ok((out, cap))
 }
 
+/// Why [`rerun_to`] has no fields to show.
+#[derive(Debug, thiserror::Error)]
+pub enum RerunError {
+    #[error("rerunning the stored scene: {0}")]
+    Run(#[source] RunError),
+    #[error("rerunning the stored scene: it has no step {0}")]
+    NoStep(usize),
+}
+
 /// Rerun `scene` up to the step nearest `t` (at least one step, at most the scene's) and
 /// capture its fields.
-pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
+pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, RerunError> {
     let steps = ((t / scene.time.dt).round() as usize).clamp(1, scene.steps());
     let mut fields = None;
     // An adaptive scene reruns through its step control (the same steps as the run, which is
@@ -64,6 +73,6 @@ pub fn rerun_to(scene: &Scene, t: f64) -> Result<FieldSnapshot, String> {
         fields = Some(FieldSnapshot::capture(sim, state));
         ControlFlow::Break(())
     })
-    .map_err(|stopped| format!("rerunning the stored scene: {}", stopped.error))?;
-    fields.ok_or_else(|| format!("rerunning the stored scene: it has no step {steps}"))
+    .map_err(|stopped| RerunError::Run(stopped.error))?;
+    fields.ok_or(RerunError::NoStep(steps))
 }

@@ -14,7 +14,7 @@
 //! offset. The frame is `channel` (x along the channel, y across, metres); the timestamp is the
 //! simulation time.
 
-use super::{log_time, read_channel, ExtraChannel};
+use super::{log_time, read_channel, DecodeError, ExtraChannel};
 use base64::Engine as _;
 use icepic_solver::strain::Gradients;
 use icepic_solver::{Simulation, State};
@@ -102,17 +102,18 @@ impl FieldSnapshot {
     }
 
     /// A snapshot from its two grid messages (values come back as f32).
-    pub fn from_grid_messages(cells: &Value, nodes: &Value) -> Result<FieldSnapshot, String> {
+    pub fn from_grid_messages(cells: &Value, nodes: &Value) -> Result<FieldSnapshot, GridError> {
         let c = parse_grid(cells)?;
         let n = parse_grid(nodes)?;
         if n.columns != c.columns + 1 || n.rows != c.rows + 1 {
-            return Err(format!(
-                "node grid {}x{} does not match cell grid {}x{}",
-                n.columns, n.rows, c.columns, c.rows
-            ));
+            return Err(GridError::Mismatch { nodes: (n.columns, n.rows), cells: (c.columns, c.rows) });
         }
         let get = |g: &ParsedGrid, name: &str| {
-            g.fields.iter().find(|(f, _)| f == name).map(|(_, v)| v.clone()).ok_or_else(|| format!("no field {name}"))
+            g.fields
+                .iter()
+                .find(|(f, _)| f == name)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| GridError::NoField(name.into()))
         };
         Ok(FieldSnapshot {
             t: c.t,
@@ -156,11 +157,11 @@ pub fn channels(snapshots: &[FieldSnapshot]) -> Vec<ExtraChannel> {
 }
 
 /// Every snapshot stored in MCAP bytes (empty when the run recorded none).
-pub fn read_snapshots(buf: &[u8]) -> Result<Vec<FieldSnapshot>, String> {
+pub fn read_snapshots(buf: &[u8]) -> Result<Vec<FieldSnapshot>, GridError> {
     let cells = read_channel(buf, CELLS_TOPIC)?;
     let nodes = read_channel(buf, NODES_TOPIC)?;
     if cells.len() != nodes.len() {
-        return Err(format!("{} {CELLS_TOPIC} messages but {} {NODES_TOPIC}", cells.len(), nodes.len()));
+        return Err(GridError::Counts { cells: cells.len(), nodes: nodes.len() });
     }
     cells.iter().zip(&nodes).map(|((_, c), (_, n))| FieldSnapshot::from_grid_messages(c, n)).collect()
 }
@@ -242,6 +243,29 @@ fn grid_message(
     })
 }
 
+/// Why the field snapshots of a run file cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum GridError {
+    #[error(transparent)]
+    Decode(#[from] DecodeError),
+    #[error("{cells} {CELLS_TOPIC} messages but {nodes} {NODES_TOPIC}")]
+    Counts { cells: usize, nodes: usize },
+    #[error("node grid {}x{} does not match cell grid {}x{}", .nodes.0, .nodes.1, .cells.0, .cells.1)]
+    Mismatch { nodes: (usize, usize), cells: (usize, usize) },
+    #[error("no field {0}")]
+    NoField(String),
+    #[error("grid message lacks {0}")]
+    Lacks(&'static str),
+    #[error("field without {0}")]
+    FieldLacks(&'static str),
+    #[error("grid data: {0}")]
+    Base64(#[source] base64::DecodeError),
+    #[error("grid data of {bytes} bytes does not fit row_stride {row_stride}")]
+    Stride { bytes: usize, row_stride: usize },
+    #[error("field {0}: only FLOAT32 within the cell is read")]
+    NotFloat32(String),
+}
+
 struct ParsedGrid {
     t: f64,
     columns: usize,
@@ -251,25 +275,25 @@ struct ParsedGrid {
     fields: Vec<(String, Vec<f64>)>,
 }
 
-fn parse_grid(m: &Value) -> Result<ParsedGrid, String> {
-    let uint = |p: &str| m.pointer(p).and_then(Value::as_u64).ok_or_else(|| format!("grid message lacks {p}"));
+fn parse_grid(m: &Value) -> Result<ParsedGrid, GridError> {
+    let uint = |p: &'static str| m.pointer(p).and_then(Value::as_u64).ok_or(GridError::Lacks(p));
     let columns = uint("/column_count")? as usize;
     let row_stride = uint("/row_stride")? as usize;
     let cell_stride = uint("/cell_stride")? as usize;
     let t = uint("/timestamp/sec")? as f64 + uint("/timestamp/nsec")? as f64 * 1e-9;
-    let cell_size = m.pointer("/cell_size/x").and_then(Value::as_f64).ok_or("grid message lacks cell_size")?;
-    let data = m.get("data").and_then(Value::as_str).ok_or("grid message lacks data")?;
-    let data = base64::engine::general_purpose::STANDARD.decode(data).map_err(|e| format!("grid data: {e}"))?;
+    let cell_size = m.pointer("/cell_size/x").and_then(Value::as_f64).ok_or(GridError::Lacks("cell_size"))?;
+    let data = m.get("data").and_then(Value::as_str).ok_or(GridError::Lacks("data"))?;
+    let data = base64::engine::general_purpose::STANDARD.decode(data).map_err(GridError::Base64)?;
     if row_stride == 0 || data.len() % row_stride != 0 || row_stride < columns * cell_stride {
-        return Err(format!("grid data of {} bytes does not fit row_stride {row_stride}", data.len()));
+        return Err(GridError::Stride { bytes: data.len(), row_stride });
     }
     let rows = data.len() / row_stride;
     let mut fields = Vec::new();
-    for f in m.get("fields").and_then(Value::as_array).ok_or("grid message lacks fields")? {
-        let name = f.get("name").and_then(Value::as_str).ok_or("field without name")?.to_string();
-        let offset = f.get("offset").and_then(Value::as_u64).ok_or("field without offset")? as usize;
+    for f in m.get("fields").and_then(Value::as_array).ok_or(GridError::Lacks("fields"))? {
+        let name = f.get("name").and_then(Value::as_str).ok_or(GridError::FieldLacks("name"))?.to_string();
+        let offset = f.get("offset").and_then(Value::as_u64).ok_or(GridError::FieldLacks("offset"))? as usize;
         if f.get("type").and_then(Value::as_u64) != Some(FLOAT32) || offset + 4 > cell_stride {
-            return Err(format!("field {name}: only FLOAT32 within the cell is read"));
+            return Err(GridError::NotFloat32(name));
         }
         let mut v = vec![0.0; columns * rows];
         for j in 0..rows {

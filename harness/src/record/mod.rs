@@ -41,14 +41,15 @@ mod schema;
 mod write;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use icepic_solver::{ForceSample, RunOutput, Scene};
 use serde_json::Value;
 
 pub use provenance::{git_commit, settings_hash, utc_now, Provenance};
-pub use read::{decode, read, read_channel};
+pub use read::{decode, read, read_channel, DecodeError};
 pub use reference::run_file_reference_markdown;
+pub use schema::UndescribedKey;
 pub use write::{
     check_storable, encode, encode_recording, encode_recording_with, encode_with_channels, write, ExtraChannel,
 };
@@ -65,15 +66,28 @@ pub enum RecordingError {
     /// The run produced something we refuse to store.
     #[error("refusing to record: {0}")]
     Refused(String),
-    /// Reading or writing the file failed, or its content is not a valid icepic recording.
-    #[error("{}: {reason}", .path.display())]
-    File { path: PathBuf, reason: String },
+    /// The file could not be read.
+    #[error("{}: cannot read: {source}", .path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    /// The file's content is not a valid icepic recording.
+    #[error("{}: {source}", .path.display())]
+    Decode { path: PathBuf, source: DecodeError },
+    /// Writing the file failed.
+    #[error(transparent)]
+    Write(#[from] crate::files::WriteError),
 }
 
-impl RecordingError {
-    fn file(path: &Path, reason: impl Into<String>) -> RecordingError {
-        RecordingError::File { path: path.to_path_buf(), reason: reason.into() }
-    }
+/// A numeric series asked of a [`Recording`] that it does not have.
+#[derive(Debug, thiserror::Error)]
+pub enum SeriesError {
+    #[error("/force message {index}: {source}")]
+    Force { index: usize, source: serde_json::Error },
+    #[error("field '{field}' has no topic")]
+    NoTopic { field: String },
+    #[error("field '{field}': unknown topic '{topic}'")]
+    UnknownTopic { field: String, topic: String },
+    #[error("{field} missing or not a number in message {index}")]
+    Missing { field: String, index: usize },
 }
 
 /// The scene file as given, stored as an attachment.
@@ -136,31 +150,31 @@ impl Recording {
     }
 
     /// The `/force` messages as force samples.
-    pub fn forces(&self) -> Result<Vec<ForceSample>, String> {
+    pub fn forces(&self) -> Result<Vec<ForceSample>, SeriesError> {
         self.force
             .iter()
             .enumerate()
-            .map(|(k, v)| serde_json::from_value(v.clone()).map_err(|e| format!("/force message {k}: {e}")))
+            .map(|(index, v)| serde_json::from_value(v.clone()).map_err(|source| SeriesError::Force { index, source }))
             .collect()
     }
 
     /// One numeric series: `force.<key>` or `diagnostics.<key>` (a `/`-separated JSON pointer
     /// below the message, e.g. `diagnostics.momentum/residual`).
-    pub fn series(&self, field: &str) -> Result<Vec<f64>, String> {
-        let (topic, key) = field.split_once('.').ok_or_else(|| format!("field '{field}' has no topic"))?;
+    pub fn series(&self, field: &str) -> Result<Vec<f64>, SeriesError> {
+        let (topic, key) = field.split_once('.').ok_or_else(|| SeriesError::NoTopic { field: field.into() })?;
         let messages = match topic {
             "force" => &self.force,
             "diagnostics" => &self.diagnostics,
-            _ => return Err(format!("field '{field}': unknown topic '{topic}'")),
+            _ => return Err(SeriesError::UnknownTopic { field: field.into(), topic: topic.into() }),
         };
         let pointer = format!("/{key}");
         messages
             .iter()
             .enumerate()
-            .map(|(k, m)| {
+            .map(|(index, m)| {
                 m.pointer(&pointer)
                     .and_then(Value::as_f64)
-                    .ok_or_else(|| format!("{field} missing or not a number in message {k}"))
+                    .ok_or_else(|| SeriesError::Missing { field: field.into(), index })
             })
             .collect()
     }

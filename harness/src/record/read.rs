@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use icepic_solver::Scene;
+use icepic_solver::{Scene, SceneError};
 use serde_json::Value;
 
 use super::{
@@ -13,21 +13,72 @@ use super::{
     RUN_METADATA,
 };
 
+/// Why MCAP bytes are not a readable icepic recording (each message says what is wrong).
+#[derive(Debug, thiserror::Error)]
+pub enum DecodeError {
+    #[error("empty file (not an MCAP file)")]
+    Empty,
+    #[error("not a valid MCAP file: {0}")]
+    NotMcap(#[source] mcap::McapError),
+    #[error("corrupt or truncated MCAP file: {0}")]
+    Corrupt(#[source] mcap::McapError),
+    #[error("not a complete MCAP file (truncated?): {0}")]
+    NoFooter(#[source] mcap::McapError),
+    #[error("no summary section (not written by icepic)")]
+    NoSummary,
+    #[error("no data-end record before the summary (corrupt)")]
+    NoDataEnd,
+    #[error("data section CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt")]
+    DataCrc { stored: u32, computed: u32 },
+    #[error("summary CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt")]
+    SummaryCrc { stored: u32, computed: u32 },
+    #[error("{topic} message {sequence} is not JSON: {source}")]
+    MessageNotJson { topic: String, sequence: u32, source: serde_json::Error },
+    #[error("message on unknown channel {0}")]
+    UnknownChannel(u16),
+    #[error("attachment {name} is not UTF-8")]
+    AttachmentNotUtf8 { name: String },
+    #[error("no '{RUN_METADATA}' metadata record (not an icepic recording)")]
+    NoRunMetadata,
+    #[error("format {found:?}, expected {FORMAT:?}")]
+    Format { found: Option<String> },
+    #[error("'{RUN_METADATA}' metadata lacks '{0}'")]
+    MissingRunKey(&'static str),
+    #[error("settings_hash does not match the stored scene")]
+    HashMismatch,
+    #[error("stored scene does not parse: {0}")]
+    StoredScene(#[source] SceneError),
+    #[error("no {FORCE_TOPIC} messages")]
+    NoForce,
+    #[error("{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {duration} s (truncated?)")]
+    AdaptiveTruncated { last: f64, duration: f64 },
+    #[error("{messages} {FORCE_TOPIC} messages, but the stored scene has {steps} steps (truncated?)")]
+    StepCount { messages: usize, steps: usize },
+    #[error(
+        "{diagnostics} {DIAGNOSTICS_TOPIC} messages do not match the {force} {FORCE_TOPIC} messages (record.diagnostics = {recorded})"
+    )]
+    DiagnosticsCount { diagnostics: usize, force: usize, recorded: bool },
+    #[error("force log times are not increasing")]
+    TimesNotIncreasing,
+}
+
 /// The messages (log time in ns, JSON value) of one topic, in file order; empty when the file
 /// has no such channel.
-pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, String> {
+pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, DecodeError> {
     let mut channel = None;
     let mut out = Vec::new();
     let opts = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
-    let records =
-        mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(|e| format!("not a valid MCAP file: {e}"))?;
+    let records = mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(DecodeError::NotMcap)?;
     for r in records {
         use mcap::records::Record;
-        match r.map_err(|e| format!("corrupt or truncated MCAP file: {e}"))? {
+        match r.map_err(DecodeError::Corrupt)? {
             Record::Channel(c) if c.topic == topic => channel = Some(c.id),
             Record::Message { header, data } if Some(header.channel_id) == channel => {
-                let value: Value = serde_json::from_slice(&data)
-                    .map_err(|e| format!("{topic} message {} is not JSON: {e}", header.sequence))?;
+                let value: Value = serde_json::from_slice(&data).map_err(|source| DecodeError::MessageNotJson {
+                    topic: topic.to_string(),
+                    sequence: header.sequence,
+                    source,
+                })?;
                 out.push((header.log_time, value));
             }
             _ => {}
@@ -38,14 +89,14 @@ pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, String
 
 /// Read and fully check a recording; every error names the file.
 pub fn read(path: &Path) -> Result<Recording, RecordingError> {
-    let bytes = std::fs::read(path).map_err(|e| RecordingError::file(path, format!("cannot read: {e}")))?;
-    decode(&bytes).map_err(|reason| RecordingError::file(path, reason))
+    let bytes = std::fs::read(path).map_err(|source| RecordingError::Read { path: path.to_path_buf(), source })?;
+    decode(&bytes).map_err(|source| RecordingError::Decode { path: path.to_path_buf(), source })
 }
 
 /// Decode and check MCAP bytes as an icepic recording.
-pub fn decode(buf: &[u8]) -> Result<Recording, String> {
+pub fn decode(buf: &[u8]) -> Result<Recording, DecodeError> {
     if buf.is_empty() {
-        return Err("empty file (not an MCAP file)".into());
+        return Err(DecodeError::Empty);
     }
     check_crcs(buf)?;
     let mut run = None;
@@ -57,21 +108,21 @@ pub fn decode(buf: &[u8]) -> Result<Recording, String> {
     let mut force_times = Vec::new();
     let mut diag_times = Vec::new();
     let opts = enumset::EnumSet::only(mcap::read::Options::ValidateChunkCrcs);
-    let records =
-        mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(|e| format!("not a valid MCAP file: {e}"))?;
+    let records = mcap::read::ChunkFlattener::new_with_options(buf, opts).map_err(DecodeError::NotMcap)?;
     for r in records {
-        let r = r.map_err(|e| format!("corrupt or truncated MCAP file: {e}"))?;
+        let r = r.map_err(DecodeError::Corrupt)?;
         use mcap::records::Record;
         match r {
             Record::Channel(c) => {
                 channels.insert(c.id, c.topic.clone());
             }
             Record::Message { header, data } => {
-                let topic = channels
-                    .get(&header.channel_id)
-                    .ok_or_else(|| format!("message on unknown channel {}", header.channel_id))?;
-                let value: Value = serde_json::from_slice(&data)
-                    .map_err(|e| format!("{topic} message {} is not JSON: {e}", header.sequence))?;
+                let topic = channels.get(&header.channel_id).ok_or(DecodeError::UnknownChannel(header.channel_id))?;
+                let value: Value = serde_json::from_slice(&data).map_err(|source| DecodeError::MessageNotJson {
+                    topic: topic.clone(),
+                    sequence: header.sequence,
+                    source,
+                })?;
                 match topic.as_str() {
                     FORCE_TOPIC => {
                         force_times.push(header.log_time);
@@ -88,88 +139,75 @@ pub fn decode(buf: &[u8]) -> Result<Recording, String> {
             Record::Metadata(m) if m.name == GOLDEN_METADATA => golden = Some(m.metadata),
             Record::Attachment { header, data, .. } => {
                 let text = String::from_utf8(data.into_owned())
-                    .map_err(|_| format!("attachment {} is not UTF-8", header.name))?;
+                    .map_err(|_| DecodeError::AttachmentNotUtf8 { name: header.name.clone() })?;
                 attachments.push(SceneFile { name: header.name, text });
             }
             _ => {}
         }
     }
-    let run = run.ok_or_else(|| format!("no '{RUN_METADATA}' metadata record (not an icepic recording)"))?;
+    let run = run.ok_or(DecodeError::NoRunMetadata)?;
     match run.get("format") {
         Some(f) if f == FORMAT => {}
-        other => return Err(format!("format {other:?}, expected {FORMAT:?}")),
+        other => return Err(DecodeError::Format { found: other.cloned() }),
     }
     for key in ["scene_toml", "solver_version", "settings_hash"] {
         if !run.contains_key(key) {
-            return Err(format!("'{RUN_METADATA}' metadata lacks '{key}'"));
+            return Err(DecodeError::MissingRunKey(key));
         }
     }
     if settings_hash(&run["scene_toml"]) != run["settings_hash"] {
-        return Err("settings_hash does not match the stored scene".into());
+        return Err(DecodeError::HashMismatch);
     }
-    let scene = Scene::from_toml(&run["scene_toml"]).map_err(|e| format!("stored scene does not parse: {e}"))?;
+    let scene = Scene::from_toml(&run["scene_toml"]).map_err(DecodeError::StoredScene)?;
     if force.is_empty() {
-        return Err(format!("no {FORCE_TOPIC} messages"));
+        return Err(DecodeError::NoForce);
     }
     if scene.time.adaptive {
         // An adaptive run's step count is known only at its end: it must reach the duration.
         let last = force.last().and_then(|f| f["t"].as_f64()).unwrap_or(0.0);
         if (last - scene.time.duration).abs() > 1e-9 * scene.time.duration {
-            return Err(format!(
-                "{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {} s (truncated?)",
-                scene.time.duration
-            ));
+            return Err(DecodeError::AdaptiveTruncated { last, duration: scene.time.duration });
         }
     } else if force.len() != scene.steps() {
-        return Err(format!(
-            "{} {FORCE_TOPIC} messages, but the stored scene has {} steps (truncated?)",
-            force.len(),
-            scene.steps()
-        ));
+        return Err(DecodeError::StepCount { messages: force.len(), steps: scene.steps() });
     }
     // A scene with record.diagnostics = false is recorded without the channel.
     let expected = if scene.record.diagnostics { force.len() } else { 0 };
     if diagnostics.len() != expected || (expected > 0 && diag_times != force_times) {
-        return Err(format!(
-            "{} {DIAGNOSTICS_TOPIC} messages do not match the {} {FORCE_TOPIC} messages (record.diagnostics = {})",
-            diagnostics.len(),
-            force.len(),
-            scene.record.diagnostics
-        ));
+        return Err(DecodeError::DiagnosticsCount {
+            diagnostics: diagnostics.len(),
+            force: force.len(),
+            recorded: scene.record.diagnostics,
+        });
     }
     if force_times.windows(2).any(|w| w[1] <= w[0]) {
-        return Err("force log times are not increasing".into());
+        return Err(DecodeError::TimesNotIncreasing);
     }
     Ok(Recording { run, golden, force_times, force, diagnostics, attachments })
 }
 
 /// The footer's summary CRC and the data-end record's data-section CRC (CRC-32 as the MCAP
 /// spec, via crc32fast, which the mcap crate also uses).
-fn check_crcs(buf: &[u8]) -> Result<(), String> {
-    let footer = mcap::read::footer(buf).map_err(|e| format!("not a complete MCAP file (truncated?): {e}"))?;
+fn check_crcs(buf: &[u8]) -> Result<(), DecodeError> {
+    let footer = mcap::read::footer(buf).map_err(DecodeError::NoFooter)?;
     let summary_start = footer.summary_start as usize;
     // Data End record: opcode (1), length (8), data_section_crc (4), just before the summary.
     if summary_start < 8 + 13 || summary_start > buf.len() {
-        return Err("no summary section (not written by icepic)".into());
+        return Err(DecodeError::NoSummary);
     }
     let data_end = &buf[summary_start - 13..summary_start];
     if data_end[0] != 0x0F {
-        return Err("no data-end record before the summary (corrupt)".into());
+        return Err(DecodeError::NoDataEnd);
     }
     let stored = u32::from_le_bytes(data_end[9..13].try_into().expect("4 bytes"));
     let computed = crc32fast::hash(&buf[..summary_start - 13]);
     if stored != 0 && stored != computed {
-        return Err(format!(
-            "data section CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt"
-        ));
+        return Err(DecodeError::DataCrc { stored, computed });
     }
     if footer.summary_crc != 0 {
         let computed = crc32fast::hash(&buf[summary_start..buf.len() - 8 - 4]);
         if computed != footer.summary_crc {
-            return Err(format!(
-                "summary CRC mismatch (stored {:08x}, computed {computed:08x}): the file is corrupt",
-                footer.summary_crc
-            ));
+            return Err(DecodeError::SummaryCrc { stored: footer.summary_crc, computed });
         }
     }
     Ok(())

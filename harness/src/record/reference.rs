@@ -7,7 +7,7 @@ use super::fields::{CELLS_TOPIC, CELL_FIELDS, NODES_TOPIC};
 use super::{DIAGNOSTICS_TOPIC, FORCE_TOPIC};
 
 /// The whole page as markdown.
-pub fn run_file_reference_markdown() -> Result<String, String> {
+pub fn run_file_reference_markdown() -> Result<String, super::schema::UndescribedKey> {
     let (force, diagnostics) = super::schema::channel_rows()?;
     Ok(format!(
         "<!-- Generated from harness/src/record (schema.rs, fields.rs, reference.rs); do not edit:\n     \

@@ -109,10 +109,15 @@ fn keys_of(
     }
 }
 
+/// A message key that [`channel_rows`] found without a description.
+#[derive(Debug, thiserror::Error)]
+#[error("the message key {0} has no description in record/schema.rs")]
+pub struct UndescribedKey(pub String);
+
 /// Every key of the `/force` and `/diagnostics` messages with its type and description, as
 /// markdown rows `| key | type | description |`; a key without a description is an error
 /// (the book's run-file reference is generated from these).
-pub fn channel_rows() -> Result<(String, String), String> {
+pub fn channel_rows() -> Result<(String, String), UndescribedKey> {
     use icepic_solver::step_control::{RejectReason, RejectedAttempt};
     use icepic_solver::{ForceSample, StepDiagnostics};
     let force = serde_json::to_value(ForceSample::default()).expect("json");
@@ -124,13 +129,12 @@ pub fn channel_rows() -> Result<(String, String), String> {
         pressure_change: 0.0,
     });
     let diagnostics = serde_json::to_value(diagnostics).expect("json");
-    let table = |v: &Value, describe: &dyn Fn(&str) -> Option<&'static str>| -> Result<String, String> {
+    let table = |v: &Value, describe: &dyn Fn(&str) -> Option<&'static str>| -> Result<String, UndescribedKey> {
         let mut keys = Vec::new();
         keys_of(v, "", describe, &mut keys);
         let mut rows = String::from("| key | type | meaning (unit) |\n| --- | --- | --- |\n");
         for (k, ty) in keys {
-            let d =
-                describe(&k).ok_or_else(|| format!("the message key {k} has no description in record/schema.rs"))?;
+            let d = describe(&k).ok_or_else(|| UndescribedKey(k.clone()))?;
             rows.push_str(&format!("| `{k}` | {ty} | {d} |\n"));
         }
         Ok(rows)

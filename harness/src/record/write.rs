@@ -194,5 +194,5 @@ pub fn encode_recording_with(rec: &Recording, extra: &[ExtraChannel]) -> Result<
 /// Encode and write atomically: a refused run writes nothing.
 pub fn write(path: &Path, out: &RunOutput, input: &RecordingInput) -> Result<(), RecordingError> {
     let bytes = encode(out, input)?;
-    crate::files::write_atomic(path, &bytes).map_err(|e| RecordingError::File { path: e.path, reason: e.reason })
+    Ok(crate::files::write_atomic(path, &bytes)?)
 }

@@ -217,6 +217,19 @@ pub fn result_path(dir: &Path, p: &SweepPoint) -> PathBuf {
     dir.join(format!("robustness_{:04}.json", p.index))
 }
 
+/// Why the sweep could not run or store its results.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("cannot create {}: {source}", .path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+    #[error(transparent)]
+    Write(#[from] crate::files::WriteError),
+}
+
 /// Run the shard's points of `points` that have no result file in `dir` yet (on `threads`
 /// threads, one scene each), writing each result as it completes; return every result of the
 /// shard, read back or fresh, in index order. `progress` is called after each fresh run.
@@ -226,10 +239,10 @@ pub fn run(
     shard: Shard,
     threads: usize,
     progress: impl Fn(&SweepResult) + Sync,
-) -> Result<Vec<SweepResult>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+) -> Result<Vec<SweepResult>, SweepError> {
+    std::fs::create_dir_all(dir).map_err(|source| SweepError::CreateDir { path: dir.to_path_buf(), source })?;
     let mine = shard.select(points);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build().map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
     pool.install(|| {
         mine.par_iter()
             .map(|p| {
@@ -242,8 +255,8 @@ pub fn run(
                     return Ok(done);
                 }
                 let r = run_point(p);
-                let json = serde_json::to_vec_pretty(&r).map_err(|e| e.to_string())?;
-                write_atomic(&path, &json).map_err(|e| e.to_string())?;
+                let json = serde_json::to_vec_pretty(&r)?;
+                write_atomic(&path, &json)?;
                 progress(&r);
                 Ok(r)
             })

@@ -42,12 +42,31 @@ pub struct Collected {
     pub files: usize,
 }
 
+/// Why study folders cannot be merged; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error("{}: not a folder", .0.display())]
+    NotAFolder(PathBuf),
+    #[error("{}: {source}", .path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: {source}", .path.display())]
+    Json { path: PathBuf, source: serde_json::Error },
+    #[error("{}: not a study result", .0.display())]
+    NotAResult(PathBuf),
+    #[error("{}: a different result for scene {key} was already found", .path.display())]
+    Conflict { path: PathBuf, key: String },
+    #[error("{}: not a study plan", .0.display())]
+    NotAPlan(PathBuf),
+    #[error("{}: a different study's plan (the folders mix two studies)", .0.display())]
+    MixedStudies(PathBuf),
+}
+
 /// Walk `dirs` (and their sub-folders, three levels deep) for study files.
-pub fn collect(dirs: &[PathBuf]) -> Result<Collected, String> {
+pub fn collect(dirs: &[PathBuf]) -> Result<Collected, MergeError> {
     let mut c = Collected::default();
     for d in dirs {
         if !d.is_dir() {
-            return Err(format!("{}: not a folder", d.display()));
+            return Err(MergeError::NotAFolder(d.clone()));
         }
         walk(d, 0, &mut c)?;
     }
@@ -55,9 +74,9 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Collected, String> {
     Ok(c)
 }
 
-fn walk(dir: &Path, depth: usize, c: &mut Collected) -> Result<(), String> {
+fn walk(dir: &Path, depth: usize, c: &mut Collected) -> Result<(), MergeError> {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .map_err(|source| MergeError::Io { path: dir.to_path_buf(), source })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .collect();
     entries.sort();
@@ -68,30 +87,29 @@ fn walk(dir: &Path, depth: usize, c: &mut Collected) -> Result<(), String> {
                 walk(&p, depth + 1, c)?;
             }
         } else if name.starts_with("scene-") && name.ends_with(".json") {
-            let r = read_result(&p).ok_or_else(|| format!("{}: not a study result", p.display()))?;
+            let r = read_result(&p).ok_or_else(|| MergeError::NotAResult(p.clone()))?;
             c.files += 1;
             if let Some(old) = c.results.get(&r.key) {
                 if !old.same_result(&r) {
-                    return Err(format!("{}: a different result for scene {} was already found", p.display(), r.key));
+                    return Err(MergeError::Conflict { path: p.clone(), key: r.key.clone() });
                 }
             } else {
                 c.results.insert(r.key.clone(), r);
             }
         } else if name == "plan.json" {
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            let plan: PlanFile = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+            let text = std::fs::read_to_string(&p).map_err(|source| MergeError::Io { path: p.clone(), source })?;
+            let plan: PlanFile =
+                serde_json::from_str(&text).map_err(|source| MergeError::Json { path: p.clone(), source })?;
             if plan.kind != PLAN_KIND {
-                return Err(format!("{}: not a study plan", p.display()));
+                return Err(MergeError::NotAPlan(p.clone()));
             }
             match &c.plan {
-                Some(old) if old.scenes != plan.scenes => {
-                    return Err(format!("{}: a different study's plan (the folders mix two studies)", p.display()))
-                }
+                Some(old) if old.scenes != plan.scenes => return Err(MergeError::MixedStudies(p.clone())),
                 Some(_) => {}
                 None => c.plan = Some(plan),
             }
         } else if name.starts_with("shard-") && name.ends_with(".json") {
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+            let text = std::fs::read_to_string(&p).map_err(|source| MergeError::Io { path: p.clone(), source })?;
             if let Ok(s) = serde_json::from_str::<ShardRecord>(&text) {
                 if s.kind == SHARD_KIND && !c.shards.iter().any(|o| o.shard == s.shard) {
                     c.shards.push(s);

@@ -11,7 +11,7 @@
 use std::fmt;
 
 use icepic_solver::scene::{Shape, Structure, Structures};
-use icepic_solver::Scene;
+use icepic_solver::{Scene, SceneError};
 use serde::{Deserialize, Serialize};
 
 use crate::paper::{BASE_H, BASE_PHI, BASE_V};
@@ -57,6 +57,24 @@ pub enum Axis {
     V,
 }
 
+/// A study option given a value it does not take (each message names the option and what it
+/// takes).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("unknown axis '{0}': expected h, phi or v")]
+    UnknownAxis(String),
+    #[error("unknown design '{0}': expected one-at-a-time or full")]
+    UnknownDesign(String),
+    #[error("unknown resolution '{0}': expected study, paper or tiny")]
+    UnknownResolution(String),
+    #[error("--courant {0}: the Courant number must be positive and finite")]
+    Courant(f64),
+    #[error("--max-dt {0}: the largest step must be positive and finite (s)")]
+    MaxDt(f64),
+    #[error("--shard '{0}': expected K/N with 0 <= K < N, e.g. 0/4")]
+    Shard(String),
+}
+
 impl Axis {
     pub const ALL: [Axis; 3] = [Axis::H, Axis::Phi, Axis::V];
     pub fn name(self) -> &'static str {
@@ -66,12 +84,12 @@ impl Axis {
             Axis::V => "v",
         }
     }
-    pub fn parse(s: &str) -> Result<Axis, String> {
+    pub fn parse(s: &str) -> Result<Axis, PlanError> {
         match s.to_ascii_lowercase().as_str() {
             "h" | "thickness" => Ok(Axis::H),
             "phi" | "friction_angle" => Ok(Axis::Phi),
             "v" | "speed" | "velocity" => Ok(Axis::V),
-            _ => Err(format!("unknown axis '{s}': expected h, phi or v")),
+            _ => Err(PlanError::UnknownAxis(s.into())),
         }
     }
 }
@@ -86,11 +104,11 @@ pub enum Design {
 }
 
 impl Design {
-    pub fn parse(s: &str) -> Result<Design, String> {
+    pub fn parse(s: &str) -> Result<Design, PlanError> {
         match s {
             "one-at-a-time" | "one_at_a_time" | "oat" => Ok(Design::OneAtATime),
             "full" => Ok(Design::Full),
-            _ => Err(format!("unknown design '{s}': expected one-at-a-time or full")),
+            _ => Err(PlanError::UnknownDesign(s.into())),
         }
     }
     pub fn name(self) -> &'static str {
@@ -145,22 +163,22 @@ impl Resolution {
     pub const TINY: Resolution =
         Resolution { name: "tiny", cell_size: 20.0, particles_per_cell: 4.0, dt: 2.0, courant: None, duration: 40.0 };
 
-    pub fn parse(s: &str) -> Result<Resolution, String> {
+    pub fn parse(s: &str) -> Result<Resolution, PlanError> {
         match s {
             "paper" => Ok(Resolution::PAPER),
             "study" => Ok(Resolution::STUDY),
             "tiny" => Ok(Resolution::TINY),
-            _ => Err(format!("unknown resolution '{s}': expected study, paper or tiny")),
+            _ => Err(PlanError::UnknownResolution(s.into())),
         }
     }
 
     /// This resolution with the time step of each scene set by its drift ([`Courant`]).
-    pub fn with_courant(self, number: f64, max_dt: f64) -> Result<Resolution, String> {
+    pub fn with_courant(self, number: f64, max_dt: f64) -> Result<Resolution, PlanError> {
         if !(number > 0.0 && number.is_finite()) {
-            return Err(format!("--courant {number}: the Courant number must be positive and finite"));
+            return Err(PlanError::Courant(number));
         }
         if !(max_dt > 0.0 && max_dt.is_finite()) {
-            return Err(format!("--max-dt {max_dt}: the largest step must be positive and finite (s)"));
+            return Err(PlanError::MaxDt(max_dt));
         }
         Ok(Resolution { courant: Some(Courant { number, max_dt }), ..self })
     }
@@ -283,7 +301,7 @@ pub fn points(spec: &StudySpec) -> Vec<Point> {
 
 /// The scene of a point at a resolution: the base case with the structure's shape (100 m wide,
 /// as in the paper; the rotated square is the 100 m square turned 45 deg), h, phi and V set.
-pub fn scene_for(point: &Point, resolution: &Resolution, overrides: &[String]) -> Result<Scene, String> {
+pub fn scene_for(point: &Point, resolution: &Resolution, overrides: &[String]) -> Result<Scene, SceneError> {
     let mut s = Scene::default();
     s.structure = Structures::One(Structure { shape: point.shape, ..Structure::default() });
     s.ice.thickness = point.h;
@@ -293,11 +311,11 @@ pub fn scene_for(point: &Point, resolution: &Resolution, overrides: &[String]) -
     s.ice.particles_per_cell = resolution.particles_per_cell;
     s.time.dt = resolution.dt_for(point.v);
     s.time.duration = resolution.duration;
-    s.with_overrides(overrides).map_err(|e| e.to_string())
+    s.with_overrides(overrides)
 }
 
 /// Every scene of the spec, in plan order.
-pub fn plan(spec: &StudySpec) -> Result<Vec<PlannedScene>, String> {
+pub fn plan(spec: &StudySpec) -> Result<Vec<PlannedScene>, SceneError> {
     points(spec)
         .into_iter()
         .map(|point| {
@@ -330,8 +348,8 @@ pub struct Shard {
 impl Shard {
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
-    pub fn parse(s: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard '{s}': expected K/N with 0 <= K < N, e.g. 0/4");
+    pub fn parse(s: &str) -> Result<Shard, PlanError> {
+        let bad = || PlanError::Shard(s.into());
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let index: usize = k.trim().parse().map_err(|_| bad())?;
         let count: usize = n.trim().parse().map_err(|_| bad())?;

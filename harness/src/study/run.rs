@@ -213,6 +213,6 @@ pub fn run_plan(
 }
 
 /// The scene of a result, parsed back (for tools that want to rerun it).
-pub fn scene_of(r: &SceneResult) -> Result<Scene, String> {
-    Scene::from_toml(&r.scene).map_err(|e| e.to_string())
+pub fn scene_of(r: &SceneResult) -> Result<Scene, icepic_solver::SceneError> {
+    Scene::from_toml(&r.scene)
 }

@@ -189,20 +189,35 @@ pub struct Submitted {
     pub merge: String,
 }
 
+/// Why a submission by `sbatch` failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SubmitError {
+    #[error("sbatch: {0}")]
+    Spawn(#[source] std::io::Error),
+    #[error("sbatch {script}: {stderr}")]
+    Refused { script: &'static str, stderr: String },
+    /// The merge job failed to submit after the array was queued.
+    #[error("{source} (the array job {array} was submitted)")]
+    Merge { source: Box<SubmitError>, array: String },
+}
+
 /// Submit the scripts [`write_scripts`] wrote into `dir`, as `submit.sh` does: the array
 /// (`study.sbatch`), then the merge (`merge.sbatch`) with `--dependency=afterok:ARRAY`, each by
 /// `sbatch --parsable`. The error says which submission failed and, for the merge, that the
 /// array is already queued.
-pub fn submit(dir: &Path) -> Result<Submitted, String> {
-    let sbatch = |extra: &[String], script: &str| -> Result<String, String> {
+pub fn submit(dir: &Path) -> Result<Submitted, SubmitError> {
+    let sbatch = |extra: &[String], script: &'static str| -> Result<String, SubmitError> {
         let out = std::process::Command::new("sbatch")
             .arg("--parsable")
             .args(extra)
             .arg(dir.join(script))
             .output()
-            .map_err(|e| format!("sbatch: {e}"))?;
+            .map_err(SubmitError::Spawn)?;
         if !out.status.success() {
-            return Err(format!("sbatch {script}: {}", String::from_utf8_lossy(&out.stderr).trim()));
+            return Err(SubmitError::Refused {
+                script,
+                stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+            });
         }
         // --parsable prints "jobid" or "jobid;cluster".
         let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
@@ -210,7 +225,7 @@ pub fn submit(dir: &Path) -> Result<Submitted, String> {
     };
     let array = sbatch(&[], "study.sbatch")?;
     let merge = sbatch(&[format!("--dependency=afterok:{array}")], "merge.sbatch")
-        .map_err(|e| format!("{e} (the array job {array} was submitted)"))?;
+        .map_err(|e| SubmitError::Merge { source: Box::new(e), array: array.clone() })?;
     Ok(Submitted { array, merge })
 }
 

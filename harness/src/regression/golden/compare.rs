@@ -18,7 +18,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::record::Recording;
+use crate::record::{Recording, SeriesError};
 
 /// Per-field tolerance, stored with every golden file (metadata `icepic.golden`, key
 /// `tolerances`).
@@ -85,21 +85,29 @@ pub fn default_tolerances() -> BTreeMap<String, Tolerance> {
     .collect()
 }
 
+/// Why a golden file's stored tolerances are unusable.
+#[derive(Debug, thiserror::Error)]
+pub enum ToleranceError {
+    #[error("no 'icepic.golden' metadata with tolerances (a run recording, not a golden file?)")]
+    Missing,
+    #[error("tolerances in 'icepic.golden' do not parse: {0}")]
+    Parse(#[source] serde_json::Error),
+    #[error("the golden file lists no fields to compare")]
+    Empty,
+    #[error("tolerance of {field} is not a pair of finite numbers >= 0: {tolerance:?}")]
+    Invalid { field: String, tolerance: Tolerance },
+}
+
 /// The tolerances stored in a golden file.
-pub fn tolerances_of(golden: &Recording) -> Result<BTreeMap<String, Tolerance>, String> {
-    let text = golden
-        .golden
-        .as_ref()
-        .and_then(|g| g.get("tolerances"))
-        .ok_or("no 'icepic.golden' metadata with tolerances (a run recording, not a golden file?)")?;
-    let t: BTreeMap<String, Tolerance> =
-        serde_json::from_str(text).map_err(|e| format!("tolerances in 'icepic.golden' do not parse: {e}"))?;
+pub fn tolerances_of(golden: &Recording) -> Result<BTreeMap<String, Tolerance>, ToleranceError> {
+    let text = golden.golden.as_ref().and_then(|g| g.get("tolerances")).ok_or(ToleranceError::Missing)?;
+    let t: BTreeMap<String, Tolerance> = serde_json::from_str(text).map_err(ToleranceError::Parse)?;
     if t.is_empty() {
-        return Err("the golden file lists no fields to compare".into());
+        return Err(ToleranceError::Empty);
     }
     for (field, tol) in &t {
         if !(tol.abs_zero >= 0.0 && tol.rel_err >= 0.0 && tol.abs_zero.is_finite() && tol.rel_err.is_finite()) {
-            return Err(format!("tolerance of {field} is not a pair of finite numbers >= 0: {tol:?}"));
+            return Err(ToleranceError::Invalid { field: field.clone(), tolerance: tol.clone() });
         }
     }
     Ok(t)
@@ -189,7 +197,7 @@ impl Comparison {
 
 /// Compare `fresh` with `golden` using the golden's stored tolerances. Errors (no tolerances
 /// stored) are failures to compare, which callers must treat as failures.
-pub fn compare(name: &str, file: &str, golden: &Recording, fresh: &Recording) -> Result<Comparison, String> {
+pub fn compare(name: &str, file: &str, golden: &Recording, fresh: &Recording) -> Result<Comparison, ToleranceError> {
     let tolerances = tolerances_of(golden)?;
     Ok(compare_with(name, file, golden, fresh, &tolerances))
 }
@@ -253,7 +261,7 @@ pub fn compare_with(
 
 /// The scale S of a `relative_to` list: the largest magnitude of those fields over the golden
 /// history (`None` for an empty list). A scale of zero (no force at any time) compares exactly.
-fn scale_of(golden: &Recording, fields: &[String]) -> Result<Option<f64>, String> {
+fn scale_of(golden: &Recording, fields: &[String]) -> Result<Option<f64>, SeriesError> {
     if fields.is_empty() {
         return Ok(None);
     }
@@ -288,8 +296,8 @@ fn compare_field(
     tolerance: &Tolerance,
     scale: Option<f64>,
     t: &[f64],
-    golden: Result<Vec<f64>, String>,
-    fresh: Result<Vec<f64>, String>,
+    golden: Result<Vec<f64>, SeriesError>,
+    fresh: Result<Vec<f64>, SeriesError>,
 ) -> FieldReport {
     let mut r = FieldReport::new(field, tolerance);
     let (golden, fresh) = match (golden, fresh) {

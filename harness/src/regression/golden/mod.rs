@@ -37,6 +37,11 @@ pub enum GoldenError {
     /// Refresh refused to store the run.
     #[error("golden '{name}': refusing to refresh: {reason}")]
     Refused { name: String, reason: String },
+    /// A refresh asked for on CI.
+    #[error(
+        "CI is set: golden files are never refreshed by CI; run the refresh on a developer machine and commit the files"
+    )]
+    RefreshOnCi,
     /// The set's folder itself is unusable.
     #[error("{}: {reason}", .path.display())]
     Set { path: PathBuf, reason: String },
@@ -108,11 +113,16 @@ impl GoldenSet {
     /// Read and check the golden file of `name`.
     pub fn read_golden(&self, name: &str) -> Result<Recording, GoldenError> {
         let path = self.golden_path(name);
-        let rec = record::read(&path).map_err(|e| match e {
-            record::RecordingError::File { reason, .. } => GoldenError::GoldenFile { path: path.clone(), reason },
-            other => GoldenError::GoldenFile { path: path.clone(), reason: other.to_string() },
+        let rec = record::read(&path).map_err(|e| {
+            let reason = match e {
+                record::RecordingError::Read { source, .. } => format!("cannot read: {source}"),
+                record::RecordingError::Decode { source, .. } => source.to_string(),
+                other => other.to_string(),
+            };
+            GoldenError::GoldenFile { path: path.clone(), reason }
         })?;
-        compare::tolerances_of(&rec).map_err(|reason| GoldenError::GoldenFile { path: path.clone(), reason })?;
+        compare::tolerances_of(&rec)
+            .map_err(|e| GoldenError::GoldenFile { path: path.clone(), reason: e.to_string() })?;
         Ok(rec)
     }
 }
@@ -158,7 +168,7 @@ pub fn check(set: &GoldenSet, name: &str, overrides: &[String]) -> Result<Compar
     let fresh = run_fresh(set, name, overrides)?;
     let file = set.golden_path(name);
     compare::compare(name, &file.display().to_string(), &golden, &fresh.recording)
-        .map_err(|reason| GoldenError::GoldenFile { path: file, reason })
+        .map_err(|e| GoldenError::GoldenFile { path: file, reason: e.to_string() })
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -185,11 +195,9 @@ pub enum RefreshOutcome {
 }
 
 /// Refresh is never done by CI: `ci` is the value of the `CI` environment variable.
-pub fn refresh_allowed(ci: Option<&str>) -> Result<(), String> {
+pub fn refresh_allowed(ci: Option<&str>) -> Result<(), GoldenError> {
     match ci {
-        Some(v) if v.eq_ignore_ascii_case("true") || v == "1" => {
-            Err("CI is set: golden files are never refreshed by CI; run the refresh on a developer machine and commit the files".into())
-        }
+        Some(v) if v.eq_ignore_ascii_case("true") || v == "1" => Err(GoldenError::RefreshOnCi),
         _ => Ok(()),
     }
 }
@@ -309,7 +317,7 @@ pub fn sig3(x: f64) -> String {
 /// significant digits: the peak Fx of both methods (MN), when the method (a) peak occurs (s),
 /// the largest |Fy| (MN, to 0.001 MN: on these symmetric scenes it is round-off, whose digits
 /// are not a property of the model) and the largest stress next to the structure (kN/m).
-pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, String> {
+pub fn peak_table(goldens: &[(String, Recording)]) -> Result<String, record::SeriesError> {
     let mut out = format!(
         "{:<16} {:>10} {:>8} {:>12} {:>10} {:>12}\n",
         "golden", "peak Fx MN", "at t s", "peak line MN", "max|Fy| MN", "max stress kN/m"

@@ -49,7 +49,7 @@
 
 use std::ops::ControlFlow;
 
-use icepic_solver::{Scene, Simulation, State};
+use icepic_solver::{RunError, Scene, Simulation, State};
 
 use crate::check::runner::{self, quantile, Level};
 use crate::check::{CheckResult, Expected, Rounding, Table};
@@ -134,6 +134,31 @@ fn deviator(eta: f64, [ux, uy, vx, vy]: [f64; 4]) -> Tensor {
     Tensor { xx: eta * (ux - vy), yy: eta * (vy - ux), xy: eta * (uy + vx) }
 }
 
+/// A nodal velocity field (u, v) (m/s).
+#[derive(Debug, Clone, Copy)]
+pub struct Velocity<'a> {
+    pub u: &'a [f64],
+    pub v: &'a [f64],
+}
+
+/// What sets a cell's stress besides the velocities: its pressure p (N/m), viscosity eta and
+/// shock-viscosity coefficient zeta (N s/m).
+#[derive(Debug, Clone, Copy)]
+pub struct CellLoad {
+    pub p: f64,
+    pub eta: f64,
+    pub zeta: f64,
+}
+
+/// The fields a census looks at: the velocities, the cell viscosities eta and the
+/// shock-viscosity coefficients zeta.
+#[derive(Debug, Clone, Copy)]
+pub struct CensusFields<'a> {
+    pub velocity: Velocity<'a>,
+    pub eta: &'a [f64],
+    pub zeta: &'a [f64],
+}
+
 impl CellStress {
     /// The full stress at Gauss point `k`.
     pub fn full(&self, k: usize) -> Tensor {
@@ -141,10 +166,9 @@ impl CellStress {
         Tensor { xx: t.xx - self.p - self.q, yy: t.yy - self.p - self.q, xy: t.xy }
     }
 
-    /// The stress of cell (i, j) with pressure p, viscosity eta and shock-viscosity coefficient
-    /// zeta at velocities (u, v).
-    #[allow(clippy::too_many_arguments)]
-    pub fn of(sim: &Simulation, i: usize, j: usize, u: &[f64], v: &[f64], p: f64, eta: f64, zeta: f64) -> CellStress {
+    /// The stress of cell (i, j) under `load` at the nodal velocities `velocity`.
+    pub fn of(sim: &Simulation, i: usize, j: usize, velocity: Velocity, load: CellLoad) -> CellStress {
+        let (Velocity { u, v }, CellLoad { p, eta, zeta }) = (velocity, load);
         let centre = gradient_at(sim, i, j, u, v, 0.5, 0.5);
         // q from the divergence at the centre (the cell mean of the bilinear field's).
         let q = zeta * (-(centre[0] + centre[3])).max(0.0);
@@ -239,20 +263,17 @@ fn fraction(n: usize, of: usize) -> f64 {
     }
 }
 
-/// Census of the plastic cells of `sim`'s grid at velocities (u, v) with the cell viscosities
-/// `eta`, the shock-viscosity coefficients `zeta` and the friction `sin_phi` (the scene's, not
-/// the solver's: that is what is checked). `keep(i, j)` selects the cells to look at.
-#[allow(clippy::too_many_arguments)]
+/// Census of the plastic cells of `sim`'s grid at the `fields` (velocities, viscosities) with
+/// the friction `sin_phi` (the scene's, not the solver's: that is what is checked).
+/// `keep(i, j)` selects the cells to look at.
 pub fn census(
     sim: &Simulation,
     sin_phi: f64,
-    u: &[f64],
-    v: &[f64],
-    eta: &[f64],
-    zeta: &[f64],
+    fields: CensusFields,
     keep: impl Fn(usize, usize) -> bool,
     into: &mut Census,
 ) {
+    let CensusFields { velocity, eta, zeta } = fields;
     let kp = (1.0 + sin_phi) / (1.0 - sin_phi);
     let g = &sim.grid;
     for i in 0..g.nx {
@@ -263,7 +284,7 @@ pub fn census(
                 continue;
             }
             into.ice += 1;
-            let s = CellStress::of(sim, i, j, u, v, p, eta[c], zeta[c]);
+            let s = CellStress::of(sim, i, j, velocity, CellLoad { p, eta: eta[c], zeta: zeta[c] });
             if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) {
                 into.viscous += 1;
                 continue;
@@ -300,7 +321,7 @@ fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f
             let c = g.cell(i, j);
             let p = sim.pressure[c];
             if p > 0.0 {
-                let d = CellStress::of(sim, i, j, u, v, p, 0.0, 0.0).delta;
+                let d = CellStress::of(sim, i, j, Velocity { u, v }, CellLoad { p, eta: 0.0, zeta: 0.0 }).delta;
                 eta[c] = p * sin_phi / d.max(sim.rheology.delta_floor);
             }
         }
@@ -308,14 +329,23 @@ fn viscosities_of(sim: &Simulation, sin_phi: f64, u: &[f64], v: &[f64]) -> Vec<f
     eta
 }
 
+/// Why the one-step probe of the lagged census could not be taken.
+#[derive(Debug, thiserror::Error)]
+enum ProbeError {
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error("the run ended before step {0}")]
+    EndedBefore(usize),
+}
+
 /// The step from `state` taken with at most `k` pseudo-iterations, on a copy; returns the new
 /// state and the simulation that took it (its pressure is the step's). One step from a given
 /// state, not a run: `Simulation::step` itself rather than `run_with`.
-fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, State, u32, bool, f64), String> {
+fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, State, u32, bool, f64), ProbeError> {
     let scene = runner::set(scene, &format!("solver.max_pseudo_iterations={k}"));
-    let (mut sim, _) = Simulation::new(&scene).map_err(|e| e.to_string())?;
+    let (mut sim, _) = Simulation::new(&scene)?;
     let mut s = state.clone();
-    let rec = sim.step(&mut s).map_err(|e| e.to_string())?;
+    let rec = sim.step(&mut s)?;
     let m = &rec.diagnostics.momentum;
     Ok((sim, s, m.pseudo_iterations, m.converged, m.residual))
 }
@@ -325,7 +355,7 @@ fn step_capped(scene: &Scene, state: &State, k: u32) -> Result<(Simulation, Stat
 /// step is a function of the state alone, so that is the same iteration stopped one earlier).
 /// Lagging by the iterations actually taken, not by the cap, keeps the census honest when the
 /// step converges before the cap.
-fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f64), String> {
+fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f64), ProbeError> {
     let (sim, after, iters, converged, residual) = step_capped(scene, state, k)?;
     let (ul, vl) = if iters <= 1 {
         (state.u.clone(), state.v.clone())
@@ -336,15 +366,16 @@ fn lagged(scene: &Scene, state: &State, k: u32) -> Result<(Census, u32, bool, f6
     let sin_phi = scene.rheology.sin_phi();
     let eta = viscosities_of(&sim, sin_phi, &ul, &vl);
     let mut c = Census::default();
-    census(&sim, sin_phi, &after.u, &after.v, &eta, &sim.shock_viscosity, |_, _| true, &mut c);
+    let velocity = Velocity { u: &after.u, v: &after.v };
+    census(&sim, sin_phi, CensusFields { velocity, eta: &eta, zeta: &sim.shock_viscosity }, |_, _| true, &mut c);
     Ok((c, iters, converged, residual))
 }
 
 /// Run `scene` for all but its last step and return the state before the last step.
-fn state_before_last(scene: &Scene) -> Result<State, String> {
+fn state_before_last(scene: &Scene) -> Result<State, ProbeError> {
     let last = scene.steps().saturating_sub(1);
     if last == 0 {
-        return Simulation::new(scene).map(|(_, state)| state).map_err(|e| e.to_string());
+        return Ok(Simulation::new(scene).map(|(_, state)| state)?);
     }
     let mut before = None;
     Simulation::run_with(scene, |_, state, _| {
@@ -354,8 +385,8 @@ fn state_before_last(scene: &Scene) -> Result<State, String> {
         before = Some(state.clone());
         ControlFlow::Break(())
     })
-    .map_err(|stopped| stopped.error.to_string())?;
-    before.ok_or_else(|| format!("the run ended before step {last}"))
+    .map_err(|stopped| stopped.error)?;
+    before.ok_or(ProbeError::EndedBefore(last))
 }
 
 pub fn check(level: Level) -> Vec<CheckResult> {
@@ -398,7 +429,9 @@ pub fn yield_surface_of(level: Level, angles: &[f64], sin_phi_scale: f64) -> Che
         let sin_phi = scene.rheology.sin_phi() * sin_phi_scale;
         let mut cen = Census::default();
         let run = runner::run_observed(&scene, |sim, state, _| {
-            census(sim, sin_phi, &state.u, &state.v, &sim.eta, &sim.shock_viscosity, |_, _| true, &mut cen);
+            let velocity = Velocity { u: &state.u, v: &state.v };
+            let fields = CensusFields { velocity, eta: &sim.eta, zeta: &sim.shock_viscosity };
+            census(sim, sin_phi, fields, |_, _| true, &mut cen);
         });
         let m = cen.max_in_bounds();
         any_plastic &= cen.plastic() > 0;
@@ -569,7 +602,9 @@ pub fn uniaxial(level: Level) -> CheckResult {
                     continue;
                 }
                 ice += 1;
-                let s = CellStress::of(sim, i, j, &state.u, &state.v, p, sim.eta[c], sim.shock_viscosity[c]);
+                let velocity = Velocity { u: &state.u, v: &state.v };
+                let s =
+                    CellStress::of(sim, i, j, velocity, CellLoad { p, eta: sim.eta[c], zeta: sim.shock_viscosity[c] });
                 let ux = gradient_at(sim, i, j, &state.u, &state.v, 0.5, 0.5)[0];
                 if !sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN) || ux >= 0.0 {
                     viscous += usize::from(!sim.rheology.is_plastic(s.delta, PLASTIC_MARGIN));

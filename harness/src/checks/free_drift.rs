@@ -56,7 +56,26 @@ pub fn relaxation_constant(s: &Scene) -> f64 {
     s.drift.water_drag * s.drift.water_density / (s.ice.density * s.ice.thickness * s.ice.concentration)
 }
 
+/// What the free-drift run measured: the worst errors against the exact relaxation and the
+/// backward-Euler recursion, and what bounds them.
+struct Measured {
+    k: f64,
+    worst_exact: f64,
+    worst_be: f64,
+    /// The backward-Euler global error bound at the run's end (m/s).
+    be_bound: f64,
+    sum_res: f64,
+    unconverged: usize,
+    error: Option<String>,
+    table: Table,
+}
+
 pub fn check(level: Level) -> Vec<CheckResult> {
+    let m = measure(level);
+    vec![relaxation(&m), backward_euler(&m)]
+}
+
+fn measure(level: Level) -> Measured {
     let scene = scene(level);
     let k = relaxation_constant(&scene);
     let uw = -scene.drift.speed;
@@ -121,42 +140,47 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         }
     }
     let be_bound = time * dt * k * k * w0.abs().powi(3);
-    let ok = error.is_none();
-    let why = format!("run stopped: {}", error.clone().unwrap_or_default());
-    // The bounds add the steps' final residuals, which bound the velocity error only of a step
-    // that converged: an unconverged step's residual is not a bound the claim may lean on.
-    let converged = unconverged == 0;
-    let unconverged_why = format!("{unconverged} step(s) ended above the solver tolerance");
-    vec![
-        CheckResult::new(
-            CHECK,
-            "free_drift.relaxation",
-            "With no structure the ice velocity relaxes to the water velocity as w(t) = w0/(1 + k|w0| t), k = c_w rho_w/(rho_i h A).",
-            "max over steps of |w - w_exact| (m/s)",
-            worst_exact,
-            Expected::AtMost { bound: be_bound + sum_res },
-            "backward-Euler global error <= t dt k^2 |w0|^3 (O(dt)) plus the sum of the steps' final scaled residuals",
-        )
-        .with_evidence(t.clone())
-        .metric("k_per_m", k)
-        .metric("backward_euler_bound", be_bound)
-        .metric("sum_residuals", sum_res)
-        .metric("unconverged_steps", unconverged as f64)
-        .require(ok, why.clone())
-        .require(converged, unconverged_why.clone()),
-        CheckResult::new(
-            CHECK,
-            "free_drift.backward_euler",
-            "The solver's free-drift velocity follows the exact backward-Euler recursion w' + dt k w'^2 = w within its own residuals.",
-            "max over steps of |w - w_BE| (m/s)",
-            worst_be,
-            Expected::AtMost { bound: sum_res },
-            "each step's final scaled residual bounds its velocity error; the recursion is contractive",
-        )
-        .with_evidence(t)
-        .with_rounding(Rounding::RoundOff)
-        .metric("unconverged_steps", unconverged as f64)
-        .require(ok, why)
-        .require(converged, unconverged_why),
-    ]
+    Measured { k, worst_exact, worst_be, be_bound, sum_res, unconverged, error, table: t }
+}
+
+/// Why a claim cannot hold whatever its value: the run stopped, or a step did not converge.
+/// The bounds add the steps' final residuals, which bound the velocity error only of a step
+/// that converged: an unconverged step's residual is not a bound the claim may lean on.
+fn sound(m: &Measured, r: CheckResult) -> CheckResult {
+    r.require(m.error.is_none(), format!("run stopped: {}", m.error.clone().unwrap_or_default()))
+        .require(m.unconverged == 0, format!("{} step(s) ended above the solver tolerance", m.unconverged))
+}
+
+fn relaxation(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "free_drift.relaxation",
+        "With no structure the ice velocity relaxes to the water velocity as w(t) = w0/(1 + k|w0| t), k = c_w rho_w/(rho_i h A).",
+        "max over steps of |w - w_exact| (m/s)",
+        m.worst_exact,
+        Expected::AtMost { bound: m.be_bound + m.sum_res },
+        "backward-Euler global error <= t dt k^2 |w0|^3 (O(dt)) plus the sum of the steps' final scaled residuals",
+    )
+    .with_evidence(m.table.clone())
+    .metric("k_per_m", m.k)
+    .metric("backward_euler_bound", m.be_bound)
+    .metric("sum_residuals", m.sum_res)
+    .metric("unconverged_steps", m.unconverged as f64);
+    sound(m, r)
+}
+
+fn backward_euler(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "free_drift.backward_euler",
+        "The solver's free-drift velocity follows the exact backward-Euler recursion w' + dt k w'^2 = w within its own residuals.",
+        "max over steps of |w - w_BE| (m/s)",
+        m.worst_be,
+        Expected::AtMost { bound: m.sum_res },
+        "each step's final scaled residual bounds its velocity error; the recursion is contractive",
+    )
+    .with_evidence(m.table.clone())
+    .with_rounding(Rounding::RoundOff)
+    .metric("unconverged_steps", m.unconverged as f64);
+    sound(m, r)
 }

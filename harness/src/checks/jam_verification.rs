@@ -124,8 +124,24 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     out
 }
 
+/// The runs of one parameter set, one per cell size (finest last), and their evidence table.
+struct Measured<'a> {
+    set: &'a ParameterSet,
+    cells: &'a [f64],
+    runs: Vec<(f64, Result<JamComparison, JamError>)>,
+    table: Table,
+}
+
 fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
-    let id = |claim: &str| format!("{CHECK}.{}.{claim}", set.name);
+    let m = measure(set, cells);
+    let mut out = vec![wall_force(&m), jam_concentration(&m), front_speed(&m)];
+    if m.runs.len() == 3 {
+        out.push(wall_force_gci(&m));
+    }
+    out
+}
+
+fn measure<'a>(set: &'a ParameterSet, cells: &'a [f64]) -> Measured<'a> {
     let runs: Vec<(f64, Result<JamComparison, JamError>)> =
         cells.iter().map(|&dx| (dx, run(&set.parameters, dx, DURATION, WINDOW))).collect();
     let mut table = Table::new(&[
@@ -162,89 +178,114 @@ fn check_set(set: &ParameterSet, cells: &[f64]) -> Vec<CheckResult> {
             }
         }
     }
-    let (dx, finest) = runs.last().expect("a level has a cell size");
-    let (ok, why, c) = match finest {
-        Ok(c) => {
-            (c.error.is_none(), format!("the {dx} m run stopped: {}", c.error.clone().unwrap_or_default()), Some(c))
-        }
-        Err(e) => (false, format!("no exact jam: {e}"), None),
-    };
-    let value = |f: &dyn Fn(&JamComparison) -> f64| c.map_or(f64::NAN, f);
-    let front_tolerance =
-        value(&|c| CONCENTRATION_TOLERANCE / (c.model_jam_concentration - set.parameters.concentration));
-    let on = format!("{dx} m cells, 20 particles per cell, dt 1 s, mean over {}-{} s", WINDOW.0, WINDOW.1);
-    let mut out = vec![
-        CheckResult::new(
-            CHECK,
-            &id("wall_force"),
-            &format!("For {}, the wall force of the jam matches the model's exact jam.", set.words),
-            &format!("|mean Fx / exact - 1| ({on})"),
-            value(&|c| c.force_error().abs()),
-            Expected::AtMost { bound: FORCE_TOLERANCE },
-            "2 %: well above what the exact solution leaves out (consolidation, masked half cell)",
-        )
-        .with_evidence(table.clone())
-        .metric("mean_fx_n", value(&|c| c.mean_force))
-        .metric("model_fx_n", value(&|c| c.mean_model_force))
-        .metric("ringing", value(&|c| c.ringing))
-        .require(ok, why.clone()),
-        CheckResult::new(
-            CHECK,
-            &id("jam_concentration"),
-            &format!("For {}, the ice arrested behind the front has the model's jam concentration A1.", set.words),
-            &format!("|A arrested - A1| ({on})"),
-            value(&|c| (c.jam_concentration - c.model_jam_concentration).abs()),
-            Expected::AtMost { bound: CONCENTRATION_TOLERANCE },
-            "0.01: the consolidation behind the front (left out of the exact solution) adds up to ln(1 + tau L / sigma_1) / K",
-        )
-        .with_evidence(table.clone())
-        .require(ok, why.clone()),
-        CheckResult::new(
-            CHECK,
-            &id("front_speed"),
-            &format!("For {}, the compaction front runs up the strip at the model's speed U_s.", set.words),
-            &format!("|U front / U_s - 1| ({on})"),
-            value(&|c| (c.front_speed / c.model_front_speed - 1.0).abs()),
-            Expected::AtMost { bound: front_tolerance },
-            "0.01 / (A1 - A0): the concentration's tolerance carried through the area balance U_s = A0 w / (A1 - A0)",
-        )
-        .with_evidence(table.clone())
-        .require(ok, why),
-    ];
-    if runs.len() == 3 {
-        let forces: Vec<f64> = runs
-            .iter()
-            .map(|(_, r)| r.as_ref().ok().filter(|c| c.error.is_none()).map_or(f64::NAN, |c| c.mean_force))
-            .collect();
-        let all = forces.iter().all(|f| f.is_finite());
-        // Finest first, as gci() takes them.
-        let g = gci([cells[2], cells[1], cells[0]], [forces[2], forces[1], forces[0]]);
-        out.push(
-            CheckResult::new(
-                CHECK,
-                &id("wall_force_gci"),
-                &format!("For {}, the jam's wall force is grid-converged.", set.words),
-                &format!(
-                    "{} of the mean Fx over {}-{} s on {:?} m cells",
-                    g.uncertainty_rule(),
-                    WINDOW.0,
-                    WINDOW.1,
-                    cells
-                ),
-                g.uncertainty(),
-                Expected::AtMost { bound: GCI_BOUND },
-                "5 %, the bound asked of the base case",
-            )
-            .with_evidence(table)
-            .metric("observed_order", g.order)
-            .metric("extrapolated_fx_n", g.extrapolated)
-            .metric("gci_fine", g.gci_fine)
-            .note(format!("convergence: {}", g.convergence.name()))
-            .require(all, "a run of the three stopped")
-            .require(g.convergence != Convergence::Divergent, "divergent: the differences do not shrink"),
-        );
+    Measured { set, cells, runs, table }
+}
+
+/// The claim's id for this parameter set.
+fn id(m: &Measured, claim: &str) -> String {
+    format!("{CHECK}.{}.{claim}", m.set.name)
+}
+
+/// The finest run's cell size, whether it ran through (and why not), and its comparison.
+fn finest<'m>(m: &'m Measured) -> (f64, bool, String, Option<&'m JamComparison>) {
+    let (dx, finest) = m.runs.last().expect("a level has a cell size");
+    match finest {
+        Ok(c) => (
+            *dx,
+            c.error.is_none(),
+            format!("the {dx} m run stopped: {}", c.error.clone().unwrap_or_default()),
+            Some(c),
+        ),
+        Err(e) => (*dx, false, format!("no exact jam: {e}"), None),
     }
-    out
+}
+
+/// The finest run's value of `f`, NaN without a comparison.
+fn value(c: Option<&JamComparison>, f: impl Fn(&JamComparison) -> f64) -> f64 {
+    c.map_or(f64::NAN, f)
+}
+
+/// How the finest run was made, for the claims' quantities.
+fn on(dx: f64) -> String {
+    format!("{dx} m cells, 20 particles per cell, dt 1 s, mean over {}-{} s", WINDOW.0, WINDOW.1)
+}
+
+fn wall_force(m: &Measured) -> CheckResult {
+    let (dx, ok, why, c) = finest(m);
+    CheckResult::new(
+        CHECK,
+        &id(m, "wall_force"),
+        &format!("For {}, the wall force of the jam matches the model's exact jam.", m.set.words),
+        &format!("|mean Fx / exact - 1| ({})", on(dx)),
+        value(c, |c| c.force_error().abs()),
+        Expected::AtMost { bound: FORCE_TOLERANCE },
+        "2 %: well above what the exact solution leaves out (consolidation, masked half cell)",
+    )
+    .with_evidence(m.table.clone())
+    .metric("mean_fx_n", value(c, |c| c.mean_force))
+    .metric("model_fx_n", value(c, |c| c.mean_model_force))
+    .metric("ringing", value(c, |c| c.ringing))
+    .require(ok, why)
+}
+
+fn jam_concentration(m: &Measured) -> CheckResult {
+    let (dx, ok, why, c) = finest(m);
+    CheckResult::new(
+        CHECK,
+        &id(m, "jam_concentration"),
+        &format!("For {}, the ice arrested behind the front has the model's jam concentration A1.", m.set.words),
+        &format!("|A arrested - A1| ({})", on(dx)),
+        value(c, |c| (c.jam_concentration - c.model_jam_concentration).abs()),
+        Expected::AtMost { bound: CONCENTRATION_TOLERANCE },
+        "0.01: the consolidation behind the front (left out of the exact solution) adds up to ln(1 + tau L / sigma_1) / K",
+    )
+    .with_evidence(m.table.clone())
+    .require(ok, why)
+}
+
+fn front_speed(m: &Measured) -> CheckResult {
+    let (dx, ok, why, c) = finest(m);
+    let front_tolerance =
+        value(c, |c| CONCENTRATION_TOLERANCE / (c.model_jam_concentration - m.set.parameters.concentration));
+    CheckResult::new(
+        CHECK,
+        &id(m, "front_speed"),
+        &format!("For {}, the compaction front runs up the strip at the model's speed U_s.", m.set.words),
+        &format!("|U front / U_s - 1| ({})", on(dx)),
+        value(c, |c| (c.front_speed / c.model_front_speed - 1.0).abs()),
+        Expected::AtMost { bound: front_tolerance },
+        "0.01 / (A1 - A0): the concentration's tolerance carried through the area balance U_s = A0 w / (A1 - A0)",
+    )
+    .with_evidence(m.table.clone())
+    .require(ok, why)
+}
+
+/// The GCI of the wall force over the three cell sizes.
+fn wall_force_gci(m: &Measured) -> CheckResult {
+    let (runs, cells) = (&m.runs, m.cells);
+    let forces: Vec<f64> = runs
+        .iter()
+        .map(|(_, r)| r.as_ref().ok().filter(|c| c.error.is_none()).map_or(f64::NAN, |c| c.mean_force))
+        .collect();
+    let all = forces.iter().all(|f| f.is_finite());
+    // Finest first, as gci() takes them.
+    let g = gci([cells[2], cells[1], cells[0]], [forces[2], forces[1], forces[0]]);
+    CheckResult::new(
+        CHECK,
+        &id(m, "wall_force_gci"),
+        &format!("For {}, the jam's wall force is grid-converged.", m.set.words),
+        &format!("{} of the mean Fx over {}-{} s on {:?} m cells", g.uncertainty_rule(), WINDOW.0, WINDOW.1, cells),
+        g.uncertainty(),
+        Expected::AtMost { bound: GCI_BOUND },
+        "5 %, the bound asked of the base case",
+    )
+    .with_evidence(m.table.clone())
+    .metric("observed_order", g.order)
+    .metric("extrapolated_fx_n", g.extrapolated)
+    .metric("gci_fine", g.gci_fine)
+    .note(format!("convergence: {}", g.convergence.name()))
+    .require(all, "a run of the three stopped")
+    .require(g.convergence != Convergence::Divergent, "divergent: the differences do not shrink")
 }
 
 fn steady_claim() -> CheckResult {

@@ -54,7 +54,30 @@ impl Worst {
     }
 }
 
+/// What one run of the scene measured: the worst step of each budget.
+struct Measured {
+    budget: Worst,
+    grid: Worst,
+    ridging: Worst,
+    concentration: Worst,
+    area_growth: Worst,
+    removed_negative: Worst,
+    initial_area: f64,
+    initial_volume: f64,
+    ridged_steps: usize,
+    final_outflow: f64,
+    completed: bool,
+    status: String,
+    table: Table,
+}
+
 pub fn check(level: Level) -> Vec<CheckResult> {
+    let m = measure(level);
+    vec![volume_budget(&m), grid_volume(&m), ridging_volume(&m), area_never_raised(&m), max_concentration(&m)]
+}
+
+/// Run the scene and track each budget's worst step.
+fn measure(level: Level) -> Measured {
     let scene = scene(level);
     let initial_area = icepic_solver::particles::Particles::initial(&scene).total_area();
     let mut area_before = initial_area;
@@ -110,86 +133,101 @@ pub fn check(level: Level) -> Vec<CheckResult> {
             ]);
         }
     }
-    let ridged_steps = run.diagnostics.iter().filter(|d| d.ridged_cells > 0).count();
-    let final_outflow = run.diagnostics.last().map_or(0.0, |d| d.outflow_volume);
-    let at = |w: &Worst| format!("worst at step {} (t = {} s)", w.step, w.t);
-    let completed = run.completed();
-    let status = run.status();
-    let finish = |r: CheckResult, w: &Worst| {
-        r.with_evidence(t.clone())
-            .metric("worst_step", w.step as f64)
-            .note(at(w))
-            .require(completed, format!("run stopped: {status}"))
-    };
-    vec![
-        finish(
-            CheckResult::new(
-                CHECK,
-                "mass_conservation.volume_budget",
-                "Particle volume + outflow = initial volume at every step.",
-                "max over steps of |V_particles + V_outflow - V_0| / V_0",
-                budget.value,
-                Expected::AtMost { bound: RELATIVE },
-                "1e-12 relative; round-off of the volume sums is ~1e-14",
-            )
-            .with_rounding(Rounding::RoundOff)
-            .metric("outflow_fraction", final_outflow / v0)
-            .require(final_outflow > 0.0, "no ice left the domain: the outflow tally was not exercised"),
-            &budget,
-        ),
-        finish(
-            CheckResult::new(
-                CHECK,
-                "mass_conservation.grid_volume",
-                "Grid volume (sum h A cell area) = particle volume at every step.",
-                "max over steps of |V_grid - V_particles| / V_particles",
-                grid.value,
-                Expected::AtMost { bound: RELATIVE },
-                "1e-12 relative; the particle-to-grid weights sum to one",
-            )
-            .with_rounding(Rounding::RoundOff),
-            &grid,
-        ),
-        finish(
-            CheckResult::new(
-                CHECK,
-                "mass_conservation.ridging_volume",
-                "The ridging correction never changes the ice volume.",
-                "max over steps of |volume change by ridging| / V_0",
-                ridging.value,
-                Expected::AtMost { bound: RELATIVE },
-                "1e-12 relative; ridging scales areas only",
-            )
-            .with_rounding(Rounding::RoundOff)
-            .metric("steps_with_ridging", ridged_steps as f64)
-            .require(ridged_steps > 0, "no step ridged: the correction was not exercised"),
-            &ridging,
-        ),
-        finish(
-            CheckResult::new(
-                CHECK,
-                "mass_conservation.area_never_raised",
-                "Particle area never grows over a step, and the ridged area is never negative.",
-                "max over steps of max(area growth / A_0, -ridged area / A_0)",
-                area_growth.value.max(removed_negative.value / initial_area),
-                Expected::AtMost { bound: RELATIVE },
-                "ridging never raises area; 1e-12 relative for the round-off of the area sums",
-            )
-            .with_rounding(Rounding::RoundOff),
-            &area_growth,
-        ),
-        finish(
-            CheckResult::new(
-                CHECK,
-                "mass_conservation.max_concentration",
-                "Concentration never exceeds 1 after the ridging correction.",
-                "max over steps and cells of the concentration after ridging",
-                conc.value,
-                Expected::AtMost { bound: 1.0 },
-                "exact: the correction assigns 1.0 to every cell above 1",
-            )
-            .with_rounding(Rounding::RoundOff),
-            &conc,
-        ),
-    ]
+    Measured {
+        budget,
+        grid,
+        ridging,
+        concentration: conc,
+        area_growth,
+        removed_negative,
+        initial_area,
+        initial_volume: v0,
+        ridged_steps: run.diagnostics.iter().filter(|d| d.ridged_cells > 0).count(),
+        final_outflow: run.diagnostics.last().map_or(0.0, |d| d.outflow_volume),
+        completed: run.completed(),
+        status: run.status(),
+        table: t,
+    }
+}
+
+/// What every claim carries: the evidence, its worst step, and that the run completed.
+fn finish(m: &Measured, r: CheckResult, w: &Worst) -> CheckResult {
+    r.with_evidence(m.table.clone())
+        .metric("worst_step", w.step as f64)
+        .note(format!("worst at step {} (t = {} s)", w.step, w.t))
+        .require(m.completed, format!("run stopped: {}", m.status))
+}
+
+fn volume_budget(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "mass_conservation.volume_budget",
+        "Particle volume + outflow = initial volume at every step.",
+        "max over steps of |V_particles + V_outflow - V_0| / V_0",
+        m.budget.value,
+        Expected::AtMost { bound: RELATIVE },
+        "1e-12 relative; round-off of the volume sums is ~1e-14",
+    )
+    .with_rounding(Rounding::RoundOff)
+    .metric("outflow_fraction", m.final_outflow / m.initial_volume)
+    .require(m.final_outflow > 0.0, "no ice left the domain: the outflow tally was not exercised");
+    finish(m, r, &m.budget)
+}
+
+fn grid_volume(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "mass_conservation.grid_volume",
+        "Grid volume (sum h A cell area) = particle volume at every step.",
+        "max over steps of |V_grid - V_particles| / V_particles",
+        m.grid.value,
+        Expected::AtMost { bound: RELATIVE },
+        "1e-12 relative; the particle-to-grid weights sum to one",
+    )
+    .with_rounding(Rounding::RoundOff);
+    finish(m, r, &m.grid)
+}
+
+fn ridging_volume(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "mass_conservation.ridging_volume",
+        "The ridging correction never changes the ice volume.",
+        "max over steps of |volume change by ridging| / V_0",
+        m.ridging.value,
+        Expected::AtMost { bound: RELATIVE },
+        "1e-12 relative; ridging scales areas only",
+    )
+    .with_rounding(Rounding::RoundOff)
+    .metric("steps_with_ridging", m.ridged_steps as f64)
+    .require(m.ridged_steps > 0, "no step ridged: the correction was not exercised");
+    finish(m, r, &m.ridging)
+}
+
+fn area_never_raised(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "mass_conservation.area_never_raised",
+        "Particle area never grows over a step, and the ridged area is never negative.",
+        "max over steps of max(area growth / A_0, -ridged area / A_0)",
+        m.area_growth.value.max(m.removed_negative.value / m.initial_area),
+        Expected::AtMost { bound: RELATIVE },
+        "ridging never raises area; 1e-12 relative for the round-off of the area sums",
+    )
+    .with_rounding(Rounding::RoundOff);
+    finish(m, r, &m.area_growth)
+}
+
+fn max_concentration(m: &Measured) -> CheckResult {
+    let r = CheckResult::new(
+        CHECK,
+        "mass_conservation.max_concentration",
+        "Concentration never exceeds 1 after the ridging correction.",
+        "max over steps and cells of the concentration after ridging",
+        m.concentration.value,
+        Expected::AtMost { bound: 1.0 },
+        "exact: the correction assigns 1.0 to every cell above 1",
+    )
+    .with_rounding(Rounding::RoundOff);
+    finish(m, r, &m.concentration)
 }

@@ -141,7 +141,23 @@ fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The layers the check solved: with the floe length on each of [`CELLS`] (coarse to fine),
+/// the paper's local law on the finest, the law's one-dimensional reference, and the evidence.
+struct Measured {
+    reference: Solution,
+    runs: Vec<Option<Discrete>>,
+    local: Option<Discrete>,
+    /// The first run that failed, and why.
+    failure: Option<String>,
+    table: Table,
+}
+
 pub fn check(_level: Level) -> Vec<CheckResult> {
+    let m = measure();
+    vec![force(&m), force_order(&m), band_width(&m), local_limit(&m)]
+}
+
+fn measure() -> Measured {
     let reference = LAYER.solve();
     let mut table =
         Table::new(&["l_m", "dy_m", "force_ratio", "band_width_m", "stress_spread", "steps", "unconverged"]);
@@ -168,8 +184,7 @@ pub fn check(_level: Level) -> Vec<CheckResult> {
     for dy in CELLS {
         runs.push(record(LAYER.length, dy, &mut table));
     }
-    let finest = *CELLS.last().expect("three grids");
-    let local = record(0.0, finest, &mut table);
+    let local = record(0.0, finest(), &mut table);
     let blank = || Cell::from("reference");
     table.push(vec![
         LAYER.length.into(),
@@ -180,67 +195,99 @@ pub fn check(_level: Level) -> Vec<CheckResult> {
         blank(),
         blank(),
     ]);
+    Measured { reference, runs, local, failure, table }
+}
 
-    let all: Vec<Discrete> = runs.iter().flatten().copied().chain(local).collect();
-    let sound = failure.is_none() && all.len() == CELLS.len() + 1;
-    let why = failure.unwrap_or_else(|| "a run did not finish".into());
+fn finest() -> f64 {
+    *CELLS.last().expect("three grids")
+}
+
+/// A claim with what every claim carries: the evidence, the reference, and that every layer
+/// was solved and reached its steady state.
+fn claim(
+    m: &Measured,
+    name: &str,
+    statement: &str,
+    quantity: &str,
+    value: f64,
+    expected: Expected,
+    why_bound: &str,
+) -> CheckResult {
+    let all: Vec<Discrete> = m.runs.iter().flatten().copied().chain(m.local).collect();
+    let sound = m.failure.is_none() && all.len() == CELLS.len() + 1;
+    let why = m.failure.clone().unwrap_or_else(|| "a run did not finish".into());
     // The paper's law stalls short of 1e-9 m/s in some steps of its rigid zone (its Newton
     // reaches round-off there); the steady state is what its claim reads.
-    let settled = all.iter().all(|d| d.steady) && runs.iter().flatten().all(|d| d.unconverged == 0);
+    let settled = all.iter().all(|d| d.steady) && m.runs.iter().flatten().all(|d| d.unconverged == 0);
     let settled_why = "a layer did not reach its steady state, or a step of the floe-length law did not converge";
-    let fine = runs.last().copied().flatten();
-    let force = fine.map_or(f64::NAN, |d| d.solution.force_ratio);
-    let band = fine.map_or(f64::NAN, |d| d.solution.band_width);
-    let forces: Vec<f64> = runs.iter().map(|d| d.map_or(f64::NAN, |d| d.solution.force_ratio)).collect();
+    CheckResult::new(CHECK, name, statement, quantity, value, expected, why_bound)
+        .with_evidence(m.table.clone())
+        .metric("reference_force_ratio", m.reference.force_ratio)
+        .metric("reference_band_width_m", m.reference.band_width)
+        .require(sound, why)
+        .require(settled, settled_why)
+}
+
+/// The finest layer with the floe length.
+fn fine(m: &Measured) -> Option<Discrete> {
+    m.runs.last().copied().flatten()
+}
+
+fn force(m: &Measured) -> CheckResult {
+    let force = fine(m).map_or(f64::NAN, |d| d.solution.force_ratio);
+    claim(
+        m,
+        "shear_layer.force",
+        "With a floe length (l = 10 m) the force a sheared layer transmits converges to the law's own one-dimensional solution.",
+        "relative error of T / p0 on 1.25 m cells",
+        relative(force, m.reference.force_ratio),
+        Expected::AtMost { bound: 5e-4 },
+        "a second-order error (the force_order claim) of 1.4e-4 on 2.5 m cells would be 3.6e-5 here; 5e-4 is that with more than a factor ten of room",
+    )
+}
+
+fn force_order(m: &Measured) -> CheckResult {
+    let forces: Vec<f64> = m.runs.iter().map(|d| d.map_or(f64::NAN, |d| d.solution.force_ratio)).collect();
     // Fine to coarse: CELLS runs coarse to fine.
     let study = gci([CELLS[2], CELLS[1], CELLS[0]], [forces[2], forces[1], forces[0]]);
     let monotone = study.convergence == Convergence::Monotone;
-    let order = study.order;
-    let local_force = local.map_or(f64::NAN, |d| d.solution.force_ratio);
-    let local_width = local.map_or(f64::NAN, |d| d.solution.band_width);
-    let weakest = 1.0 + finest / (2.0 * LAYER.p_length);
-    let claim = |name: &str, statement: &str, quantity: &str, value: f64, expected: Expected, why_bound: &str| {
-        CheckResult::new(CHECK, name, statement, quantity, value, expected, why_bound)
-            .with_evidence(table.clone())
-            .metric("reference_force_ratio", reference.force_ratio)
-            .metric("reference_band_width_m", reference.band_width)
-            .require(sound, why.clone())
-            .require(settled, settled_why)
-    };
-    vec![
-        claim(
-            "shear_layer.force",
-            "With a floe length (l = 10 m) the force a sheared layer transmits converges to the law's own one-dimensional solution.",
-            "relative error of T / p0 on 1.25 m cells",
-            relative(force, reference.force_ratio),
-            Expected::AtMost { bound: 5e-4 },
-            "a second-order error (the force_order claim) of 1.4e-4 on 2.5 m cells would be 3.6e-5 here; 5e-4 is that with more than a factor ten of room",
-        ),
-        claim(
-            "shear_layer.force_order",
-            "The layer's force converges monotonically at the scheme's second order under refinement (5, 2.5, 1.25 m cells).",
-            "observed order of T / p0 (NaN unless monotone)",
-            if monotone { order } else { f64::NAN },
-            Expected::AtLeast { bound: 1.5 },
-            "formal order 2 (centred differences of a smooth solution); 1.5 leaves room for the pre-asymptotic range",
-        ),
-        claim(
-            "shear_layer.band_width",
-            "The shear band has the width the law's one-dimensional solution gives, set by l and not by the cell.",
-            "relative error of W = U / max|u_y| on 1.25 m cells",
-            relative(band, reference.band_width),
-            Expected::AtMost { bound: 0.03 },
-            "the wall cell's mean rate under-reads the peak at the wall by a first-order error, about dy / (2 W) of W at most (3.5 % on 1.25 m cells)",
-        ),
-        claim(
-            "shear_layer.local_limit",
-            "The paper's law (l = 0) localises the whole shear into the weakest cell and transmits its p sin(phi).",
-            "|T / p0 - (1 + dy / (2 y_p))| + |W / dy - 1| on 1.25 m cells",
-            (local_force - weakest).abs() + (local_width / finest - 1.0).abs(),
-            Expected::AtMost { bound: 1e-6 },
-            "exact for the discrete local law up to the solver tolerance (1e-9 m/s)",
-        ),
-    ]
+    claim(
+        m,
+        "shear_layer.force_order",
+        "The layer's force converges monotonically at the scheme's second order under refinement (5, 2.5, 1.25 m cells).",
+        "observed order of T / p0 (NaN unless monotone)",
+        if monotone { study.order } else { f64::NAN },
+        Expected::AtLeast { bound: 1.5 },
+        "formal order 2 (centred differences of a smooth solution); 1.5 leaves room for the pre-asymptotic range",
+    )
+}
+
+fn band_width(m: &Measured) -> CheckResult {
+    let band = fine(m).map_or(f64::NAN, |d| d.solution.band_width);
+    claim(
+        m,
+        "shear_layer.band_width",
+        "The shear band has the width the law's one-dimensional solution gives, set by l and not by the cell.",
+        "relative error of W = U / max|u_y| on 1.25 m cells",
+        relative(band, m.reference.band_width),
+        Expected::AtMost { bound: 0.03 },
+        "the wall cell's mean rate under-reads the peak at the wall by a first-order error, about dy / (2 W) of W at most (3.5 % on 1.25 m cells)",
+    )
+}
+
+fn local_limit(m: &Measured) -> CheckResult {
+    let local_force = m.local.map_or(f64::NAN, |d| d.solution.force_ratio);
+    let local_width = m.local.map_or(f64::NAN, |d| d.solution.band_width);
+    let weakest = 1.0 + finest() / (2.0 * LAYER.p_length);
+    claim(
+        m,
+        "shear_layer.local_limit",
+        "The paper's law (l = 0) localises the whole shear into the weakest cell and transmits its p sin(phi).",
+        "|T / p0 - (1 + dy / (2 y_p))| + |W / dy - 1| on 1.25 m cells",
+        (local_force - weakest).abs() + (local_width / finest() - 1.0).abs(),
+        Expected::AtMost { bound: 1e-6 },
+        "exact for the discrete local law up to the solver tolerance (1e-9 m/s)",
+    )
 }
 
 #[cfg(test)]

@@ -75,7 +75,31 @@ pub fn newton_caps(m: u32) -> Vec<f64> {
 /// The caps of the Zhang-Hibler sweep of the evidence (comparison only).
 const ZHANG_HIBLER_CAPS: [f64; 6] = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
 
+/// What the check's runs measured.
+struct Measured {
+    /// The default run: its summary, whether it completed, and why not.
+    default_summary: icepic_solver::Summary,
+    default_completed: bool,
+    default_status: String,
+    /// The most iterations a step of the default run took, and the Newton caps' sweep.
+    most: u32,
+    newton: Vec<BudgetRow>,
+    /// The Newton sweep (and at the standard level the Zhang-Hibler one) as evidence.
+    budget_table: Table,
+    /// The Zhang-Hibler + SOR sweep over the linear tolerance, and its evidence.
+    sor: Vec<BudgetRow>,
+    sor_table: Table,
+    pseudo_tolerance: f64,
+    /// The residual histories of the hard steps, or why the run stopped.
+    hard: Result<Vec<StepHistory>, RunError>,
+}
+
 pub fn check(level: Level) -> Vec<CheckResult> {
+    let m = measure(level);
+    vec![every_step(&m), iteration_budget(&m), linear_tolerance(&m), hard_steps_converge(&m)]
+}
+
+fn measure(level: Level) -> Measured {
     let scene = runner::base_case(level);
     let default_run = runner::run(&scene);
     let most = default_run.summary.max_pseudo_iterations as u32;
@@ -94,41 +118,6 @@ pub fn check(level: Level) -> Vec<CheckResult> {
             &mut t,
         );
     }
-
-    let every = CheckResult::new(
-        CHECK,
-        "solver_convergence.every_step",
-        "With the default settings (e0 = 1e-20, dt = 1 s) every step's nonlinear loop ends below its tolerance.",
-        "steps whose loop ended above the tolerance",
-        default_run.summary.unconverged_solves as f64,
-        Expected::AtMost { bound: 0.0 },
-        "every step converged; a step at its limit is counted, never silent",
-    )
-    .metric("max_iterations", default_run.summary.max_pseudo_iterations as f64)
-    .metric("mean_iterations", default_run.summary.mean_pseudo_iterations)
-    .metric("max_final_residual_m_s", default_run.summary.max_final_residual)
-    .require(default_run.completed(), format!("the run stopped: {}", default_run.status()));
-
-    let last = newton.last().expect("caps are not empty");
-    let short = (newton.len() >= 2).then(|| &newton[newton.len() - 2]);
-    let budget = CheckResult::new(
-        CHECK,
-        "solver_convergence.iteration_budget",
-        &format!("Stopping the hardest steps one Newton iteration short of convergence (cap {} against the {most} the default run needed at most) changes the peak force by less than 0.5 %: the iteration count is not what sets the peak. The cap one short must bind (leave unconverged steps) and the full one converge every step (the paper's Zhang-Hibler iteration beside it at the standard level, for comparison).", most.saturating_sub(1)),
-        "relative change of the peak between caps m - 1 and m, m the most iterations of a step",
-        last.change,
-        Expected::AtMost { bound: SETTLED },
-        "0.5 % on the peak force",
-    )
-    .with_rounding(Rounding::RoundOff)
-    .with_evidence(t)
-    .metric("most_iterations", f64::from(most))
-    .require(last.unconverged_steps == 0, "the cap m still leaves unconverged steps")
-    .require(
-        short.is_some_and(|r| r.unconverged_steps > 0),
-        "cannot check: the cap m - 1 does not bind (no step ended unconverged), so the two caps give the same run",
-    );
-
     // The paper's solver with its linear solver: 3 steps of 8 pseudo-time iterations (point SOR
     // needs its full 2000 sweeps in stiff ice, ~1e9 node updates a step).
     let sor_scene = runner::set(&zh_scene, "solver.linear=\"sor\"");
@@ -139,22 +128,78 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     let sor = budget_sweep(&sor_scene, tols, |s, tol| runner::set(s, &format!("solver.linear_tolerance={tol:e}")));
     let mut ts = table();
     budget_table(&sor, "zhang_hibler + sor", "linear_tolerance", &mut ts);
-    let linear = CheckResult::new(
+    Measured {
+        default_completed: default_run.completed(),
+        default_status: default_run.status(),
+        default_summary: default_run.summary,
+        most,
+        newton,
+        budget_table: t,
+        sor,
+        sor_table: ts,
+        pseudo_tolerance: scene.solver.pseudo_tolerance,
+        hard: hard_steps(&scene),
+    }
+}
+
+fn every_step(m: &Measured) -> CheckResult {
+    let s = &m.default_summary;
+    CheckResult::new(
+        CHECK,
+        "solver_convergence.every_step",
+        "With the default settings (e0 = 1e-20, dt = 1 s) every step's nonlinear loop ends below its tolerance.",
+        "steps whose loop ended above the tolerance",
+        s.unconverged_solves as f64,
+        Expected::AtMost { bound: 0.0 },
+        "every step converged; a step at its limit is counted, never silent",
+    )
+    .metric("max_iterations", s.max_pseudo_iterations as f64)
+    .metric("mean_iterations", s.mean_pseudo_iterations)
+    .metric("max_final_residual_m_s", s.max_final_residual)
+    .require(m.default_completed, format!("the run stopped: {}", m.default_status))
+}
+
+fn iteration_budget(m: &Measured) -> CheckResult {
+    let (newton, most) = (&m.newton, m.most);
+    let last = newton.last().expect("caps are not empty");
+    let short = (newton.len() >= 2).then(|| &newton[newton.len() - 2]);
+    CheckResult::new(
+        CHECK,
+        "solver_convergence.iteration_budget",
+        &format!("Stopping the hardest steps one Newton iteration short of convergence (cap {} against the {most} the default run needed at most) changes the peak force by less than 0.5 %: the iteration count is not what sets the peak. The cap one short must bind (leave unconverged steps) and the full one converge every step (the paper's Zhang-Hibler iteration beside it at the standard level, for comparison).", most.saturating_sub(1)),
+        "relative change of the peak between caps m - 1 and m, m the most iterations of a step",
+        last.change,
+        Expected::AtMost { bound: SETTLED },
+        "0.5 % on the peak force",
+    )
+    .with_rounding(Rounding::RoundOff)
+    .with_evidence(m.budget_table.clone())
+    .metric("most_iterations", f64::from(most))
+    .require(last.unconverged_steps == 0, "the cap m still leaves unconverged steps")
+    .require(
+        short.is_some_and(|r| r.unconverged_steps > 0),
+        "cannot check: the cap m - 1 does not bind (no step ended unconverged), so the two caps give the same run",
+    )
+}
+
+fn linear_tolerance(m: &Measured) -> CheckResult {
+    CheckResult::new(
         CHECK,
         "solver_convergence.linear_tolerance",
         "The paper's scheme (Zhang-Hibler with point SOR, 8 pseudo-time iterations): the peak force over 3 steps against the SOR tolerance.",
         "relative change of the peak between the last two tolerances",
-        sor.last().map_or(f64::NAN, |r| r.change),
+        m.sor.last().map_or(f64::NAN, |r| r.change),
         Expected::Report,
         "reported: the paper's scheme is the baseline, not the default",
     )
-    .with_evidence(ts);
+    .with_evidence(m.sor_table.clone())
+}
 
+fn hard_steps_converge(m: &Measured) -> CheckResult {
     let mut th = Table::new(&["step", "t_s", "iterations", "final_residual_m_s", "history_m_s"]);
-    let tol = scene.solver.pseudo_tolerance;
-    let (found, worst, error) = match hard_steps(&scene) {
+    let (found, worst, error) = match &m.hard {
         Ok(h) => {
-            for s in &h {
+            for s in h {
                 let hist: Vec<String> = s.residual.iter().map(|r| format!("{r:.1e}")).collect();
                 th.push(vec![
                     format!("{} ({})", s.step, s.label).into(),
@@ -169,23 +214,19 @@ pub fn check(level: Level) -> Vec<CheckResult> {
         }
         Err(e) => (0, f64::NAN, Some(e)),
     };
-    let hard_result = CheckResult::new(
+    CheckResult::new(
         CHECK,
         "solver_convergence.hard_steps",
         "The hard steps (peak force; first packed ice at the structure) end with the residual below the tolerance.",
         "largest final scaled residual of those steps (m/s)",
         worst,
-        Expected::AtMost { bound: tol },
+        Expected::AtMost { bound: m.pseudo_tolerance },
         "solver.pseudo_tolerance",
     )
     .with_rounding(Rounding::RoundOff)
     .with_evidence(th)
     .require(found > 0, "no hard step was found")
-    .require(
-        error.is_none(),
-        format!("the run stopped: {}", error.as_ref().map(ToString::to_string).unwrap_or_default()),
-    );
-    vec![every, budget, linear, hard_result]
+    .require(error.is_none(), format!("the run stopped: {}", error.map(ToString::to_string).unwrap_or_default()))
 }
 
 // ---------------------------------------------------------------------------------------------

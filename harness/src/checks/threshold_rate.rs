@@ -79,8 +79,29 @@ pub fn check(level: Level) -> Vec<CheckResult> {
     results(&sweep(level))
 }
 
+/// What the claims read off a finished sweep.
+struct Measured {
+    default_dm: f64,
+    /// Floor of the reference (the smallest floor at which every step converged), NaN if none.
+    ref_floor: f64,
+    ref_peak: f64,
+    /// Largest floor from the reference up to which every run converged and agrees with it.
+    threshold: f64,
+    /// The default run's relative peak difference against the reference.
+    default_rel: f64,
+    default_converged: bool,
+    reference_converged: bool,
+    notes: Vec<String>,
+    table: Table,
+}
+
 /// The claims of a finished sweep.
 pub fn results(runs: &[SweepRun]) -> Vec<CheckResult> {
+    let m = measure(runs);
+    vec![smallest_solvable_floor(&m), insensitive_below(&m), default_floor(&m)]
+}
+
+fn measure(runs: &[SweepRun]) -> Measured {
     let default_dm = icepic_solver::SolverSettings::default().delta_min;
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| runs[a].floor().total_cmp(&runs[b].floor()));
@@ -144,53 +165,78 @@ pub fn results(runs: &[SweepRun]) -> Vec<CheckResult> {
         }
         threshold = runs[k].floor();
     }
-    let ref_floor = reference.map_or(f64::NAN, |k| runs[k].floor());
-    // With no converged run below the default floor the reference would be the default run
-    // (or a larger floor) and both claims would compare the default with itself: they cannot
-    // be checked, and say so by failing.
-    let comparable = ref_floor < default_dm;
-    let cannot = format!(
-        "cannot check: no run with a floor below the default delta_min = {default_dm:e} converged at every step, so there is nothing to compare the default with"
-    );
-    let solvable = CheckResult::new(
+    let default = runs.iter().find(|r| r.e0 == PAPER_E0 && r.delta_min == default_dm);
+    Measured {
+        default_dm,
+        ref_floor: reference.map_or(f64::NAN, |k| runs[k].floor()),
+        ref_peak,
+        threshold,
+        default_rel: default.map_or(f64::NAN, rel),
+        default_converged: default.is_some_and(|r| r.run.summary.unconverged_solves == 0),
+        reference_converged: reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0),
+        notes,
+        table: t,
+    }
+}
+
+// With no converged run below the default floor the reference would be the default run (or a
+// larger floor) and both comparisons would compare the default with itself: they cannot be
+// checked, and say so by failing.
+fn comparable(m: &Measured) -> bool {
+    m.ref_floor < m.default_dm
+}
+
+fn cannot(m: &Measured) -> String {
+    format!(
+        "cannot check: no run with a floor below the default delta_min = {:e} converged at every step, so there is nothing to compare the default with",
+        m.default_dm
+    )
+}
+
+fn smallest_solvable_floor(m: &Measured) -> CheckResult {
+    CheckResult::new(
         CHECK,
         "threshold_rate.smallest_solvable_floor",
         "The smallest floor max(e0, delta_min) at which every step of the run converged (double precision bounds it from below).",
         "floor of the reference run (1/s)",
-        ref_floor,
+        m.ref_floor,
         Expected::Report,
         "measured: runs with smaller floors are listed with their outcome",
     )
-    .with_evidence(t.clone());
+    .with_evidence(m.table.clone())
+}
+
+fn insensitive_below(m: &Measured) -> CheckResult {
     let mut insensitive = CheckResult::new(
         CHECK,
         "threshold_rate.insensitive_below",
         "The peak force is insensitive (within 0.5 %) to the threshold rate from the smallest solvable floor up to T, every run converged, and T reaches the solver's default delta_min.",
         "largest floor T (1/s) up to which all converged runs agree with the reference within 0.5 %",
-        threshold,
-        Expected::AtLeast { bound: default_dm },
+        m.threshold,
+        Expected::AtLeast { bound: m.default_dm },
         "0.5 % on the peak; the bound is the default floor, so the default is shown to sit in the insensitive range",
     )
-    .with_evidence(t.clone())
-    .metric("reference_peak_fx_n", ref_peak)
-    .metric("reference_floor", ref_floor)
-    .require(comparable, cannot.clone());
-    insensitive.notes.extend(notes);
-    let default = runs.iter().find(|r| r.e0 == PAPER_E0 && r.delta_min == default_dm);
-    let default_rel = default.map_or(f64::NAN, rel);
-    let default_result = CheckResult::new(
+    .with_evidence(m.table.clone())
+    .metric("reference_peak_fx_n", m.ref_peak)
+    .metric("reference_floor", m.ref_floor)
+    .require(comparable(m), cannot(m));
+    insensitive.notes.extend(m.notes.iter().cloned());
+    insensitive
+}
+
+fn default_floor(m: &Measured) -> CheckResult {
+    CheckResult::new(
         CHECK,
         "threshold_rate.default_floor",
         "The solver's default numerical floor delta_min changes the peak force by at most 0.5 % against the smallest floor.",
-        &format!("|peak(e0 = 1e-20, delta_min = {default_dm:e}) / peak(reference) - 1|"),
-        default_rel,
+        &format!("|peak(e0 = 1e-20, delta_min = {:e}) / peak(reference) - 1|", m.default_dm),
+        m.default_rel,
         Expected::AtMost { bound: PEAK_TOLERANCE },
         "0.5 % on the peak",
     )
     .with_rounding(Rounding::RoundOff)
-    .with_evidence(t)
-    .require(default.is_some_and(|r| r.run.summary.unconverged_solves == 0), "the default-floor run has unconverged steps")
-    .require(reference.is_some_and(|k| runs[k].run.summary.unconverged_solves == 0), "the reference run has unconverged steps")
-    .require(comparable, cannot);
-    vec![solvable, insensitive, default_result]
+    .with_evidence(m.table.clone())
+    .require(m.default_converged, "the default-floor run has unconverged steps")
+    .require(m.reference_converged, "the reference run has unconverged steps")
+    .require(comparable(m), cannot(m))
 }

@@ -4,30 +4,14 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const TINY: &str = r#"
-[domain]
-length = 400.0
-width = 200.0
-cell_size = 50.0
+#[path = "scenes/mod.rs"]
+mod scenes;
 
-[structure]
-shape = "square"
-width = 100.0
-center = [150.0, 100.0]
-
-[ice]
-x_min = 100.0
-x_max = 400.0
-particles_per_cell = 4.0
-
-[time]
-dt = 1.0
-duration = 4.0
-adaptive = false  # two iterations a step never converge: a fixed step keeps it at 4 steps
-
-[solver]
-max_pseudo_iterations = 2
-"#;
+/// The tiny square channel at a fixed step: two iterations a step never converge, and the
+/// adaptive step would retry them; a fixed step keeps it at 4 steps.
+fn tiny() -> String {
+    scenes::with(scenes::TINY_SQUARE, &["time.adaptive=false"])
+}
 
 fn icepic(args: &[&str], ci: Option<&str>) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_icepic"));
@@ -44,7 +28,7 @@ fn text(o: &Output) -> String {
 
 fn tiny_set(dir: &Path) -> String {
     std::fs::create_dir_all(dir.join("scenes")).unwrap();
-    std::fs::write(dir.join("scenes/tiny.toml"), TINY).unwrap();
+    std::fs::write(dir.join("scenes/tiny.toml"), tiny()).unwrap();
     dir.display().to_string()
 }
 
@@ -52,14 +36,14 @@ fn tiny_set(dir: &Path) -> String {
 fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tiny.toml");
-    std::fs::write(&scene, TINY).unwrap();
+    std::fs::write(&scene, tiny()).unwrap();
     let out = dir.path().join("out");
     // The tiny scene never converges (two iterations a step): keeping it needs the flag.
     let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--allow-unconverged"], None);
     assert!(o.status.success(), "{}", text(&o));
     let rec = icepic_harness::record::read(&out.join("run.mcap")).unwrap();
     assert_eq!(rec.force.len(), 4);
-    assert_eq!(rec.attachments[0].text, TINY, "the scene file is attached as given");
+    assert_eq!(rec.attachments[0].text, tiny(), "the scene file is attached as given");
     assert!(!out.join("force.csv").exists());
     let o =
         icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--csv", "--allow-unconverged"], None);
@@ -71,7 +55,7 @@ fn run_out_writes_an_mcap_with_the_scene_and_csv_only_on_request() {
 fn a_run_that_fails_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tiny.toml");
-    std::fs::write(&scene, TINY).unwrap();
+    std::fs::write(&scene, tiny()).unwrap();
     let out = dir.path().join("out");
     let o =
         icepic(&["run", scene.to_str().unwrap(), "--set", "ice.thickness=-1", "--out", out.to_str().unwrap()], None);
@@ -83,7 +67,7 @@ fn a_run_that_fails_writes_nothing() {
 fn an_unconverged_run_exits_1_and_writes_nothing_unless_allowed() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("tiny.toml");
-    std::fs::write(&scene, TINY).unwrap();
+    std::fs::write(&scene, tiny()).unwrap();
     let out = dir.path().join("out");
     let o = icepic(&["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"], None);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));

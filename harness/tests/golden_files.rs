@@ -6,30 +6,15 @@ use std::path::Path;
 use icepic_harness::record;
 use icepic_harness::regression::golden::{self, GoldenError, GoldenSet, RefreshOptions, RefreshOutcome};
 
-const TINY: &str = r#"
-[domain]
-length = 400.0
-width = 200.0
-cell_size = 50.0
+#[path = "../../tests/scenes/mod.rs"]
+mod scenes;
 
-[structure]
-shape = "square"
-width = 100.0
-center = [150.0, 100.0]
-
-[ice]
-x_min = 100.0
-x_max = 400.0
-particles_per_cell = 4.0
-
-[time]
-dt = 1.0
-duration = 4.0
-
-[solver]
-max_pseudo_iterations = 2
-pseudo_tolerance = 1e-12  # never met: the run is unconverged whatever the solver
-"#;
+/// The tiny square channel, its tolerance never met: the run is unconverged whatever the solver.
+fn tiny(overrides: &[&str]) -> String {
+    let mut all = vec!["solver.pseudo_tolerance=1e-12"];
+    all.extend_from_slice(overrides);
+    scenes::with(scenes::TINY_SQUARE, &all)
+}
 
 const ALLOW: RefreshOptions = RefreshOptions { allow_unconverged: true, force: false, dry_run: false };
 
@@ -37,7 +22,7 @@ const ALLOW: RefreshOptions = RefreshOptions { allow_unconverged: true, force: f
 fn tiny_set(with_golden: bool) -> (tempfile::TempDir, GoldenSet) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("scenes")).unwrap();
-    std::fs::write(dir.path().join("scenes/tiny.toml"), TINY).unwrap();
+    std::fs::write(dir.path().join("scenes/tiny.toml"), tiny(&[])).unwrap();
     let set = GoldenSet::new(dir.path());
     if with_golden {
         let mut report = String::new();
@@ -178,7 +163,7 @@ fn refresh_describes_the_change_before_writing_and_keeps_an_unchanged_file() {
     assert_eq!(std::fs::read(&path).unwrap(), before, "an unchanged golden is not rewritten");
 
     let scene = set.scene_path("tiny");
-    std::fs::write(&scene, TINY.replace("particles_per_cell = 4.0", "particles_per_cell = 5.0")).unwrap();
+    std::fs::write(&scene, tiny(&["ice.particles_per_cell=5.0"])).unwrap();
     let mut report = String::new();
     let dry = RefreshOptions { dry_run: true, ..ALLOW };
     assert_eq!(golden::refresh(&set, "tiny", dry, &mut report).unwrap(), RefreshOutcome::WouldWrite);

@@ -7,30 +7,12 @@ use icepic_harness::record::{self, Provenance, RecordingInput};
 use icepic_solver::Scene;
 use icepic_viz::plot::{self, FieldSource, FIGURES};
 
-/// 400 m x 200 m, a 60 m square, ice from its face to the upstream end; 12 steps of 1 s.
+#[path = "../../tests/scenes/mod.rs"]
+mod scenes;
+
+/// The shared square channel on a 20 m grid, recording the fields every `fields_every` steps.
 fn scene(fields_every: u32) -> Scene {
-    let toml = format!(
-        r#"
-[domain]
-length = 400.0
-width = 200.0
-cell_size = 20.0
-[structure]
-shape = "square"
-width = 60.0
-center = [120.0, 100.0]
-[ice]
-x_min = 150.0
-x_max = 400.0
-particles_per_cell = 4.0
-[time]
-dt = 1.0
-duration = 12.0
-[record]
-fields_every = {fields_every}
-"#
-    );
-    Scene::from_toml(&toml).unwrap()
+    scenes::scene(scenes::SQUARE_CHANNEL, &[&format!("record.fields_every={fields_every}")])
 }
 
 fn write_run(dir: &std::path::Path, scene: &Scene) -> (std::path::PathBuf, Capture) {

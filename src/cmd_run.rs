@@ -58,10 +58,10 @@ pub enum LoadError {
     #[error(transparent)]
     File(#[from] FileError),
     #[error("{}: {source}", .path.display())]
-    Parse { path: PathBuf, source: SceneError },
+    Parse { path: PathBuf, source: Box<SceneError> },
     /// A `--set` override does not apply.
     #[error(transparent)]
-    Override(#[from] SceneError),
+    Override(Box<SceneError>),
 }
 
 /// Why the files of `--out` could not be written (exit code 1).
@@ -81,10 +81,10 @@ pub fn load_scene(path: Option<&Path>, set: &[String]) -> Result<Scene, LoadErro
         None => Scene::default(),
         Some(p) => {
             let text = crate::error::read_to_string(p)?;
-            Scene::from_toml(&text).map_err(|source| LoadError::Parse { path: p.to_path_buf(), source })?
+            Scene::from_toml(&text).map_err(|e| LoadError::Parse { path: p.to_path_buf(), source: Box::new(e) })?
         }
     };
-    Ok(scene.with_overrides(set)?)
+    scene.with_overrides(set).map_err(|e| LoadError::Override(Box::new(e)))
 }
 
 pub fn run(args: RunArgs) -> i32 {

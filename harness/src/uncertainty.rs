@@ -150,7 +150,7 @@ impl From<&Gci> for Ladder {
 #[derive(Debug, thiserror::Error)]
 pub enum UncertaintyError {
     #[error("the uncertainty study's {what} run ({key}) is not a valid scene: {source}")]
-    Scene { what: &'static str, key: String, source: SceneError },
+    Scene { what: &'static str, key: String, source: Box<SceneError> },
     #[error("could not start {0} threads: {1}")]
     Threads(usize, String),
 }
@@ -159,7 +159,11 @@ pub enum UncertaintyError {
 pub fn plan(scene: &Scene) -> Result<Vec<(Factor, Scene)>, UncertaintyError> {
     let (dx, ppc, dt) = (scene.domain.cell_size, scene.ice.particles_per_cell, scene.time.dt);
     let with = |what: &'static str, sets: Vec<String>| {
-        scene.with_overrides(&sets).map_err(|source| UncertaintyError::Scene { what, key: sets.join(" "), source })
+        scene.with_overrides(&sets).map_err(|source| UncertaintyError::Scene {
+            what,
+            key: sets.join(" "),
+            source: Box::new(source),
+        })
     };
     let mut step = vec![format!("time.dt={}", 2.0 * dt)];
     if let Some(m) = scene.time.dt_max {

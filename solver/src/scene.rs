@@ -340,7 +340,8 @@ impl Scene {
         // Estimated in f64 before anything is allocated (or an integer could overflow).
         let (cells_x, cells_y) = ((d.length / d.cell_size).round(), (d.width / d.cell_size).round());
         let nodes = (cells_x + 1.0) * (cells_y + 1.0);
-        if !(nodes <= MAX_NODES as f64) {
+        // A NaN count (from an infinite length, say) is refused too.
+        if nodes.is_nan() || nodes > MAX_NODES as f64 {
             return Err(SceneError::TooLarge {
                 what: format!("{cells_x:.4e} x {cells_y:.4e} cells ({nodes:.3e} velocity nodes)"),
                 limit: format!("at most {MAX_NODES} nodes: raise domain.cell_size or shrink the domain"),
@@ -442,7 +443,7 @@ impl Scene {
             return Err(SceneError::range("time.duration", t.duration, format!(">= time.dt = {}", t.dt)));
         }
         let steps = (t.duration / t.dt).round();
-        if !(steps <= MAX_STEPS) {
+        if steps.is_nan() || steps > MAX_STEPS {
             return Err(SceneError::TooLarge {
                 what: format!("{steps:.3e} time steps (time.duration / time.dt)"),
                 limit: format!("at most {MAX_STEPS:.0e}: raise time.dt or shorten time.duration"),
@@ -480,7 +481,7 @@ impl Scene {
             // The most steps an adaptive run can take, every one at dt_min (the default dt_min
             // is chosen within the limit).
             let worst = (t.duration / t.dt_min()).ceil();
-            if !(worst <= MAX_STEPS) {
+            if worst.is_nan() || worst > MAX_STEPS {
                 return Err(SceneError::TooLarge {
                     what: format!("up to {worst:.3e} time steps (time.duration / time.dt_min = {})", t.dt_min()),
                     limit: format!("at most {MAX_STEPS:.0e}: raise time.dt_min or shorten time.duration"),

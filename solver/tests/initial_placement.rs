@@ -31,7 +31,7 @@ fn initial_concentration_is_uniform_for_any_particle_count() {
             let p = Particles::initial(&s);
             let mut f = IceFields::zeros(&grid);
             particles_to_grid(&grid, &p, &mut f);
-            let per_cell = ((ppc * a).round() as f64).max(1.0);
+            let per_cell = (ppc * a).round().max(1.0);
             // Each cell's value is a sum of at most 9 n tent-weighted areas (n per cell), each
             // product and sum rounded once (relative eps), and the weights themselves carry a few
             // eps: 16 eps per term bounds it with room. This is round-off, nothing else.

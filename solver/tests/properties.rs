@@ -2,6 +2,7 @@
 //! - every field is finite (node velocities, pressure, viscosity, particles, force);
 //! - ice volume is conserved: |particle volume + outflow - initial| <= 1e-12 initial;
 //! - the grid concentration after ridging is <= 1;
+//!
 //! and mirror symmetry: the scene mirrored about the channel's centre line y = width/2 gives the
 //! same Fx and the opposite Fy at every step.
 //!

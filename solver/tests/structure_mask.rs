@@ -54,7 +54,9 @@ fn base_case_circle_upstream_face_is_node_51() {
 fn each_outline_holds_exactly_the_points_inside_it() {
     use icepic_solver::structure::contains;
     let at = |shape| Structure { shape, width: 100.0, center: [0.0, 0.0] };
-    let cases: [(Shape, &[(f64, f64)], &[(f64, f64)]); 5] = [
+    // (shape, points inside, points outside)
+    type Points = &'static [(f64, f64)];
+    let cases: [(Shape, Points, Points); 5] = [
         (Shape::Circle, &[(35.0, 35.0), (50.0, 0.0), (0.0, -50.0)], &[(36.0, 36.0), (50.01, 0.0)]),
         (Shape::Square, &[(49.99, 49.99), (50.0, -50.0)], &[(50.01, 0.0), (0.0, 50.01)]),
         (Shape::Octagon, &[(40.0, 30.71), (50.0, 0.0), (-30.71, 40.0)], &[(40.0, 30.73), (50.01, 0.0), (30.0, 41.0)]),

@@ -503,7 +503,9 @@ impl Figure for ForceHistory {
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
-        let series: [(&str, RGBColor, fn(&(f64, f64, f64, f64)) -> f64); 3] = [
+        // (label, colour, the sample's component): of (t, fx, fx_line, fy).
+        type Component = fn(&(f64, f64, f64, f64)) -> f64;
+        let series: [(&str, RGBColor, Component); 3] = [
             ("Fx, mask reaction (method a)", RGBColor(31, 119, 180), |s| s.1),
             ("Fx, −σxx along the face (method b)", RGBColor(214, 39, 40), |s| s.2),
             ("Fy, mask reaction", RGBColor(120, 120, 120), |s| s.3),

@@ -81,7 +81,7 @@ pub enum PlotError {
     #[error("{}: {source}", .path.display())]
     Decode { path: PathBuf, source: record::DecodeError },
     #[error("{}: stored scene: {source}", .path.display())]
-    StoredScene { path: PathBuf, source: icepic_solver::SceneError },
+    StoredScene { path: PathBuf, source: Box<icepic_solver::SceneError> },
     #[error("{}: {source}", .path.display())]
     Snapshots { path: PathBuf, source: snapshot::GridError },
     #[error(transparent)]
@@ -145,7 +145,8 @@ pub fn pictures_of_file(path: &Path, time: Option<f64>) -> Result<(Vec<Picture>,
     let at = || path.to_path_buf();
     let bytes = std::fs::read(path).map_err(|source| PlotError::Read { path: at(), source })?;
     let rec = record::decode(&bytes).map_err(|source| PlotError::Decode { path: at(), source })?;
-    let scene = Scene::from_toml(rec.scene_toml()).map_err(|source| PlotError::StoredScene { path: at(), source })?;
+    let scene =
+        Scene::from_toml(rec.scene_toml()).map_err(|e| PlotError::StoredScene { path: at(), source: Box::new(e) })?;
     let forces = rec.forces()?;
     let requested_time = time.unwrap_or_else(|| force_metrics::peak_fx(&forces).t);
     let snapshots = snapshot::read_snapshots(&bytes).map_err(|source| PlotError::Snapshots { path: at(), source })?;

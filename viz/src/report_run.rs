@@ -48,7 +48,7 @@ pub enum RunPageError {
     #[error(transparent)]
     Recording(#[from] icepic_harness::record::RecordingError),
     #[error("{}: stored scene: {source}", .path.display())]
-    StoredScene { path: PathBuf, source: icepic_solver::SceneError },
+    StoredScene { path: PathBuf, source: Box<icepic_solver::SceneError> },
     #[error(transparent)]
     Series(#[from] icepic_harness::record::SeriesError),
     #[error(transparent)]
@@ -66,7 +66,7 @@ impl RunPage {
     pub fn read(path: &Path, uncertainty: Option<&Path>) -> Result<RunPage, RunPageError> {
         let rec = icepic_harness::record::read(path)?;
         let scene = Scene::from_toml(rec.scene_toml())
-            .map_err(|source| RunPageError::StoredScene { path: path.to_path_buf(), source })?;
+            .map_err(|e| RunPageError::StoredScene { path: path.to_path_buf(), source: Box::new(e) })?;
         let forces = rec.forces()?;
         let (figures, source, _) = crate::plot::pictures_of_file(path, None)?;
         let beside = path.with_file_name("uncertainty.json");

@@ -20,7 +20,9 @@ const ERROR_FLOOR: f64 = 1e-5;
 /// The diagram of `icepic bench speed-error`.
 pub fn diagram(report: &Report) -> XyChart {
     let ok: Vec<&Row> = report.rows.iter().filter(|r| r.status.is_ok() && r.time() > 0.0).collect();
-    let measures: [(&str, fn(&Row) -> f64, fn(&Row) -> bool); 2] = [
+    // (label, the row's error, whether the row is on that error's Pareto front)
+    type Measure = (&'static str, fn(&Row) -> f64, fn(&Row) -> bool);
+    let measures: [Measure; 2] = [
         ("peak Fx error", |r| r.peak_error, |r| r.pareto_peak),
         ("L2 error of the Fx history", |r| r.l2_error, |r| r.pareto_l2),
     ];

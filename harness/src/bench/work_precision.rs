@@ -34,7 +34,7 @@ impl Setting {
 
     pub fn scene(&self, base: &Scene) -> Result<Scene, BenchError> {
         base.with_overrides(&self.overrides)
-            .map_err(|source| BenchError::Setting { setting: self.name.clone(), source })
+            .map_err(|source| BenchError::Setting { setting: self.name.clone(), source: Box::new(source) })
     }
 }
 
@@ -43,10 +43,10 @@ impl Setting {
 pub enum BenchError {
     /// The plan's base overrides do not apply.
     #[error(transparent)]
-    Base(#[from] SceneError),
+    Base(Box<SceneError>),
     /// A setting's overrides do not apply.
     #[error("{setting}: {source}")]
-    Setting { setting: String, source: SceneError },
+    Setting { setting: String, source: Box<SceneError> },
     #[error("the reference run failed: {0}")]
     ReferenceFailed(RunStatus),
     #[error(transparent)]
@@ -420,10 +420,10 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
 
 /// Run the plan; `progress(line)` is told about each run as it ends.
 pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, BenchError> {
-    let base = Scene::default().with_overrides(&plan.base_overrides)?;
+    let base = Scene::default().with_overrides(&plan.base_overrides).map_err(|e| BenchError::Base(Box::new(e)))?;
     // Warm-up: a short run of the first setting, untimed (caches, page faults, CPU clock).
     if let Some(first) = plan.settings.first() {
-        let warm = first.scene(&base)?.with_override("time.duration=10")?;
+        let warm = first.scene(&base)?.with_override("time.duration=10").map_err(|e| BenchError::Base(Box::new(e)))?;
         let _ = Simulation::run(&warm, |_, _| {});
     }
     let single = Plan { repeats: 1, ..plan.clone() };

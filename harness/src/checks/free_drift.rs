@@ -34,7 +34,7 @@ use crate::check::{CheckResult, Expected, Rounding, Table};
 const CHECK: &str = "free_drift";
 
 pub fn scene(level: Level) -> Scene {
-    let s = runner::scene_with(|s| {
+    runner::scene_with(|s| {
         s.domain.length = 400.0;
         s.domain.width = 100.0;
         s.domain.cell_size = 20.0;
@@ -47,8 +47,7 @@ pub fn scene(level: Level) -> Scene {
             Level::Test | Level::Quick => 60.0,
             _ => 200.0,
         };
-    });
-    s
+    })
 }
 
 /// The relaxation constant k = c_w rho_w / (rho_i h A) (1/m).

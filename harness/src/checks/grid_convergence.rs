@@ -64,7 +64,7 @@ pub const DURATION: f64 = 100.0;
 
 /// The reduced channel at 20 m cells, dt = 1 s, 30 particles per cell, [`DURATION`] at every level.
 pub fn scene(_level: Level) -> Scene {
-    let s = runner::scene_with(|s| {
+    runner::scene_with(|s| {
         s.domain.length = 600.0;
         s.domain.width = 240.0;
         s.domain.cell_size = 20.0;
@@ -73,8 +73,7 @@ pub fn scene(_level: Level) -> Scene {
         s.ice.x_max = 600.0;
         s.ice.particles_per_cell = 30.0;
         s.time.duration = DURATION;
-    });
-    s
+    })
 }
 
 /// A refinement study: one run per step size, fine to coarse.

@@ -19,13 +19,14 @@
 //!   (the scheme's formal order is 2: centred differences of a smooth solution);
 //! - `band_width`: the finest grid's W within 3 % of the reference (W reads the peak rate,
 //!   which sits at the wall, from the wall cell's mean rate: a first-order error);
+//! - `local_limit`: the paper's law (l = 0) puts the whole shear into the weakest cell, a band
+//!   one cell wide, and transmits that cell's p s: T / p0 = 1 + dy / (2 y_p) to 1e-6.
+//!
 //! The band's width set by l (the reference's W grows with l) is shown by the reference's own
 //! tests; on the grid, l = 20 m takes the layer past the tension cut-off (the transmitted stress
 //! would exceed p at the weakest point), where the law's stress is capped at p and the band
 //! collapses into the weakest cell again, and l = 5 m stalls short of the tolerance in the rigid
 //! part of the layer: neither is a claim here.
-//! - `local_limit`: the paper's law (l = 0) puts the whole shear into the weakest cell, a band
-//!   one cell wide, and transmits that cell's p s: T / p0 = 1 + dy / (2 y_p) to 1e-6.
 //!
 
 use icepic_solver::grid::Grid;

@@ -102,7 +102,7 @@ pub fn check(level: Level) -> Vec<CheckResult> {
 fn measure(level: Level) -> Measured {
     let scene = runner::base_case(level);
     let default_run = runner::run(&scene);
-    let most = default_run.summary.max_pseudo_iterations as u32;
+    let most = default_run.summary.max_pseudo_iterations;
     let caps = newton_caps(most);
     let newton = budget_sweep(&scene, &caps, cap);
     // The paper's iteration beside it, at the standard level and above (cost).

@@ -71,7 +71,7 @@ pub enum RecordingError {
     Read { path: PathBuf, source: std::io::Error },
     /// The file's content is not a valid icepic recording.
     #[error("{}: {source}", .path.display())]
-    Decode { path: PathBuf, source: DecodeError },
+    Decode { path: PathBuf, source: Box<DecodeError> },
     /// Writing the file failed.
     #[error(transparent)]
     Write(#[from] crate::files::WriteError),

@@ -47,7 +47,7 @@ pub enum DecodeError {
     #[error("settings_hash does not match the stored scene")]
     HashMismatch,
     #[error("stored scene does not parse: {0}")]
-    StoredScene(#[source] SceneError),
+    StoredScene(#[source] Box<SceneError>),
     #[error("no {FORCE_TOPIC} messages")]
     NoForce,
     #[error("{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {duration} s (truncated?)")]
@@ -90,7 +90,7 @@ pub fn read_channel(buf: &[u8], topic: &str) -> Result<Vec<(u64, Value)>, Decode
 /// Read and fully check a recording; every error names the file.
 pub fn read(path: &Path) -> Result<Recording, RecordingError> {
     let bytes = std::fs::read(path).map_err(|source| RecordingError::Read { path: path.to_path_buf(), source })?;
-    decode(&bytes).map_err(|source| RecordingError::Decode { path: path.to_path_buf(), source })
+    decode(&bytes).map_err(|source| RecordingError::Decode { path: path.to_path_buf(), source: Box::new(source) })
 }
 
 /// Decode and check MCAP bytes as an icepic recording.
@@ -158,7 +158,7 @@ pub fn decode(buf: &[u8]) -> Result<Recording, DecodeError> {
     if settings_hash(&run["scene_toml"]) != run["settings_hash"] {
         return Err(DecodeError::HashMismatch);
     }
-    let scene = Scene::from_toml(&run["scene_toml"]).map_err(DecodeError::StoredScene)?;
+    let scene = Scene::from_toml(&run["scene_toml"]).map_err(|e| DecodeError::StoredScene(Box::new(e)))?;
     if force.is_empty() {
         return Err(DecodeError::NoForce);
     }

@@ -271,7 +271,7 @@ pub enum CatalogueError {
     #[error("{path}: {message}")]
     Io { path: String, message: String },
     #[error("{path}: {source}")]
-    Scene { path: String, source: SceneError },
+    Scene { path: String, source: Box<SceneError> },
     #[error("{path}: the first line must be a comment stating what the scene tests and what a correct run must show")]
     NoClaim { path: String },
 }
@@ -287,7 +287,7 @@ pub fn load_hard_case(path: &Path, overrides: &[&str]) -> Result<HardCase, Catal
     };
     let scene = Scene::from_toml(&text)
         .and_then(|s| s.with_overrides(overrides))
-        .map_err(|source| CatalogueError::Scene { path: shown.clone(), source })?;
+        .map_err(|source| CatalogueError::Scene { path: shown.clone(), source: Box::new(source) })?;
     let name = path.file_stem().map_or(shown.clone(), |s| s.to_string_lossy().into_owned());
     Ok(HardCase { name, claim, scene })
 }

@@ -302,8 +302,10 @@ pub fn points(spec: &StudySpec) -> Vec<Point> {
 /// The scene of a point at a resolution: the base case with the structure's shape (100 m wide,
 /// as in the paper; the rotated square is the 100 m square turned 45 deg), h, phi and V set.
 pub fn scene_for(point: &Point, resolution: &Resolution, overrides: &[String]) -> Result<Scene, SceneError> {
-    let mut s = Scene::default();
-    s.structure = Structures::One(Structure { shape: point.shape, ..Structure::default() });
+    let mut s = Scene {
+        structure: Structures::One(Structure { shape: point.shape, ..Structure::default() }),
+        ..Scene::default()
+    };
     s.ice.thickness = point.h;
     s.rheology.friction_angle_deg = point.phi;
     s.drift.speed = point.v;

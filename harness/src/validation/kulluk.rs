@@ -79,8 +79,10 @@ pub fn resolution(level: Level) -> Resolution {
 
 /// One Kulluk scene: the base case with a 70 m circle, phi = 30 deg and the given h, V, A.
 pub fn scene(h: f64, v: f64, a: f64, res: &Resolution) -> Scene {
-    let mut s = Scene::default();
-    s.structure = Structures::One(Structure { shape: Shape::Circle, width: WIDTH, ..Structure::default() });
+    let mut s = Scene {
+        structure: Structures::One(Structure { shape: Shape::Circle, width: WIDTH, ..Structure::default() }),
+        ..Scene::default()
+    };
     s.ice.thickness = h;
     s.ice.concentration = a;
     s.drift.speed = v;

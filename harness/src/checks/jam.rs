@@ -188,7 +188,7 @@ impl Jam {
         if !(p.concentration > 0.0 && p.concentration <= 1.0) {
             return Err(JamError::Range("concentration", p.concentration, "0 < A0 <= 1"));
         }
-        if !(p.incoming_stress >= 0.0) {
+        if p.incoming_stress.is_nan() || p.incoming_stress < 0.0 {
             return Err(JamError::Range("incoming_stress", p.incoming_stress, ">= 0"));
         }
         let (a1, front_speed) = jump(p, p.speed, p.incoming_stress)?;

@@ -118,10 +118,10 @@ impl HardCaseReport {
         if let Some(n) = &self.non_finite {
             out.push(format!("non-finite {n}"));
         }
-        if !(self.max_volume_error <= VOLUME_TOLERANCE) {
+        if self.max_volume_error.is_nan() || self.max_volume_error > VOLUME_TOLERANCE {
             out.push(format!("volume error {:.3e} > {VOLUME_TOLERANCE:e}", self.max_volume_error));
         }
-        if !(self.max_concentration <= MAX_CONCENTRATION) {
+        if self.max_concentration.is_nan() || self.max_concentration > MAX_CONCENTRATION {
             out.push(format!("concentration {} > {MAX_CONCENTRATION}", self.max_concentration));
         }
         out

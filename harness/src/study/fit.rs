@@ -212,11 +212,13 @@ pub fn least_squares(rows: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
             return None;
         }
         a.swap(col, piv);
-        for i in 0..n {
+        // The pivot row, which the elimination of the other rows leaves unchanged.
+        let pivot = a[col].clone();
+        for (i, row) in a.iter_mut().enumerate() {
             if i != col {
-                let f = a[i][col] / a[col][col];
-                for j in col..=n {
-                    a[i][j] -= f * a[col][j];
+                let f = row[col] / pivot[col];
+                for (x, p) in row[col..=n].iter_mut().zip(&pivot[col..=n]) {
+                    *x -= f * p;
                 }
             }
         }

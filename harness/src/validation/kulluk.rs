@@ -405,7 +405,10 @@ pub fn results(study: &KullukStudy, level: Level) -> Vec<CheckResult> {
             continue;
         };
         failed += usize::from(r.error.is_some());
-        if r.error.is_none() && !(r.peak_mn <= largest) {
+        // Replaced unless it is at most the largest so far (a NaN on either side replaces).
+        let at_most =
+            matches!(r.peak_mn.partial_cmp(&largest), Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal));
+        if r.error.is_none() && !at_most {
             largest = r.peak_mn;
         }
         mag.push(vec![

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's test command, exactly, plus the formatting check that the repository keeps.
+# The README's test command, exactly, plus the formatting and lint checks that the repository keeps.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,4 +11,6 @@ python3 ci/check-import-cycles.py --self-test
 python3 ci/check-import-cycles.py solver/src src
 # No incremental cache on CI: a clean clone never reuses it, and it doubles the disk the build needs.
 if [[ "${CI:-}" == "true" ]]; then export CARGO_INCREMENTAL=0; fi
+# Every lint of every target is an error: warnings that pile up hide the one that matters.
+cargo clippy --workspace --all-targets -- -D warnings
 cargo test --workspace

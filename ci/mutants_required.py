@@ -1,8 +1,14 @@
 """The mutants that must be caught (ci/mutants-required.txt), resolved to cargo-mutants names.
 
-  mutants_required.py files LIST             the source files named in LIST
-  mutants_required.py filters LIST           one cargo-mutants --re filter a listed mutant
-  mutants_required.py check LIST OUTCOMES    exit 1 unless every listed mutant was run and caught
+A line is `file | marker | mutation`, or `file | marker | mutation | package test ...` to run
+the mutant against those tests of that package (default: all of icepic-solver's). Lines with
+the same tests form a group, run by one cargo-mutants call.
+
+  mutants_required.py groups LIST                the groups, as names for output folders
+  mutants_required.py files LIST GROUP           the source files of a group
+  mutants_required.py filters LIST GROUP         one cargo-mutants --re filter a mutant
+  mutants_required.py tests LIST GROUP           the package and the test targets of a group
+  mutants_required.py check LIST OUTCOMES...     exit 1 unless every listed mutant ran and was caught
 """
 import json
 import re
@@ -15,8 +21,10 @@ def entries(path):
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         parts = [p.strip() for p in line.split(" | ")]
-        if len(parts) != 3:
-            sys.exit(f"{path}:{n}: expected 'file | marker | mutation', got {line!r}")
+        if len(parts) == 3:
+            parts.append("icepic-solver")
+        if len(parts) != 4:
+            sys.exit(f"{path}:{n}: expected 'file | marker | mutation [| package tests]', got {line!r}")
         yield n, parts
 
 
@@ -42,16 +50,24 @@ def pattern(path, n, file, marker, mutation):
 
 def main():
     verb, path = sys.argv[1], sys.argv[2]
-    items = [(n, p, pattern(path, n, *p)) for n, p in entries(path)]
-    if verb == "files":
-        print(" ".join(sorted({p[0] for _, p, _ in items})))
+    items = [(n, p, pattern(path, n, *p[:3])) for n, p in entries(path)]
+    group = lambda p: re.sub(r"[^A-Za-z0-9_-]+", "_", p[3])
+    mine = [(n, p, rx) for n, p, rx in items if len(sys.argv) < 4 or group(p) == sys.argv[3]]
+    if verb == "groups":
+        print(" ".join(sorted({group(p) for _, p, _ in items})))
+    elif verb == "files":
+        print(" ".join(sorted({p[0] for _, p, _ in mine})))
     elif verb == "filters":
-        print("\n".join(rx for _, _, rx in items))
+        print("\n".join(rx for _, _, rx in mine))
+    elif verb == "tests":
+        print(mine[0][1][3])
     elif verb == "check":
-        try:
-            outcomes = json.load(open(sys.argv[3]))["outcomes"]
-        except OSError as e:
-            sys.exit(f"no cargo-mutants outcomes to check ({e}): did the run start?")
+        outcomes = []
+        for f in sys.argv[3:]:
+            try:
+                outcomes += json.load(open(f))["outcomes"]
+            except OSError as e:
+                sys.exit(f"no cargo-mutants outcomes to check ({e}): did the run start?")
         names = {}
         for o in outcomes:
             m = o.get("scenario", {})
@@ -63,7 +79,7 @@ def main():
         for n, p, rx in items:
             found = [(k, v) for k, v in names.items() if re.search(rx, k)]
             if len(found) != 1:
-                print(f"MISSING  {path}:{n}: {' | '.join(p)} matched {len(found)} mutants run")
+                print(f"MISSING  {path}:{n}: {' | '.join(p[:3])} matched {len(found)} mutants run")
                 bad += 1
                 continue
             k, v = found[0]

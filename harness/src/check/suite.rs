@@ -4,7 +4,7 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, shear_layer,
+    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, nodal_forces, shear_layer,
     solver_convergence, stress_ratio, threshold_rate, wind_drift,
 };
 
@@ -17,6 +17,7 @@ pub struct Check {
 /// The analytic checks, cheapest first.
 pub const CHECKS: &[Check] = &[
     Check { name: "mass_conservation", run: mass_conservation::check },
+    Check { name: "nodal_forces", run: nodal_forces::check },
     Check { name: "free_drift", run: free_drift_with_wind },
     Check { name: "stress_ratio", run: stress_ratio::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },

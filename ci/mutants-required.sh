@@ -10,8 +10,11 @@ cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null || { echo "cargo-mutants is not installed: cargo install cargo-mutants --locked" >&2; exit 2; }
 list=ci/mutants-required.txt
 outs=()
-for group in $(python3 ci/mutants_required.py groups "$list"); do
+# MUTANTS_GROUPS (space-separated, as `mutants_required.py groups` names them) runs only those.
+groups=${MUTANTS_GROUPS:-$(python3 ci/mutants_required.py groups "$list")}
+for group in $groups; do
   out=target/mutants-required/$group
+  mkdir -p "$out"
   args=()
   [ -n "${MUTANTS_JOBS:-}" ] && args+=(-j "$MUTANTS_JOBS")
   for f in $(python3 ci/mutants_required.py files "$list" "$group"); do args+=(-f "$f"); done
@@ -24,4 +27,4 @@ for group in $(python3 ci/mutants_required.py groups "$list"); do
     --timeout-multiplier 3 --output "$out" "${args[@]}" "${test_args[@]}" "$@" || true
   outs+=("$out/mutants.out/outcomes.json")
 done
-python3 ci/mutants_required.py check "$list" "${outs[@]}"
+python3 ci/mutants_required.py check "$list" "${groups// /,}" "${outs[@]}"

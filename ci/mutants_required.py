@@ -8,7 +8,9 @@ the same tests form a group, run by one cargo-mutants call.
   mutants_required.py files LIST GROUP           the source files of a group
   mutants_required.py filters LIST GROUP         one cargo-mutants --re filter a mutant
   mutants_required.py tests LIST GROUP           the package and the test targets of a group
-  mutants_required.py check LIST OUTCOMES...     exit 1 unless every listed mutant ran and was caught
+  mutants_required.py check LIST GROUPS OUTCOMES...
+                                                 exit 1 unless every listed mutant of GROUPS
+                                                 (comma-separated) ran and was caught
 """
 import json
 import re
@@ -62,8 +64,10 @@ def main():
     elif verb == "tests":
         print(mine[0][1][3])
     elif verb == "check":
+        ran = sys.argv[3].split(",")
+        mine = [(n, p, rx) for n, p, rx in items if group(p) in ran]
         outcomes = []
-        for f in sys.argv[3:]:
+        for f in sys.argv[4:]:
             try:
                 outcomes += json.load(open(f))["outcomes"]
             except OSError as e:
@@ -76,17 +80,17 @@ def main():
                 name = mut.get("name") or describe(mut)
                 names[name] = o["summary"]
         bad = 0
-        for n, p, rx in items:
+        for n, p, rx in mine:
             found = [(k, v) for k, v in names.items() if re.search(rx, k)]
             if len(found) != 1:
                 print(f"MISSING  {path}:{n}: {' | '.join(p[:3])} matched {len(found)} mutants run")
                 bad += 1
                 continue
             k, v = found[0]
-            ok = v in ("CaughtMutant", "Timeout")
+            ok = v == "CaughtMutant"
             bad += not ok
             print(f"{'caught ' if ok else 'MISSED '}  {k}  ({v})")
-        print(f"{len(items) - bad} of {len(items)} required mutants caught")
+        print(f"{len(mine) - bad} of {len(mine)} required mutants caught (groups {', '.join(ran)})")
         sys.exit(1 if bad else 0)
     else:
         sys.exit(__doc__)

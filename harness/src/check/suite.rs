@@ -4,8 +4,8 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, nodal_forces, shear_layer,
-    solver_convergence, stress_ratio, threshold_rate, wind_drift,
+    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, momentum_budget, nodal_forces,
+    shear_layer, solver_convergence, stress_ratio, threshold_rate, wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -21,6 +21,7 @@ pub const CHECKS: &[Check] = &[
     Check { name: "free_drift", run: free_drift_with_wind },
     Check { name: "stress_ratio", run: stress_ratio::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
+    Check { name: "momentum_budget", run: momentum_budget::check },
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "jam", run: jam_verification::check },

@@ -8,6 +8,7 @@ pub mod jam;
 pub mod jam_verification;
 pub mod mass_conservation;
 pub mod mirror_symmetry;
+pub mod momentum_budget;
 pub mod nodal_forces;
 pub mod shear_layer;
 pub mod shear_layer_reference;

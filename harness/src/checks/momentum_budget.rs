@@ -61,7 +61,7 @@ pub type Measured = Result<(Vec<StepBudget>, usize), RunError>;
 /// The measured budget at every step of a run of `scene`; `Err` names the failed step.
 pub fn measure(scene: &Scene) -> Measured {
     let (mut sim, mut state) = Simulation::new(scene)?;
-    let g = sim.grid;
+    let g = *sim.grid();
     let (mut out, mut unconverged) = (Vec::new(), 0);
     let (mut fu, mut fv) = (vec![0.0; g.nodes()], vec![0.0; g.nodes()]);
     for _ in 0..scene.steps() {
@@ -70,26 +70,26 @@ pub fn measure(scene: &Scene) -> Measured {
         let m = &rec.diagnostics.momentum;
         unconverged += usize::from(!m.converged);
         let dt = rec.diagnostics.dt;
-        let nd = &sim.nodes;
-        let f = sim.forcing;
+        let (nd, adv) = (sim.nodes(), sim.advection());
+        let f = sim.forcing();
         let [wx, wy] = f.water;
         let [ax, ay] = f.air_stress.unwrap_or([0.0; 2]);
-        nodal_forces(&g, &sim.pressure, &sim.eta, &state.u, &state.v, &mut fu, &mut fv);
-        shock_viscosity::add_forces(&g, &sim.shock_viscosity, &state.u, &state.v, &mut fu, &mut fv);
+        nodal_forces(&g, &state.pressure, sim.eta(), &state.u, &state.v, &mut fu, &mut fv);
+        shock_viscosity::add_forces(&g, sim.shock_viscosity(), &state.u, &state.v, &mut fu, &mut fv);
         let (mut bx, mut by, mut walls, mut scale) = (0.0, 0.0, 0.0, 0.0);
         for n in 0..g.nodes() {
-            if sim.mask[n] {
+            if sim.mask()[n] {
                 continue;
             }
             let (u, v) = (state.u[n], state.v[n]);
             let d = f.water_drag * (u - wx).hypot(v - wy);
             let (a, mass) = (nd.area[n], nd.mass[n]);
             scale += a * (mass / dt + d);
-            bx += a * (mass * (u - u_old[n]) / dt + nd.adv_u[n] + d * (u - wx) - ax);
+            bx += a * (mass * (u - u_old[n]) / dt + adv.adv_u[n] + d * (u - wx) - ax);
             if nd.fixed_v[n] {
                 walls -= fv[n];
             } else {
-                by += a * (mass * (v - v_old[n]) / dt + nd.adv_v[n] + d * (v - wy) - ay);
+                by += a * (mass * (v - v_old[n]) / dt + adv.adv_v[n] + d * (v - wy) - ay);
             }
         }
         let bound = (m.residual + ROUND_OFF_ALLOWANCE * scene.solver.pseudo_tolerance) * scale;

@@ -180,7 +180,7 @@ fn stages(c: &mut Criterion) {
         let mut eta = vec![0.0; g.cells()];
         // One solve outside the bench (which a filter may skip) leaves the step's last tangent.
         let (mut u, mut v) = (f.u_old.clone(), f.v_old.clone());
-        m.solve(&mut u, &mut v, &mut eta, &mut work).expect("solves").report;
+        m.solve(&mut u, &mut v, &mut eta, &mut work).expect("solves");
         tangent = work.last_system().cloned();
         group.bench_function(name, |b| {
             b.iter_batched_ref(

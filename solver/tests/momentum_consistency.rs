@@ -349,7 +349,7 @@ fn newtons_tangent_is_the_derivative_of_the_residual_where_the_potential_is_smoo
     let mut work = Work::new(&g);
     let (mut un, mut vn) = (u.clone(), v.clone());
     let mut eta = vec![0.0; g.cells()];
-    m.solve(&mut un, &mut vn, &mut eta, &mut work).unwrap().report;
+    m.solve(&mut un, &mut vn, &mut eta, &mut work).unwrap();
     let h = work.last_system().expect("Newton assembled its tangent");
     let residual_at = |t: f64| {
         let shifted = |k: usize| -> Vec<f64> { (0..g.nodes()).map(|n| [u, v][k][n] + t * d[2 * n + k]).collect() };

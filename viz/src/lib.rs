@@ -5,6 +5,7 @@
 
 pub mod figures;
 pub mod fonts;
+pub mod html;
 pub mod plot;
 pub mod report;
 pub mod report_run;

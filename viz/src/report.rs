@@ -17,7 +17,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use base64::Engine as _;
 use icepic_harness::check::{num, CheckResult, Verdict};
 use icepic_harness::paper::{self, eq44, structure_name, table1_peak_mn, table2_shape_coefficient};
 use icepic_solver::scene::Shape;
@@ -26,7 +25,8 @@ use serde_json::Value;
 use icepic_harness::bench::work_precision::Report;
 use icepic_harness::study::study_file::StudyFile;
 
-use crate::figures::{self, FigureError, Picture, Series, XyChart};
+use crate::figures::{self, FigureError, Series, XyChart};
+pub use crate::html::{escape, figure_html, img, not_available, table_html};
 use crate::work_precision;
 
 /// Why an input of the report (`--bench`, `--study`) has nothing to show: the section says so.
@@ -140,26 +140,6 @@ impl StudyInput {
     }
 }
 
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
-fn img(png: &[u8], alt: &str) -> String {
-    format!(
-        "<img alt=\"{}\" src=\"data:image/png;base64,{}\">",
-        escape(alt),
-        base64::engine::general_purpose::STANDARD.encode(png)
-    )
-}
-
-pub fn figure_html(p: &Picture, caption: &str) -> String {
-    format!("<figure>{}<figcaption>{}</figcaption></figure>\n", img(&p.png, caption), escape(caption))
-}
-
-pub fn not_available(what: &str, how: &str) -> String {
-    format!("<p class=\"na\">{} not available: {}</p>\n", escape(what), escape(how))
-}
-
 const STYLE: &str = "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:1em 0;font-size:0.9em}th,td{border:1px solid #ccc;padding:3px 7px;text-align:left;vertical-align:top}\
 th{background:#f0f0f0}td.num{text-align:right;font-variant-numeric:tabular-nums}\
@@ -223,24 +203,6 @@ fn verdict_cell(v: Verdict) -> String {
         Verdict::UnexpectedPass => "fail",
     };
     format!("<td class=\"{class}\">{}</td>", v.label())
-}
-
-pub fn table_html(columns: &[String], rows: &[Vec<String>]) -> String {
-    let mut t = String::from("<table><tr>");
-    for c in columns {
-        let _ = write!(t, "<th>{}</th>", escape(c));
-    }
-    t.push_str("</tr>\n");
-    for r in rows {
-        t.push_str("<tr>");
-        for c in r {
-            let class = if c.parse::<f64>().is_ok() { " class=\"num\"" } else { "" };
-            let _ = write!(t, "<td{class}>{}</td>", escape(c));
-        }
-        t.push_str("</tr>\n");
-    }
-    t.push_str("</table>\n");
-    t
 }
 
 fn verification_section(h: &mut String, results: &[CheckResult]) {

@@ -13,7 +13,7 @@ use icepic_harness::uncertainty::Uncertainty;
 use icepic_solver::{ForceSample, Scene, Summary};
 
 use crate::figures::{self, FigureError, Picture};
-use crate::report::{escape, figure_html, not_available, table_html};
+use crate::html::{escape, figure_html, not_available, table_html};
 
 /// What the run page shows.
 #[derive(Debug, Clone)]

@@ -10,4 +10,5 @@ mod result;
 pub mod runner;
 pub mod suite;
 
+pub use gate::render_summary;
 pub use result::*;

@@ -10,6 +10,11 @@ use clap::{Parser, Subcommand};
     about = "Broken-ice forces on offshore structures (Sayed, Frederking & Barker 2000)"
 )]
 struct Cli {
+    /// Threads of a run's parallel stages (particle advection, the tangent's assembly), given
+    /// before the command: `icepic --threads 1 run`. Results are bit-identical for any count.
+    /// Default: RAYON_NUM_THREADS if set, else all cores.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -47,6 +52,16 @@ pub fn main() -> i32 {
             return if e.use_stderr() { 2 } else { 0 };
         }
     };
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads 0: allowed is an integer >= 1");
+            return 2;
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n).build_global() {
+            eprintln!("error: --threads {n}: {e}");
+            return 1;
+        }
+    }
     match cli.command {
         Command::Run(args) => crate::cmd_run::run(args),
         Command::Scene(args) => crate::cmd_scene::run(args),

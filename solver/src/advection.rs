@@ -4,6 +4,8 @@
 //! y = 0 and y = width (a particle that crossed is reflected back inside, x unchanged), and
 //! removal at the open edges x = 0 and x = length, with the volume tallied as outflow.
 
+use rayon::prelude::*;
+
 use crate::grid::Grid;
 use crate::particles::Particles;
 use crate::planted::{self, Bug};
@@ -24,25 +26,33 @@ pub fn velocity_at(grid: &Grid, u: &[f64], v: &[f64], x: f64, y: f64) -> (f64, f
     (up, vp)
 }
 
+/// Particles per parallel task of [`advect`]: a fixed chunking, so the work is split the same
+/// way whatever the thread count (each particle's update is its own, so the bits would not
+/// change anyway; the chunk only sets the grain, large enough that scheduling costs nothing).
+const CHUNK: usize = 4096;
+
 /// Advect every particle by one step; returns the volume that left through the open edges.
+/// The positions are updated in parallel (rayon, disjoint chunks); the outflow is summed in
+/// particle order afterwards, so the result is bit-identical for any thread count.
 pub fn advect(grid: &Grid, u: &[f64], v: &[f64], dt: f64, p: &mut Particles) -> f64 {
     let dt_move = if planted::is(Bug::AdvectionDtTwice) { 2.0 * dt } else { dt };
     let (length, width) = (grid.length(), grid.width());
-    let mut keep = vec![true; p.len()];
-    let mut outflow = 0.0;
-    for n in 0..p.len() {
-        let (x0, y0) = (p.x[n], p.y[n]);
-        let (u0, v0) = velocity_at(grid, u, v, x0, y0);
-        let (xm, ym) = (x0 + 0.5 * dt * u0, (y0 + 0.5 * dt * v0).clamp(0.0, width));
-        let (um, vm) = velocity_at(grid, u, v, xm, ym);
-        let x = x0 + dt_move * um;
-        let y = reflect(y0 + dt_move * vm, width);
-        if !(0.0..=length).contains(&x) {
-            keep[n] = false;
-            outflow += p.volume[n];
+    p.x.par_chunks_mut(CHUNK).zip(p.y.par_chunks_mut(CHUNK)).for_each(|(xs, ys)| {
+        for (x, y) in xs.iter_mut().zip(ys.iter_mut()) {
+            let (x0, y0) = (*x, *y);
+            let (u0, v0) = velocity_at(grid, u, v, x0, y0);
+            let (xm, ym) = (x0 + 0.5 * dt * u0, (y0 + 0.5 * dt * v0).clamp(0.0, width));
+            let (um, vm) = velocity_at(grid, u, v, xm, ym);
+            *x = x0 + dt_move * um;
+            *y = reflect(y0 + dt_move * vm, width);
         }
-        p.x[n] = x;
-        p.y[n] = y;
+    });
+    let keep: Vec<bool> = p.x.iter().map(|x| (0.0..=length).contains(x)).collect();
+    let mut outflow = 0.0;
+    for (k, volume) in keep.iter().zip(&p.volume) {
+        if !k {
+            outflow += volume;
+        }
     }
     if outflow > 0.0 {
         p.retain(&keep);

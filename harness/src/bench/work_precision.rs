@@ -251,12 +251,17 @@ pub struct Report {
     pub solver_version: String,
 }
 
-/// CPU time of the calling thread so far (s), NaN where /proc/thread-self/schedstat is missing.
-pub fn thread_cpu_seconds() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()))
-        .map_or(f64::NAN, |ns| ns * 1e-9)
+/// CPU time of this process's threads so far (s): the sum over /proc/self/task of each
+/// thread's time on a core, so that a run's parallel stages (rayon's worker threads, which
+/// live as long as the process) count; NaN where /proc is missing.
+pub fn process_cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else { return f64::NAN };
+    let mut ns = 0.0;
+    for task in tasks.flatten() {
+        let stat = std::fs::read_to_string(task.path().join("schedstat")).ok();
+        ns += stat.and_then(|s| s.split_whitespace().next().and_then(|x| x.parse::<f64>().ok())).unwrap_or(0.0);
+    }
+    ns * 1e-9
 }
 
 /// One run and its timing.
@@ -276,11 +281,11 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
     let mut status = "ok".to_string();
     for k in 0..plan.repeats.max(1) {
         let clock = Instant::now();
-        let cpu = thread_cpu_seconds();
+        let cpu = process_cpu_seconds();
         match Simulation::run(&scene, |_, _| {}) {
             Ok(mut out) => {
                 let wall = clock.elapsed().as_secs_f64();
-                let used = thread_cpu_seconds() - cpu;
+                let used = process_cpu_seconds() - cpu;
                 times.push(wall);
                 // The least disturbed run: least CPU time where it is known, else least wall time.
                 let key = if used.is_finite() { used } else { wall };
@@ -398,11 +403,13 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, String
         reference: reference_row,
         rows,
         timing_note: format!(
-            "whole runs on one thread, after an untimed warm-up run; per setting the run with the least CPU time \
+            "whole runs one at a time (each on {} thread(s)), after an untimed warm-up run; per setting the run with the least CPU time \
              of up to {} (one if the first took over {} s wall); the Pareto fronts and the diagram use that CPU \
-             time (the thread's time on a core, /proc/thread-self/schedstat), because on a shared machine the wall \
+             time (the process's threads' time on a core, /proc/self/task/*/schedstat), because on a shared machine the wall \
              time also counts waiting for a core; both are in the table",
-            plan.repeats, plan.single_run_above_seconds
+            rayon::current_num_threads(),
+            plan.repeats,
+            plan.single_run_above_seconds
         ),
         solver_version: icepic_solver::VERSION.into(),
     })

@@ -10,6 +10,8 @@
 //! eta (I - n n^T) has no stiffness along the flow direction n; that is what lets a rigid zone
 //! start to move in one iteration where a lagged eta ~ p sin(phi)/f holds it still.
 
+use rayon::prelude::*;
+
 use super::iteration::NonlinearIteration;
 use super::potential::potential_change;
 use super::report::MomentumReport;
@@ -22,6 +24,9 @@ use crate::strain::{norm4, strain_operator, Gradients};
 /// suggested value) and the most halvings of a step.
 pub const ARMIJO: f64 = 1e-4;
 const MAX_HALVINGS: u32 = 30;
+/// Cells per parallel task of the tangent's assembly (a fixed chunking; each cell's block is
+/// its own, so the chunk sets only the grain).
+const CELL_CHUNK: usize = 256;
 
 /// The local dof pairs (a, b) of a cell with global dof b <= dof a: the lower triangle of its
 /// 8 x 8 block, each global entry once. Local dof k is component k / 4 of corner k % 4 of
@@ -63,6 +68,8 @@ pub struct Newton {
     dual: Vec<[f64; 4]>,
     /// The Newton direction, interleaved (u, v) per node.
     d: Vec<f64>,
+    /// Each cell's block of the tangent (None without pressure), before it is added in.
+    blocks: Vec<Option<[f64; 36]>>,
 }
 
 impl Newton {
@@ -78,7 +85,7 @@ impl Newton {
                 e.map(|x| x / norm)
             })
             .collect();
-        Newton { ops: CellOperators::new(g.dx), dual, d: vec![0.0; 2 * g.nodes()] }
+        Newton { ops: CellOperators::new(g.dx), dual, d: vec![0.0; 2 * g.nodes()], blocks: Vec::new() }
     }
 }
 
@@ -106,27 +113,42 @@ impl NonlinearIteration for Newton {
         let mut h = work.take_system(2);
         h.clear();
         add_node_terms(m, u, v, &mut h);
-        // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T.
-        for i in 0..g.nx {
-            for j in 0..g.ny {
-                let c = g.cell(i, j);
+        // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T: each cell's block in
+        // parallel (rayon, fixed chunks of cells, disjoint outputs), then added into the tangent
+        // in cell order on this thread, so each entry sums the same terms in the same order
+        // whatever the thread count.
+        let dual = &self.dual;
+        let ops = &self.ops;
+        self.blocks.resize(g.cells(), None);
+        self.blocks.par_chunks_mut(CELL_CHUNK).enumerate().for_each(|(chunk, blocks)| {
+            for (k, block) in blocks.iter_mut().enumerate() {
+                let c = chunk * CELL_CHUNK + k;
                 let p = m.pressure[c];
                 if p == 0.0 {
+                    *block = None;
                     continue;
                 }
+                let (i, j) = g.cell_ij(c);
                 let corners = g.corners(i, j);
-                h.couple_cell(corners);
                 let dofs: [usize; 8] = std::array::from_fn(|k| 2 * corners[k % 4] + k / 4);
                 let grad = Gradients::of_cell(g, i, j, u, v);
                 let e = grad.vector();
                 // Shock viscosity: zeta B_div^T B_div where the cell is compressed.
                 let zq = m.shock_viscosity[c];
                 let zq = if zq > 0.0 && shock_viscosity::divergence(&grad) < 0.0 { area * zq } else { 0.0 };
-                let mut t = tangent(&e, &self.dual[c], floor);
+                let mut t = tangent(&e, &dual[c], floor);
                 for (r, row) in t.iter_mut().enumerate() {
                     row[r] += rate_tangent;
                 }
-                add_cell_block(&mut h, &corners, &self.ops, &t, area * p * sin_phi, zq, |k| !fixed(dofs[k]));
+                *block = Some(cell_block(ops, &t, area * p * sin_phi, zq, |k| !fixed(dofs[k])));
+            }
+        });
+        for (c, block) in self.blocks.iter().enumerate() {
+            if let Some(block) = block {
+                let (i, j) = g.cell_ij(c);
+                let corners = g.corners(i, j);
+                h.couple_cell(corners);
+                add_block(&mut h, &corners, block);
             }
         }
         for n in 0..nn {
@@ -220,6 +242,12 @@ pub(super) fn add_cell_block(
     zq: f64,
     free: impl Fn(usize) -> bool,
 ) {
+    add_block(h, corners, &cell_block(ops, t, scale, zq, free));
+}
+
+/// The values of [`add_cell_block`]'s block, one per pair of [`LOWER_PAIRS`] (0 where a dof of
+/// the pair is not free).
+fn cell_block(ops: &CellOperators, t: &[[f64; 4]; 4], scale: f64, zq: f64, free: impl Fn(usize) -> bool) -> [f64; 36] {
     let (b, bdiv) = (&ops.b, &ops.bdiv);
     let mut tb = [[0.0; 8]; 4];
     for r in 0..4 {
@@ -228,13 +256,20 @@ pub(super) fn add_cell_block(
         }
     }
     let free: [bool; 8] = std::array::from_fn(free);
-    for &(a, bb) in &LOWER_PAIRS {
-        if !(free[a] && free[bb]) {
-            continue;
+    let mut block = [0.0; 36];
+    for (value, &(a, bb)) in block.iter_mut().zip(&LOWER_PAIRS) {
+        if free[a] && free[bb] {
+            *value = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
         }
-        let val: f64 = scale * (0..4).map(|r| b[r][a] * tb[r][bb]).sum::<f64>() + zq * bdiv[a] * bdiv[bb];
-        if val != 0.0 {
-            h.add_cell_pair(corners, a, bb, val);
+    }
+    block
+}
+
+/// Add a cell's block (from [`cell_block`]) into the tangent, skipping zeros.
+fn add_block(h: &mut SymmetricSystem, corners: &[usize; 4], block: &[f64; 36]) {
+    for (&value, &(a, bb)) in block.iter().zip(&LOWER_PAIRS) {
+        if value != 0.0 {
+            h.add_cell_pair(corners, a, bb, value);
         }
     }
 }
@@ -304,15 +339,17 @@ fn update_dual(
     dual: &mut [[f64; 4]],
 ) {
     let g = m.grid;
-    for i in 0..g.nx {
-        for j in 0..g.ny {
-            let c = g.cell(i, j);
+    // Each cell's dual is its own: updated in parallel over fixed chunks of cells.
+    dual.par_chunks_mut(CELL_CHUNK).enumerate().for_each(|(chunk, duals)| {
+        for (k, dual) in duals.iter_mut().enumerate() {
+            let c = chunk * CELL_CHUNK + k;
             if m.pressure[c] == 0.0 {
                 continue;
             }
+            let (i, j) = g.cell_ij(c);
             let corners = g.corners(i, j);
             let e = Gradients::of_cell(g, i, j, u, v).vector();
-            let tan = tangent(&e, &dual[c], floor);
+            let tan = tangent(&e, dual, floor);
             let mut bd = [0.0; 4];
             for k in 0..8 {
                 let dk = t * d[2 * corners[k % 4] + k / 4];
@@ -326,9 +363,9 @@ fn update_dual(
             if wn > 1.0 {
                 w.iter_mut().for_each(|x| *x /= wn);
             }
-            dual[c] = w;
+            *dual = w;
         }
-    }
+    });
 }
 
 #[cfg(test)]

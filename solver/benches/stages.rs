@@ -207,6 +207,9 @@ fn stages(c: &mut Criterion) {
     }
     group.finish();
 
+    // One whole step on the default pool (RAYON_NUM_THREADS, else all cores), and on pools of
+    // 1 and 2 threads: what the parallel stages (advection, the tangent's cell blocks, the dual
+    // update) give.
     let mut group = c.benchmark_group("step");
     group.sample_size(10);
     group.bench_function("base_case", |b| {
@@ -216,6 +219,16 @@ fn stages(c: &mut Criterion) {
             BatchSize::LargeInput,
         )
     });
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        group.bench_function(format!("base_case_{threads}_threads"), |b| {
+            b.iter_batched_ref(
+                || (f.sim.clone(), f.state.clone()),
+                |(sim, state)| pool.install(|| black_box(sim.step(state).expect("steps"))),
+                BatchSize::LargeInput,
+            )
+        });
+    }
     group.finish();
 }
 

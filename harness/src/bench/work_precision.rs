@@ -57,26 +57,40 @@ pub struct Plan {
 impl Plan {
     /// The paper's base case (300 s) over the knobs, some quarter of an hour on one core (the
     /// measured table: the book's Performance page).
-    /// The reference is 10 m cells, 60 particles per cell, dt = 0.5 s, tolerance 1e-6 m/s: finer
-    /// in every knob than the settings, except the cell size (5 m cells would take hours), so
-    /// the cell-size errors are against 10 m.
+    /// The reference is 10 m cells, 60 particles per cell, a fixed dt = 0.5 s, tolerance 1e-7
+    /// m/s (at most 200 iterations a step; two of its 600 steps end at 2.9e-7 m/s, the round-off
+    /// floor, which the run keeps): finer in every knob than the settings, except the cell size
+    /// (5 m cells would take hours), so the cell-size errors are against 10 m.
     pub fn default_plan() -> Plan {
         let s = Setting::new;
         Plan {
             name: "default".into(),
             base_overrides: vec![],
             reference: s(
-                "reference 10 m, 60 ppc, dt 0.5, tol 1e-6",
-                &["ice.particles_per_cell=60", "time.dt=0.5", "solver.pseudo_tolerance=1e-6"],
+                "reference 10 m, 60 ppc, fixed dt 0.5, tol 1e-7",
+                &[
+                    "ice.particles_per_cell=60",
+                    "time.dt=0.5",
+                    "time.adaptive=false",
+                    "solver.pseudo_tolerance=1e-7",
+                    "solver.max_pseudo_iterations=200",
+                ],
             ),
             settings: vec![
                 s("10 m, 30 ppc, dt 1 (default)", &[]),
                 s("10 m, 30 ppc, dt 1, banded (old default)", &["solver.linear=\"direct\""]),
                 s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
+                s("10 m, 30 ppc, dt 2.5", &["time.dt=2.5"]),
+                s("10 m, 30 ppc, dt 3", &["time.dt=3"]),
+                s("10 m, 30 ppc, dt 4", &["time.dt=4"]),
                 // The step controller sized by the splitting error (the book's Convergence page).
                 s(
                     "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.06",
                     &["time.dt_max=10", "time.max_pressure_change=0.06"],
+                ),
+                s(
+                    "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.08",
+                    &["time.dt_max=10", "time.max_pressure_change=0.08"],
                 ),
                 s("10 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
                 s("10 m, 15 ppc, dt 2", &["ice.particles_per_cell=15", "time.dt=2"]),

@@ -14,8 +14,9 @@
 //!   `time.dt_max` when set). With the cell's effect (2 dx against dx) they say which of the
 //!   three, coarsened by the same factor 2, moves the force most: the one that dominates.
 //!
-//! The runs go two at a time (rayon; each run is single-threaded, so the results do not depend
-//! on the number of threads), the costliest first.
+//! The runs go two at a time (rayon; a run's parallel stages share the pool and give the same
+//! bits for any thread count, so the results do not depend on the number of threads), the
+//! costliest first.
 
 use std::time::Instant;
 

@@ -161,7 +161,8 @@ pub fn cases() -> Vec<(f64, f64, f64)> {
     out
 }
 
-/// Run every case (in parallel on the rayon pool; each run is single-threaded and deterministic).
+/// Run every case (in parallel on the rayon pool; each run is deterministic, the same bits for
+/// any thread count).
 pub fn run(res: &Resolution) -> KullukStudy {
     let runs = cases()
         .par_iter()

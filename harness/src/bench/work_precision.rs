@@ -121,26 +121,40 @@ pub struct Plan {
 impl Plan {
     /// The paper's base case (300 s) over the knobs, some quarter of an hour on one core (the
     /// measured table: the book's Performance page).
-    /// The reference is 10 m cells, 60 particles per cell, dt = 0.5 s, tolerance 1e-6 m/s: finer
-    /// in every knob than the settings, except the cell size (5 m cells would take hours), so
-    /// the cell-size errors are against 10 m.
+    /// The reference is 10 m cells, 60 particles per cell, a fixed dt = 0.5 s, tolerance 1e-7
+    /// m/s (at most 200 iterations a step; two of its 600 steps end at 2.9e-7 m/s, the round-off
+    /// floor, which the run keeps): finer in every knob than the settings, except the cell size
+    /// (5 m cells would take hours), so the cell-size errors are against 10 m.
     pub fn default_plan() -> Plan {
         let s = Setting::new;
         Plan {
             name: "default".into(),
             base_overrides: vec![],
             reference: s(
-                "reference 10 m, 60 ppc, dt 0.5, tol 1e-6",
-                &["ice.particles_per_cell=60", "time.dt=0.5", "solver.pseudo_tolerance=1e-6"],
+                "reference 10 m, 60 ppc, fixed dt 0.5, tol 1e-7",
+                &[
+                    "ice.particles_per_cell=60",
+                    "time.dt=0.5",
+                    "time.adaptive=false",
+                    "solver.pseudo_tolerance=1e-7",
+                    "solver.max_pseudo_iterations=200",
+                ],
             ),
             settings: vec![
                 s("10 m, 30 ppc, dt 1 (default)", &[]),
                 s("10 m, 30 ppc, dt 1, banded (old default)", &["solver.linear=\"direct\""]),
                 s("10 m, 30 ppc, dt 2", &["time.dt=2"]),
+                s("10 m, 30 ppc, dt 2.5", &["time.dt=2.5"]),
+                s("10 m, 30 ppc, dt 3", &["time.dt=3"]),
+                s("10 m, 30 ppc, dt 4", &["time.dt=4"]),
                 // The step controller sized by the splitting error (the book's Convergence page).
                 s(
                     "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.06",
                     &["time.dt_max=10", "time.max_pressure_change=0.06"],
+                ),
+                s(
+                    "10 m, 30 ppc, dt 1, dt_max 10, max_pressure_change 0.08",
+                    &["time.dt_max=10", "time.max_pressure_change=0.08"],
                 ),
                 s("10 m, 15 ppc, dt 1", &["ice.particles_per_cell=15"]),
                 s("10 m, 15 ppc, dt 2", &["ice.particles_per_cell=15", "time.dt=2"]),
@@ -315,12 +329,17 @@ pub struct Report {
     pub solver_version: String,
 }
 
-/// CPU time of the calling thread so far (s), NaN where /proc/thread-self/schedstat is missing.
-pub fn thread_cpu_seconds() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse::<f64>().ok()))
-        .map_or(f64::NAN, |ns| ns * 1e-9)
+/// CPU time of this process's threads so far (s): the sum over /proc/self/task of each
+/// thread's time on a core, so that a run's parallel stages (rayon's worker threads, which
+/// live as long as the process) count; NaN where /proc is missing.
+pub fn process_cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else { return f64::NAN };
+    let mut ns = 0.0;
+    for task in tasks.flatten() {
+        let stat = std::fs::read_to_string(task.path().join("schedstat")).ok();
+        ns += stat.and_then(|s| s.split_whitespace().next().and_then(|x| x.parse::<f64>().ok())).unwrap_or(0.0);
+    }
+    ns * 1e-9
 }
 
 /// One run and its timing.
@@ -340,11 +359,11 @@ fn measure(base: &Scene, setting: &Setting, plan: &Plan) -> Measured {
     let mut status = RunStatus::Ok;
     for k in 0..plan.repeats.max(1) {
         let clock = Instant::now();
-        let cpu = thread_cpu_seconds();
+        let cpu = process_cpu_seconds();
         match Simulation::run(&scene, |_, _| {}) {
             Ok(mut out) => {
                 let wall = clock.elapsed().as_secs_f64();
-                let used = thread_cpu_seconds() - cpu;
+                let used = process_cpu_seconds() - cpu;
                 times.push(wall);
                 // The least disturbed run: least CPU time where it is known, else least wall time.
                 let key = if used.is_finite() { used } else { wall };
@@ -462,11 +481,13 @@ pub fn run(plan: &Plan, mut progress: impl FnMut(&str)) -> Result<Report, BenchE
         reference: reference_row,
         rows,
         timing_note: format!(
-            "whole runs on one thread, after an untimed warm-up run; per setting the run with the least CPU time \
+            "whole runs one at a time (each on {} thread(s)), after an untimed warm-up run; per setting the run with the least CPU time \
              of up to {} (one if the first took over {} s wall); the Pareto fronts and the diagram use that CPU \
-             time (the thread's time on a core, /proc/thread-self/schedstat), because on a shared machine the wall \
+             time (the process's threads' time on a core, /proc/self/task/*/schedstat), because on a shared machine the wall \
              time also counts waiting for a core; both are in the table",
-            plan.repeats, plan.single_run_above_seconds
+            rayon::current_num_threads(),
+            plan.repeats,
+            plan.single_run_above_seconds
         ),
         solver_version: icepic_solver::VERSION.into(),
     })

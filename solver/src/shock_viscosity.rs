@@ -24,17 +24,11 @@
 //! = K (1 + sin phi) p, per unit mass rho_i h A per unit area, times A). Across a front of
 //! velocity jump w spread over a cell or two, q ~ c_q rho_i h A c w, the size of the momentum
 //! flux the jump conditions demand, so the front's path leaves the yield curve and the kinetic
-//! energy is dissipated by q instead of by over-compaction. zeta is proportional to dx (to l
-//! with a floe length, below): it vanishes with the cell size in smooth flow, and away from
-//! fronts (rigid ice, div u = 0, or diverging ice) q is zero. It is evaluated from the step's
-//! pressure and concentration and held over the step like p (so the step stays the minimum of
-//! a convex potential: q adds zeta min(div u, 0)^2 / 2 per unit area, see [`crate::newton`]).
-//!
-//! With the floe-length law ([`crate::momentum::floe_length`], `rheology.floe_length` = l > 0)
-//! dx is replaced by max(dx, l) ([`front_width`]): a front in broken ice is at least a floe
-//! wide, and with dx the energy the front dissipates, and so the force behind it, would
-//! change with every grid. On grids finer than l the term is then the same bulk viscosity on
-//! every grid, a length for the compaction as the floe-length law is one for the shear.
+//! energy is dissipated by q instead of by over-compaction. zeta is proportional to dx: it
+//! vanishes with the cell size in smooth flow, and away from fronts (rigid ice, div u = 0, or
+//! diverging ice) q is zero. It is evaluated from the step's pressure and concentration and held
+//! over the step like p (so the step stays the minimum of a convex potential: q adds
+//! zeta min(div u, 0)^2 / 2 per unit area, see [`crate::newton`]).
 //!
 //! c_q (`solver.shock_viscosity`, default 1) is a numerical choice; 0 turns the term off (the
 //! paper's scheme). On the one-dimensional jam (`harness/src/checks/jam.rs`) c_q = 1 brings the
@@ -57,9 +51,8 @@ use crate::strain::Gradients;
 const AX: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
 const AY: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
 
-/// zeta per cell (N s/m) for coefficient `c_q`: c_q b A sqrt((1 + sin phi) K p rho_i h),
-/// which is c_q rho_i h A c dx of the module docs with dx replaced by b = max(dx, l), the
-/// front's width ([`front_width`]). Zero where there is no pressure.
+/// zeta per cell (N s/m) for coefficient `c_q`: c_q dx A sqrt((1 + sin phi) K p rho_i h),
+/// which is c_q rho_i h A c dx of the module docs. Zero where there is no pressure.
 pub fn coefficients(
     grid: &Grid,
     r: &Rheology,
@@ -70,22 +63,11 @@ pub fn coefficients(
     out: &mut [f64],
 ) {
     let stiffness = (1.0 + r.sin_phi()) * r.k;
-    let width = front_width(grid.dx, r.floe_length);
     for c in 0..grid.cells() {
         let (a, h) = (fields.concentration[c], fields.thickness[c]);
         out[c] =
-            if c_q > 0.0 && p[c] > 0.0 { c_q * width * a * (stiffness * p[c] * ice_density * h).sqrt() } else { 0.0 };
+            if c_q > 0.0 && p[c] > 0.0 { c_q * grid.dx * a * (stiffness * p[c] * ice_density * h).sqrt() } else { 0.0 };
     }
-}
-
-/// The width b over which the shock viscosity spreads a compaction front (m): the cell, or the
-/// floe length l of [`crate::momentum::floe_length`] where it is larger. A front in broken ice
-/// is at least a floe wide; with dx the front, and the energy it dissipates, would change
-/// with every grid, with l it is the same front on every grid finer than l. At l = 0 it is
-/// dx exactly (the paper's scheme with the shock viscosity, bit for bit).
-#[inline]
-pub fn front_width(dx: f64, floe_length: f64) -> f64 {
-    dx.max(floe_length)
 }
 
 /// Divergence of the cell's velocity (1/s), at the centre.

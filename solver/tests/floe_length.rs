@@ -56,30 +56,3 @@ fn a_length_far_below_the_cell_gives_the_papers_force() {
     let (local, short) = (peak(0.0), peak(0.5));
     assert!((short - local).abs() <= 5e-3 * local, "peak {short:e} N against the paper's {local:e} N");
 }
-
-/// The shock viscosity spreads a compaction front over max(dx, l): with l = 0, or a length
-/// below the cell, zeta is the scheme's c_q rho_i h A c dx to the bit; with l = 40 m on 10 m
-/// cells it is 4 times that, cell by cell (exact: the same product with 40 in place of 10).
-#[test]
-fn the_shock_viscosity_spreads_a_front_over_the_floe_length() {
-    use icepic_solver::grid::Grid;
-    use icepic_solver::particle_to_grid::IceFields;
-    use icepic_solver::shock_viscosity::coefficients;
-    let grid = Grid::new(3, 1, 10.0);
-    let fields = IceFields { concentration: vec![0.5, 0.8, 0.95], thickness: vec![1.0, 0.7, 1.3] };
-    let p = [100.0, 0.0, 4000.0];
-    let zeta = |length: f64| {
-        let mut r = Scene::default().rheology;
-        r.floe_length = length;
-        let mut out = vec![f64::NAN; 3];
-        coefficients(&grid, &r, 910.0, 1.0, &fields, &p, &mut out);
-        out
-    };
-    let (local, short, long) = (zeta(0.0), zeta(5.0), zeta(40.0));
-    assert_eq!(local, short, "a length below the cell changed zeta");
-    assert_eq!(local[1], 0.0, "a cell without pressure has no shock viscosity");
-    for c in [0, 2] {
-        let expected = 4.0 * local[c];
-        assert!((long[c] - expected).abs() <= 1e-12 * expected, "cell {c}: {} against {expected}", long[c]);
-    }
-}

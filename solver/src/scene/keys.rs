@@ -409,9 +409,8 @@ pub const TABLES: &[TableDoc] = &[
                 "shock_viscosity",
                 "-",
                 Range::NonNegative,
-                "coefficient c_q of the shock viscosity q = c_q rho_i h A c b max(-div u, 0) added to the \
-                 pressure in compressing cells (von Neumann & Richtmyer 1950), b = max(dx, rheology.floe_length) \
-                 the front's width; 0 is the paper's scheme",
+                "coefficient c_q of the shock viscosity q = c_q rho_i h A c dx max(-div u, 0) added to the \
+                 pressure in compressing cells (von Neumann & Richtmyer 1950); 0 is the paper's scheme",
             ),
             key(
                 "factorisation",

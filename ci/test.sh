@@ -4,11 +4,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo fmt --all -- --check
-# No module import circle (a.rs uses b, b.rs uses a, or longer) in the solver, the command line
-# and viz; the self-test plants one and must find it. harness/ still has one (record and its
-# reader share the format's names through record/mod.rs): the script without arguments lists it.
+# No module import circle (a.rs uses b, b.rs uses a, or longer) in any workspace crate; the
+# self-test plants one and must find it.
 python3 ci/check-import-cycles.py --self-test
-python3 ci/check-import-cycles.py solver/src src viz/src
+python3 ci/check-import-cycles.py
 # No incremental cache on CI: a clean clone never reuses it, and it doubles the disk the build needs.
 if [[ "${CI:-}" == "true" ]]; then export CARGO_INCREMENTAL=0; fi
 # Every lint of every target is an error: warnings that pile up hide the one that matters.

@@ -21,7 +21,7 @@ fn main() {
     while !control.done(&state) && k < times.len() {
         let r = control.advance(&mut sim, &mut state).unwrap();
         if r.force.t + 1e-9 >= times[k] {
-            let g = sim.grid;
+            let g = *sim.grid();
             let mut f = std::fs::File::create(format!("{prefix}-t{}.csv", times[k])).unwrap();
             writeln!(f, "x,y,A,h,p,delta,g,div,zeta,eta,fx").unwrap();
             for i in 0..g.nx {
@@ -33,14 +33,14 @@ fn main() {
                     writeln!(
                         f,
                         "{x},{y},{},{},{},{},{},{},{},{},{}",
-                        sim.fields.concentration[c],
-                        sim.fields.thickness[c],
-                        sim.pressure[c],
+                        sim.ice().concentration[c],
+                        sim.ice().thickness[c],
+                        state.pressure[c],
                         gr.delta(),
                         gg,
                         gr.divergence(),
-                        sim.shock_viscosity[c],
-                        sim.eta[c],
+                        sim.shock_viscosity()[c],
+                        sim.eta()[c],
                         r.force.fx
                     )
                     .unwrap();

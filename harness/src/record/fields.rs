@@ -14,7 +14,9 @@
 //! offset. The frame is `channel` (x along the channel, y across, metres); the timestamp is the
 //! simulation time.
 
-use super::{log_time, read_channel, DecodeError, ExtraChannel};
+use super::format::{log_time, DecodeError};
+use super::read::read_channel;
+use super::write::ExtraChannel;
 use base64::Engine as _;
 use icepic_solver::strain::Gradients;
 use icepic_solver::{Simulation, State};

@@ -34,48 +34,24 @@
 
 pub mod capture;
 pub mod fields;
+mod format;
 mod provenance;
 mod read;
 mod reference;
 mod schema;
 mod write;
 
-use std::collections::BTreeMap;
-use std::path::PathBuf;
-
-use icepic_solver::{ForceSample, RunOutput, Scene};
+use icepic_solver::{ForceSample, RunOutput};
 use serde_json::Value;
 
+pub use format::*;
 pub use provenance::{git_commit, settings_hash, utc_now, Provenance};
-pub use read::{decode, read, read_channel, DecodeError};
+pub use read::{decode, read, read_channel};
 pub use reference::run_file_reference_markdown;
 pub use schema::UndescribedKey;
 pub use write::{
     check_storable, encode, encode_recording, encode_recording_with, encode_with_channels, write, ExtraChannel,
 };
-
-/// Written into every file's `icepic.run` metadata; bump when the layout changes.
-pub const FORMAT: &str = "icepic-run/1";
-pub const FORCE_TOPIC: &str = "/force";
-pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
-pub const RUN_METADATA: &str = "icepic.run";
-pub const GOLDEN_METADATA: &str = "icepic.golden";
-
-#[derive(Debug, thiserror::Error)]
-pub enum RecordingError {
-    /// The run produced something we refuse to store.
-    #[error("refusing to record: {0}")]
-    Refused(String),
-    /// The file could not be read.
-    #[error("{}: cannot read: {source}", .path.display())]
-    Read { path: PathBuf, source: std::io::Error },
-    /// The file's content is not a valid icepic recording.
-    #[error("{}: {source}", .path.display())]
-    Decode { path: PathBuf, source: Box<DecodeError> },
-    /// Writing the file failed.
-    #[error(transparent)]
-    Write(#[from] crate::files::WriteError),
-}
 
 /// A numeric series asked of a [`Recording`] that it does not have.
 #[derive(Debug, thiserror::Error)]
@@ -88,40 +64,6 @@ pub enum SeriesError {
     UnknownTopic { field: String, topic: String },
     #[error("{field} missing or not a number in message {index}")]
     Missing { field: String, index: usize },
-}
-
-/// The scene file as given, stored as an attachment.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SceneFile {
-    pub name: String,
-    pub text: String,
-}
-
-/// What to write besides the run itself.
-#[derive(Debug, Clone)]
-pub struct RecordingInput<'a> {
-    pub scene: &'a Scene,
-    pub scene_file: Option<SceneFile>,
-    /// The `--set KEY=VALUE` overrides applied to the scene file.
-    pub overrides: &'a [String],
-    pub provenance: Provenance,
-    /// For golden files: `icepic.golden` metadata (name, tolerances).
-    pub golden: Option<BTreeMap<String, String>>,
-}
-
-/// A recording read back (or a fresh run in the same form, see [`Recording::from_run`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Recording {
-    /// `icepic.run` metadata.
-    pub run: BTreeMap<String, String>,
-    /// `icepic.golden` metadata, if present.
-    pub golden: Option<BTreeMap<String, String>>,
-    /// Log times (ns) and messages of `/force` and `/diagnostics`, in step order (no
-    /// diagnostics when the scene has `record.diagnostics = false`).
-    pub force_times: Vec<u64>,
-    pub force: Vec<Value>,
-    pub diagnostics: Vec<Value>,
-    pub attachments: Vec<SceneFile>,
 }
 
 impl Recording {
@@ -180,15 +122,10 @@ impl Recording {
     }
 }
 
-/// Simulation time (s) as an MCAP log time (ns).
-pub fn log_time(t: f64) -> u64 {
-    (t * 1e9).round() as u64
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use icepic_solver::{ForceSample, StepDiagnostics};
+    use icepic_solver::{ForceSample, Scene, StepDiagnostics};
 
     fn tiny_output(n: usize) -> RunOutput {
         let forces = (1..=n)

@@ -5,62 +5,14 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use icepic_solver::{Scene, SceneError};
+use icepic_solver::Scene;
 use serde_json::Value;
 
-use super::{
-    settings_hash, Recording, RecordingError, SceneFile, DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT, GOLDEN_METADATA,
+use super::format::{
+    DecodeError, Recording, RecordingError, SceneFile, DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT, GOLDEN_METADATA,
     RUN_METADATA,
 };
-
-/// Why MCAP bytes are not a readable icepic recording (each message says what is wrong).
-#[derive(Debug, thiserror::Error)]
-pub enum DecodeError {
-    #[error("empty file (not an MCAP file)")]
-    Empty,
-    #[error("not a valid MCAP file: {0}")]
-    NotMcap(#[source] mcap::McapError),
-    #[error("corrupt or truncated MCAP file: {0}")]
-    Corrupt(#[source] mcap::McapError),
-    #[error("not a complete MCAP file (truncated?): {0}")]
-    NoFooter(#[source] mcap::McapError),
-    #[error("no summary section (not written by icepic)")]
-    NoSummary,
-    #[error("no data-end record before the summary (corrupt)")]
-    NoDataEnd,
-    #[error("data section CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt")]
-    DataCrc { stored: u32, computed: u32 },
-    #[error("summary CRC mismatch (stored {stored:08x}, computed {computed:08x}): the file is corrupt")]
-    SummaryCrc { stored: u32, computed: u32 },
-    #[error("{topic} message {sequence} is not JSON: {source}")]
-    MessageNotJson { topic: String, sequence: u32, source: serde_json::Error },
-    #[error("message on unknown channel {0}")]
-    UnknownChannel(u16),
-    #[error("attachment {name} is not UTF-8")]
-    AttachmentNotUtf8 { name: String },
-    #[error("no '{RUN_METADATA}' metadata record (not an icepic recording)")]
-    NoRunMetadata,
-    #[error("format {found:?}, expected {FORMAT:?}")]
-    Format { found: Option<String> },
-    #[error("'{RUN_METADATA}' metadata lacks '{0}'")]
-    MissingRunKey(&'static str),
-    #[error("settings_hash does not match the stored scene")]
-    HashMismatch,
-    #[error("stored scene does not parse: {0}")]
-    StoredScene(#[source] Box<SceneError>),
-    #[error("no {FORCE_TOPIC} messages")]
-    NoForce,
-    #[error("{FORCE_TOPIC} ends at t = {last} s, but the stored adaptive scene runs to {duration} s (truncated?)")]
-    AdaptiveTruncated { last: f64, duration: f64 },
-    #[error("{messages} {FORCE_TOPIC} messages, but the stored scene has {steps} steps (truncated?)")]
-    StepCount { messages: usize, steps: usize },
-    #[error(
-        "{diagnostics} {DIAGNOSTICS_TOPIC} messages do not match the {force} {FORCE_TOPIC} messages (record.diagnostics = {recorded})"
-    )]
-    DiagnosticsCount { diagnostics: usize, force: usize, recorded: bool },
-    #[error("force log times are not increasing")]
-    TimesNotIncreasing,
-}
+use super::provenance::settings_hash;
 
 /// The messages (log time in ns, JSON value) of one topic, in file order; empty when the file
 /// has no such channel.

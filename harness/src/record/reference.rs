@@ -4,7 +4,7 @@
 //! (tests/docs_reference.rs compares the committed page with this).
 
 use super::fields::{CELLS_TOPIC, CELL_FIELDS, NODES_TOPIC};
-use super::{DIAGNOSTICS_TOPIC, FORCE_TOPIC};
+use super::format::{DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT};
 
 /// The whole page as markdown.
 pub fn run_file_reference_markdown() -> Result<String, super::schema::UndescribedKey> {
@@ -46,7 +46,7 @@ pub fn run_file_reference_markdown() -> Result<String, super::schema::Undescribe
          scene for the built-in default.\n\n\
          Readers: `icepic plot RUN.mcap`, Foxglove, and `python3 golden/read_mcap.py RUN.mcap`\n\
          (`pip install mcap`).\n",
-        format = super::FORMAT,
+        format = FORMAT,
         cells = CELL_FIELDS.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", "),
     ))
 }

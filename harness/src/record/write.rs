@@ -8,11 +8,12 @@ use std::path::Path;
 use icepic_solver::RunOutput;
 use serde_json::Value;
 
-use super::schema::{describe_diagnostics, describe_force, schema_of};
-use super::{
-    settings_hash, Recording, RecordingError, RecordingInput, SceneFile, DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT,
-    GOLDEN_METADATA, RUN_METADATA,
+use super::format::{
+    Recording, RecordingError, RecordingInput, SceneFile, DIAGNOSTICS_TOPIC, FORCE_TOPIC, FORMAT, GOLDEN_METADATA,
+    RUN_METADATA,
 };
+use super::provenance::settings_hash;
+use super::schema::{describe_diagnostics, describe_force, schema_of};
 
 /// A run we can store: every number finite (the solver already stops at the first non-finite
 /// value; this is the recorder's own chokepoint).

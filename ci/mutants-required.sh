@@ -21,6 +21,9 @@ for group in $groups; do
   while IFS= read -r re; do args+=(-F "$re"); done <<< "$(python3 ci/mutants_required.py filters "$list" "$group")"
   read -r package tests <<< "$(python3 ci/mutants_required.py tests "$list" "$group")"
   test_args=()
+  # cargo-mutants 27 with --workspace tests the mutated package whatever --test-package says, so
+  # another package's tests are added to its cargo test command.
+  [ "$package" != icepic-solver ] && test_args+=(--cargo-test-arg="--package=$package")
   for t in $tests; do test_args+=(--cargo-test-arg="--test=$t"); done
   # cargo-mutants exits non-zero when a mutant is missed; the verdict below is the one that counts.
   PROPTEST_CASES=16 cargo mutants --no-config --workspace --test-package "$package" \

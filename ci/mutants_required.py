@@ -77,7 +77,7 @@ def main():
             m = o.get("scenario", {})
             if isinstance(m, dict) and "Mutant" in m:
                 mut = m["Mutant"]
-                name = mut.get("name") or describe(mut)
+                name = mut["name"]
                 names[name] = o["summary"]
         bad = 0
         for n, p, rx in mine:
@@ -94,14 +94,6 @@ def main():
         sys.exit(1 if bad else 0)
     else:
         sys.exit(__doc__)
-
-
-def describe(mut):
-    """cargo-mutants' name of a mutant from its JSON fields (file:line:col: description)."""
-    span = mut["span"]["start"]
-    fn = mut.get("function", {}) or {}
-    where = f" in {fn['function_name']}" if fn.get("function_name") else ""
-    return f"{mut['file']}:{span['line']}:{span['column']}: {mut.get('genre_description', '')}{where}"
 
 
 if __name__ == "__main__":

@@ -188,9 +188,12 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper; 1 s, converged for the base case at 10 m cells. The
-    /// force's limit is the transport Courant number V dt / dx (about 0.1), not a fixed time;
-    /// measurements: the book's Convergence page.
+    /// Time step (s). Not in the paper (1 s there). 3 s: on the base case at 10 m cells the
+    /// fastest step within 1 % of the peak and 2 % L2 of the force history against a fixed
+    /// 0.5 s, 60-particle, 1e-7 m/s reference (-0.83 %, 1.71 %; 4 s: 5.3 % L2; the book's
+    /// Performance page). The force's limit is the transport Courant number V dt / dx (0.15
+    /// here), not a fixed time: a faster drift or finer cells need a smaller step
+    /// (measurements: the book's Convergence page).
     /// With `adaptive`, the first step and, unless `dt_max` is given, the largest.
     pub dt: f64,
     /// Simulated time (s). Long enough for the peak (~120 s in the paper) and the plateau.
@@ -229,7 +232,7 @@ pub struct Time {
 impl Default for Time {
     fn default() -> Self {
         Time {
-            dt: 1.0,
+            dt: 3.0,
             duration: 300.0,
             adaptive: true,
             cfl: None,

@@ -273,8 +273,9 @@ pub const TABLES: &[TableDoc] = &[
                 "dt",
                 "s",
                 Range::Positive,
-                "time step (not in the paper); with adaptive, the first step. The force needs about \
-                 0.1 cell_size / speed (see the book's convergence page)",
+                "time step (not in the paper, which uses 1 s); with adaptive, the first step. The force \
+                 needs about 0.15 cell_size / speed at most (3 s on the base case; see the book's \
+                 performance and convergence pages)",
             ),
             key(
                 "duration",

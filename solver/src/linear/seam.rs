@@ -3,6 +3,10 @@
 
 use crate::grid::{slot, Grid, CENTRE};
 
+/// Nodes per parallel task of [`SymmetricSystem::add_cell_blocks`] (a fixed chunking: each
+/// node's rows are its own, so the chunk sets only the grain).
+const NODE_CHUNK: usize = 256;
+
 /// A symmetric system on the node grid, stored by rows: for each dof, its couplings to the
 /// dofs of the 9 nodes of its neighbourhood.
 #[derive(Debug, Clone)]
@@ -141,6 +145,64 @@ impl SymmetricSystem {
             let back = slot(DI[a] - DI[b], DJ[a] - DJ[b]);
             self.entries[(cb * 9 + back) * d + r / 4] += value;
         }
+    }
+
+    /// Finite-element assembly of every cell's block at once: `blocks[c]` holds cell c's values
+    /// for the local pairs `pairs` (as [`SymmetricSystem::add_cell_pair`] takes them, each
+    /// global entry of the cell once), None for a cell without stress. Gathered row by row in
+    /// parallel (rayon, fixed chunks of nodes, each writing only its own rows): a node's rows add
+    /// the blocks of its up to four cells in increasing cell order, the order in which
+    /// `add_cell_pair` over the cells in order adds them, so every entry sums the same terms in
+    /// the same order as that scatter, whatever the thread count. Zero values are skipped, as
+    /// the scatter skips them. Marks the corners of each cell with a block as coupled.
+    pub fn add_cell_blocks<const P: usize>(&mut self, blocks: &[Option<[f64; P]>], pairs: &[(usize, usize); P]) {
+        use rayon::prelude::*;
+        let d = self.dofs_per_node;
+        let g = self.grid;
+        assert!(d >= 2 && blocks.len() == g.cells(), "a block per cell of a system with u and v");
+        // Corner k of a cell sits at (DI[k], DJ[k]) from its lower-left node (Grid::corners).
+        const DI: [i32; 4] = [0, 1, 0, 1];
+        const DJ: [i32; 4] = [0, 0, 1, 1];
+        // For each corner, the entries of the block in that corner's rows: (pair, row
+        // component, neighbour slot, column component).
+        let mut rows_of: [Vec<(usize, usize, usize, usize)>; 4] = Default::default();
+        for (k, &(r, c)) in pairs.iter().enumerate() {
+            let (a, b) = (r % 4, c % 4);
+            rows_of[a].push((k, r / 4, slot(DI[b] - DI[a], DJ[b] - DJ[a]), c / 4));
+            if r != c {
+                rows_of[b].push((k, c / 4, slot(DI[a] - DI[b], DJ[a] - DJ[b]), r / 4));
+            }
+        }
+        let stride = 9 * d * d;
+        self.entries
+            .par_chunks_mut(NODE_CHUNK * stride)
+            .zip(self.coupled.par_chunks_mut(NODE_CHUNK))
+            .enumerate()
+            .for_each(|(chunk, (rows, coupled))| {
+                for (local, flag) in coupled.iter_mut().enumerate() {
+                    let (i, j) = g.node_ij(chunk * NODE_CHUNK + local);
+                    // The node's cells in increasing cell index (i ny + j), and its corner in each.
+                    let cells = [
+                        (i.wrapping_sub(1), j.wrapping_sub(1), 3),
+                        (i.wrapping_sub(1), j, 1),
+                        (i, j.wrapping_sub(1), 2),
+                        (i, j, 0),
+                    ];
+                    for (ci, cj, corner) in cells {
+                        if ci >= g.nx || cj >= g.ny {
+                            continue;
+                        }
+                        let Some(block) = &blocks[g.cell(ci, cj)] else { continue };
+                        *flag = true;
+                        let base = local * stride;
+                        for &(k, rc, s, cc) in &rows_of[corner] {
+                            if block[k] != 0.0 {
+                                rows[base + (rc * 9 + s) * d + cc] += block[k];
+                            }
+                        }
+                    }
+                }
+            });
     }
 
     /// Add `value` at (r, c) and, if c != r, at (c, r).

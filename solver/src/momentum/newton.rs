@@ -115,9 +115,9 @@ impl NonlinearIteration for Newton {
         h.clear();
         add_node_terms(m, u, v, &mut h);
         // Cell terms A p sin(phi) B^T T B with the primal-dual tangent T: each cell's block in
-        // parallel (rayon, fixed chunks of cells, disjoint outputs), then added into the tangent
-        // in cell order on this thread, so each entry sums the same terms in the same order
-        // whatever the thread count.
+        // parallel (rayon, fixed chunks of cells, disjoint outputs), then gathered into the
+        // tangent's rows in cell order ([`SymmetricSystem::add_cell_blocks`]), so each entry
+        // sums the same terms in the same order whatever the thread count.
         let dual = &self.dual;
         let ops = &self.ops;
         self.blocks.resize(g.cells(), None);
@@ -144,14 +144,7 @@ impl NonlinearIteration for Newton {
                 *block = Some(cell_block(ops, &t, area * p * sin_phi, zq, |k| !fixed(dofs[k])));
             }
         });
-        for (c, block) in self.blocks.iter().enumerate() {
-            if let Some(block) = block {
-                let (i, j) = g.cell_ij(c);
-                let corners = g.corners(i, j);
-                h.couple_cell(corners);
-                add_block(&mut h, &corners, block);
-            }
-        }
+        h.add_cell_blocks(&self.blocks, &LOWER_PAIRS);
         for n in 0..nn {
             h.rhs[2 * n] = -work.ru[n];
             h.rhs[2 * n + 1] = -work.rv[n];

@@ -9,6 +9,8 @@
 //! shock viscosity ([`crate::shock_viscosity`]; its tangent in [`super::newton`] is
 //! zeta B_div^T B_div in compressed cells).
 
+use rayon::prelude::*;
+
 use super::problem::Momentum;
 use crate::strain::{norm4, Gradients, AX, AY};
 
@@ -46,30 +48,40 @@ pub fn node_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], dpn: usize, t:
     total
 }
 
+/// Cells per parallel task of [`potential_change`]: a fixed chunking, so that the partial sums
+/// and the order they are added in do not depend on the thread count.
+const CELL_CHUNK: usize = 256;
+
 /// Phi(u + t d) - Phi(u) for d interleaved (u, v) per node, summed term by term so that a small
 /// change is not lost to the round-off of the large totals. `b` is
-/// [`crate::strain::strain_operator`] of the grid.
+/// [`crate::strain::strain_operator`] of the grid. The cell terms are summed in parallel over
+/// fixed chunks of cells (rayon), each chunk in cell order, and the chunks' sums added in
+/// chunk order after the node terms: the same bits for any thread count.
 pub fn potential_change(m: &Momentum, u: &[f64], v: &[f64], d: &[f64], t: f64, b: &[[f64; 8]; 4]) -> f64 {
     let g = m.grid;
     let (floor, sin_phi) = (m.rheology.delta_floor, m.rheology.sin_phi);
-    let mut total = node_change(m, u, v, d, 2, t);
-    for i in 0..g.nx {
-        for j in 0..g.ny {
-            let c = g.cell(i, j);
-            let p = m.pressure[c];
-            if p == 0.0 {
-                continue;
+    let chunks: Vec<f64> = (0..g.cells().div_ceil(CELL_CHUNK))
+        .into_par_iter()
+        .map(|chunk| {
+            let mut sum = 0.0;
+            for c in chunk * CELL_CHUNK..((chunk + 1) * CELL_CHUNK).min(g.cells()) {
+                let p = m.pressure[c];
+                if p == 0.0 {
+                    continue;
+                }
+                let (i, j) = g.cell_ij(c);
+                let corners = g.corners(i, j);
+                let grad = Gradients::of_cell(g, i, j, u, v);
+                let e = grad.vector();
+                let (e1, div) = trial_strain(&e, b, &corners, d, 2, t, g.dx);
+                let (n1, n0) = (norm4(&e1), norm4(&e));
+                let plastic = p * sin_phi * (psi(n1, floor) - psi(n0, floor));
+                add_cell_change(m, c, &grad, [n0, n1], div, plastic, &mut sum);
             }
-            let corners = g.corners(i, j);
-            let grad = Gradients::of_cell(g, i, j, u, v);
-            let e = grad.vector();
-            let (e1, div) = trial_strain(&e, b, &corners, d, 2, t, g.dx);
-            let (n1, n0) = (norm4(&e1), norm4(&e));
-            let plastic = p * sin_phi * (psi(n1, floor) - psi(n0, floor));
-            add_cell_change(m, c, &grad, [n0, n1], div, plastic, &mut total);
-        }
-    }
-    total
+            sum
+        })
+        .collect();
+    chunks.into_iter().fold(node_change(m, u, v, d, 2, t), |total, sum| total + sum)
 }
 
 /// The strain rates e + t B d of a cell whose rates at u are `e`, and the divergence of t d, for

@@ -61,6 +61,8 @@ fn a_valid_scene_writes_its_outputs_so_the_absence_checks_mean_something() {
             "ice.particles_per_cell=4",
             "--set",
             "time.duration=2",
+            "--set",
+            "time.dt=1",
             "--json",
             "--csv",
         ])

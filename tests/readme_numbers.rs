@@ -1,14 +1,15 @@
 //! The headline numbers that the README and the book quote live in one result file,
 //! docs/results/paper-resolution.toml, and are checked here against fresh runs at full size
-//! (130 x 50 cells of 10 m, 30 particles per cell, 300 s): the base case, the five rows of the
-//! paper's Table 1 and the time-step rows marked `checked` (the claim "2 s is within 0.2 % of
-//! 1 s, 5 s is not", and the splitting-error bound's row, within 1 % of 1 s in about half the
+//! (130 x 50 cells of 10 m, 30 particles per cell, 300 s): the base case (the built-in scene,
+//! at the default 3 s step), the five rows of the paper's Table 1 (scene files at the paper's
+//! 1 s step) and the time-step rows marked `checked` (the claim "2 s is within 0.2 % of 1 s,
+//! 5 s is not", and the splitting-error bound's row, within 1 % of 1 s in about half the
 //! steps). The book's tables are rendered from the same file (docs/src/generated/*.md), and a
 //! test fails when the committed tables differ from it, so no number is parsed from prose. A
 //! change of the solver that moves any of them fails here until the file is re-measured.
 //! About 30 s of CPU a full run in the optimised test profile (the bounded-step run two
-//! thirds of that). `cargo test` runs the base case and the three time-step runs (four runs on
-//! two threads); the other four shapes of Table 1 are the full tier, `cargo test --workspace
+//! thirds of that). `cargo test` runs the base case, scenes/base.toml at 1 s and the three
+//! time-step runs (five runs on two threads); the other four shapes of Table 1 are the full tier, `cargo test --workspace
 //! -- --ignored`, kept out of CI's run for its time limit and run whenever the results are
 //! re-measured. The five shapes' 20 m peaks of the same table are cheap and run in `cargo test`.
 //!
@@ -133,6 +134,9 @@ fn scene_file(name: &str) -> Scene {
     Scene::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// The step of the paper's runs and of the scene files (s); the built-in default is 3 s.
+const PAPER_DT: f64 = 1.0;
+
 fn with_dt(dt: f64) -> Scene {
     let mut scene = Scene::default();
     scene.time.dt = dt;
@@ -140,33 +144,34 @@ fn with_dt(dt: f64) -> Scene {
 }
 
 fn bounded_scene() -> Scene {
-    Scene::default().with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.05"]).unwrap()
+    with_dt(PAPER_DT).with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.05"]).unwrap()
 }
 
-/// The four full-size runs the tests in `cargo test` compare.
+/// The five full-size runs the tests in `cargo test` compare.
 struct Runs {
-    /// The built-in default scene (the base case, dt 1 s).
+    /// The built-in default scene (the base case at the default 3 s step).
     base: RunOutput,
+    /// scenes/base.toml: the base case at the paper's 1 s step, the time-step table's reference.
+    paper_step: RunOutput,
     two: RunOutput,
     five: RunOutput,
     /// dt 1 s, dt_max 10 s, max_pressure_change 0.05.
     bounded: RunOutput,
 }
 
-/// The runs, made once on two threads (the base case and dt 5 s on one, dt 2 s and the bounded
-/// step on the other: 395 s of CPU in all), so that test threads waiting for them
-/// do not serialise four runs. A failed run is kept as its message: every test reports it
+/// The runs, made once on two threads (1 s and 5 s on one, the default, 2 s and the bounded
+/// step on the other), so that test threads waiting for them do not serialise five runs. A failed run is kept as its message: every test reports it
 /// without running again.
 fn all_runs() -> &'static Runs {
     static RUNS: OnceLock<Result<Runs, String>> = OnceLock::new();
     let made = RUNS.get_or_init(|| {
         std::panic::catch_unwind(|| {
             std::thread::scope(|s| {
-                let other = s.spawn(|| (run(&with_dt(2.0)), run(&bounded_scene())));
-                let base = run(&Scene::default());
+                let other = s.spawn(|| (run(&Scene::default()), run(&with_dt(2.0)), run(&bounded_scene())));
+                let paper_step = run(&scene_file("base"));
                 let five = run(&with_dt(5.0));
-                let (two, bounded) = other.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                Runs { base, two, five, bounded }
+                let (base, two, bounded) = other.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+                Runs { base, paper_step, two, five, bounded }
             })
         })
         .map_err(|e| {
@@ -181,14 +186,20 @@ fn base_case() -> &'static RunOutput {
     &all_runs().base
 }
 
+fn paper_step() -> &'static RunOutput {
+    &all_runs().paper_step
+}
+
 #[test]
 fn base_case_peak_force_time_and_newton_count_are_those_quoted() {
     let quoted = &results().base_case;
     let s = &base_case().summary;
+    assert_eq!(Scene::default().time.dt, 3.0, "the README quotes the default step's run");
     assert_eq!(s.steps, quoted.steps);
     assert_quoted("base case: peak Fx", s.peak_fx_newtons / 1e6, &quoted.peak_fx_mn);
     assert_quoted("base case: peak time", s.peak_time_seconds, &quoted.peak_time_s);
     assert_quoted("base case: mean Newton iterations", s.mean_pseudo_iterations, &quoted.mean_newton_iterations);
+    assert_time_step_row("10 m, dt 3 s (default)", base_case());
 }
 
 /// A row of the Table 1 comparison: mask-reaction peak (MN), its time (s), face-line peak (MN),
@@ -205,8 +216,8 @@ fn assert_table1_row(scene: &str, out: &RunOutput) {
 
 #[test]
 fn table_1_circle_is_the_base_case_and_matches_the_result_file() {
-    assert_eq!(scene_file("base"), Scene::default(), "scenes/base.toml is the built-in default");
-    assert_table1_row("base", base_case());
+    assert_eq!(scene_file("base"), with_dt(PAPER_DT), "scenes/base.toml is the built-in default at the paper's step");
+    assert_table1_row("base", paper_step());
 }
 
 #[test]
@@ -266,8 +277,8 @@ fn relative(a: f64, b: f64) -> f64 {
 
 #[test]
 fn a_two_second_step_reproduces_the_one_second_force() {
-    let reference = base_case();
-    assert_time_step_row("10 m, dt 1 s (default)", reference);
+    let reference = paper_step();
+    assert_time_step_row("10 m, dt 1 s (the paper's)", reference);
     let two = &all_runs().two;
     assert_time_step_row("10 m, dt 2 s", two);
     let peak = relative(two.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);
@@ -283,7 +294,7 @@ fn a_two_second_step_reproduces_the_one_second_force() {
 
 #[test]
 fn a_five_second_step_converges_but_gives_a_low_late_force() {
-    let reference = base_case();
+    let reference = paper_step();
     let five = &all_runs().five;
     assert_time_step_row("10 m, dt 5 s", five);
     for (from, to) in [(150.0, 200.0), (200.0, 250.0)] {
@@ -294,7 +305,7 @@ fn a_five_second_step_converges_but_gives_a_low_late_force() {
 
 #[test]
 fn a_pressure_change_bound_keeps_the_force_within_one_percent_in_about_half_the_steps() {
-    let reference = base_case();
+    let reference = paper_step();
     let bounded = &all_runs().bounded;
     assert_time_step_row("10 m, dt 1 s, dt_max 10 s, max_pressure_change 0.05", bounded);
     // 154 of 300 steps measured; "about half" is at most 55 % of them.

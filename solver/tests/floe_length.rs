@@ -5,9 +5,10 @@ use icepic_solver::strain::Gradients;
 use icepic_solver::{Scene, Simulation};
 
 /// The base case on 20 m cells with 4 particles per cell for 60 s, past the impact and into
-/// the loading (a few seconds of CPU).
+/// the loading (a few seconds of CPU), at the 1 s step its bounds were measured at.
 fn scene(length: f64) -> Scene {
     let mut s = Scene::default();
+    s.time.dt = 1.0;
     s.domain.cell_size = 20.0;
     s.ice.particles_per_cell = 4.0;
     s.time.duration = 60.0;

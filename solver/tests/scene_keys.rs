@@ -13,6 +13,7 @@ fn scene_with_every_key() -> Scene {
             "ice.y_min=0",
             "ice.y_max=500",
             "time.cfl=1",
+            "time.dt=1",
             "time.dt_max=2",
             "time.dt_min=0.01",
             "time.max_pressure_change=0.05",

@@ -349,7 +349,7 @@ fn overrides_applied_together_may_shrink_the_domain_with_its_ice() {
 
 #[test]
 fn adaptive_time_step_keys_are_range_checked() {
-    let adaptive = "[time]\nadaptive = true\n";
+    let adaptive = "[time]\nadaptive = true\ndt = 1.0\n";
     assert_range_error(&format!("{adaptive}cfl = 0.0\n"), "time.cfl", "> 0");
     assert_range_error(&format!("{adaptive}cfl = -1.0\n"), "time.cfl", "> 0");
     assert_range_error(&format!("{adaptive}dt_max = 0.5\n"), "time.dt_max", ">= time.dt = 1");
@@ -395,10 +395,10 @@ fn the_time_step_is_adaptive_unless_a_scene_says_otherwise_and_the_choice_is_wri
 #[test]
 fn an_unset_dt_min_stays_within_the_step_limit_for_long_runs() {
     // ten halvings of 1 s over 2000 s would be 2e6 steps: the default is raised to 2e-3 s.
-    let s = Scene::from_toml("[time]\nduration = 2000.0\n").unwrap();
+    let s = Scene::from_toml("[time]\ndt = 1.0\nduration = 2000.0\n").unwrap();
     assert_eq!(s.time.dt_min(), 2000.0 / 1e6);
     let short = Scene::default();
-    assert_eq!(short.time.dt_min(), 1.0 / 1024.0);
+    assert_eq!(short.time.dt_min(), short.time.dt / 1024.0);
 }
 
 #[test]

@@ -7,7 +7,8 @@ use icepic_solver::step_control::{RejectReason, GROWTH, GROW_AFTER};
 use icepic_solver::{RunOutput, Scene, Simulation};
 
 fn scene(overrides: &[&str]) -> Scene {
-    let mut all = vec!["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30"];
+    // The 1 s step these claims were measured at (the default is 3 s).
+    let mut all = vec!["domain.cell_size=20", "ice.particles_per_cell=8", "time.duration=30", "time.dt=1"];
     all.extend_from_slice(overrides);
     Scene::default().with_overrides(&all).unwrap()
 }

@@ -49,11 +49,18 @@ pub fn set(scene: &Scene, assignment: &str) -> Scene {
     scene.with_override(assignment).unwrap_or_else(|e| panic!("harness override {assignment}: {e}"))
 }
 
-/// The default scene at a fixed step (see [`base_case`]) changed by `edit`, validated (the
-/// harness's scenes are valid by design).
+/// The step (s) of every check's scene: the paper's 1 s, at which the checks' bounds and the
+/// known failures' bands were measured. Fixed here, not taken from the scene default (a 3 s
+/// step, chosen for the base case's speed against its error: the book's Performance page), so
+/// that a change of the user's default does not move what the checks compare.
+pub const CHECK_DT: f64 = 1.0;
+
+/// The default scene at a fixed step of [`CHECK_DT`] (see [`base_case`]) changed by `edit`,
+/// validated (the harness's scenes are valid by design).
 pub fn scene_with(edit: impl FnOnce(&mut Scene)) -> Scene {
     let mut s = Scene::default();
     s.time.adaptive = false;
+    s.time.dt = CHECK_DT;
     edit(&mut s);
     if let Err(e) = s.validate() {
         panic!("harness scene: {e}");
@@ -63,13 +70,14 @@ pub fn scene_with(edit: impl FnOnce(&mut Scene)) -> Scene {
 
 /// The paper's base case (circle, 130 x 50 cells of 10 m, phi = 40 deg, ...) reduced for the
 /// checks: 20 m cells, 8 particles per cell at concentration 1, the level's duration and cap.
-/// Everything physical is the paper's. The step is fixed (`time.adaptive = false`): the checks
+/// Everything physical is the paper's. The step is fixed at [`CHECK_DT`] (`time.adaptive = false`): the checks
 /// compare runs that differ in one setting (a cap, a floor, the grid) step for step, and an
 /// unconverged step must show as one, not be retried at a smaller dt. The controller is tested
 /// in solver/tests/step_control.rs and used by the jam claims and the robustness sweep.
 pub fn base_case(level: Level) -> Scene {
     let s = Scene::default();
     let s = set(&s, "time.adaptive=false");
+    let s = set(&s, &format!("time.dt={CHECK_DT}"));
     let s = set(&s, "domain.cell_size=20");
     let s = set(&s, "ice.particles_per_cell=8");
     let s = set(&s, &format!("time.duration={}", level.base_duration()));

@@ -177,6 +177,15 @@ pub const KNOWN_FAILURES: &[KnownFailure] = &[
         ],
     },
     KnownFailure {
+        id: "tension_cutoff.structure_feels_reported_stress",
+        reason: "With the viscoplastic regularisation (tau > 0) the momentum solve applies no tension cut-off to the rate part of eta while the reported stress does, so ice drawn away from a structure pulls on it with a stress the report shows as zero.",
+        detail: "On the downstream face of a wall-to-wall square, ice drifting away at u_x = 0.024 1/s with tau = 40 s (above (1 - sin phi)/tau = 0.0089 1/s): the reported stress (MohrCoulomb::stress, used by the line force and the recorded fields) caps eta at p/Delta_c, so sigma_xx = 0 in every face cell, while the mask reaction is Fx = 2094 N at t = 1 s, 0.603 of dx sum p (3472 N), equal to the uncapped closed form dx sum p (sin phi + tau u_x - 1) to 3e-16 (metric fx_vs_uncapped): the momentum solve's eta (rheology::viscosities) is p sin phi/Delta + p tau with no cap, as the rheology's module docs state for the rate part. With the paper's law (tau = 0) the cut-off cannot bind and the two agree (force_methods.wall_to_wall). The fix is a choice of model: cap the rate part in the solve (its potential then continues linearly past the cut-off, as the floe-length law's does) or report the stress the solve applies.",
+        pins: &[
+            // measured 0.6032 (t = 1 s: 2094 N against dx sum p = 3472 N), the same scene at every level. Band: a quarter of the value either way.
+            Pin { levels: &[Level::Test, Level::Quick, Level::Standard, Level::Full], low: 0.45, high: 0.76 },
+        ],
+    },
+    KnownFailure {
         id: "stress_ratio.balanced",
         reason: "At the test level's last step Newton stops after 2 iterations, before the lagged viscosity has settled to 1 % in every plastic cell.",
         detail: "At the test level's last step (t = 10 s) Newton stops after 2 iterations with the residual (5.2e-6 m/s) below the 1e-5 tolerance, so eta lagged one iterate is that of the first Newton iterate: the ratio is more than 1 % off Kp in 7 % of the plastic cells (99th percentile 6 %, worst 12 %). The residual test is met before the viscosity field has settled to 1 % everywhere; the stress of the converged solution is checked by stress_ratio.yield_surface. At the quick and standard levels the last step takes 3 iterations and the claim passes.",

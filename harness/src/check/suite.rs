@@ -4,8 +4,9 @@
 use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
-    free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, momentum_budget, nodal_forces,
-    shear_layer, solver_convergence, stress_ratio, threshold_rate, wind_drift,
+    force_methods, free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, momentum_budget,
+    nodal_forces, shear_layer, solver_convergence, stress_ratio, tension_cutoff, threshold_rate, wall_reflection,
+    wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -18,10 +19,13 @@ pub struct Check {
 pub const CHECKS: &[Check] = &[
     Check { name: "mass_conservation", run: mass_conservation::check },
     Check { name: "nodal_forces", run: nodal_forces::check },
+    Check { name: "wall_reflection", run: wall_reflection::check },
     Check { name: "free_drift", run: free_drift_with_wind },
     Check { name: "stress_ratio", run: stress_ratio::check },
+    Check { name: "tension_cutoff", run: tension_cutoff::check },
     Check { name: "mirror_symmetry", run: mirror_symmetry::check },
     Check { name: "momentum_budget", run: momentum_budget::check },
+    Check { name: "force_methods", run: force_methods::check },
     Check { name: "solver_convergence", run: solver_convergence::check },
     Check { name: "threshold_rate", run: threshold_rate::check },
     Check { name: "jam", run: jam_verification::check },

@@ -5,8 +5,8 @@ use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     force_methods, free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, momentum_budget,
-    nodal_forces, shear_layer, solver_convergence, stress_ratio, tension_cutoff, threshold_rate, wall_reflection,
-    wind_drift,
+    nodal_forces, ridging_cap, shear_layer, solver_convergence, stress_ratio, tension_cutoff, threshold_rate,
+    wall_reflection, wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -18,6 +18,7 @@ pub struct Check {
 /// The analytic checks, cheapest first.
 pub const CHECKS: &[Check] = &[
     Check { name: "mass_conservation", run: mass_conservation::check },
+    Check { name: "ridging", run: ridging_cap::check },
     Check { name: "nodal_forces", run: nodal_forces::check },
     Check { name: "wall_reflection", run: wall_reflection::check },
     Check { name: "free_drift", run: free_drift_with_wind },

@@ -11,6 +11,7 @@ pub mod mass_conservation;
 pub mod mirror_symmetry;
 pub mod momentum_budget;
 pub mod nodal_forces;
+pub mod ridging_cap;
 pub mod shear_layer;
 pub mod shear_layer_reference;
 pub mod solver_convergence;

@@ -16,7 +16,8 @@
 //! column (all ny rows: the face spans the channel) and the presented width ny dx, so Fx(b) =
 //! (ny dx / ny) sum_j (-sigma_xx,j): the same sum. With the paper's law the tension cut-off of
 //! method (b)'s stress never binds at the solved viscosity (eta Delta_c <= p sin phi < p,
-//! [`icepic_solver::rheology`]), so both read one stress. Where the structure leaves a gap at
+//! [`icepic_solver::rheology`]), so both read one stress (with tau > 0 it can bind, and then
+//! the two differ: [`super::tension_cutoff`]). Where the structure leaves a gap at
 //! a wall, or on any structure narrower than the channel, the flanks' shear and the cells
 //! beside the face enter (a) and not (b): the relation is exact only wall to wall, and a
 //! uniform compressed state is not needed (the shear cancels cell by cell).

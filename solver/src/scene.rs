@@ -5,7 +5,8 @@
 //! Units are SI throughout. Stresses are vertically integrated (N/m), as in Eq. 2.5 where
 //! p = P* h exp(-K(1-A)) with P* in N/m^2 and h in m; for h = 1 m the paper's "kPa" and our
 //! kN/m coincide. The drift is along -x (the paper's Fig. 1): speeds are measured along the
-//! drift, so a negative `wind_speed` is wind opposing the current.
+//! drift, so a negative `wind_speed` is wind opposing the current, and the wind's direction is
+//! an angle from the drift direction (-x) toward +y.
 //!
 //! Defaults are the paper's base case (section 3) and, where the paper is silent, values from
 //! the literature and peer sea-ice codes, with their sources given on each field. The structure
@@ -114,8 +115,14 @@ impl Default for Ice {
 pub struct Drift {
     /// Water current speed V toward -x (m/s); the ice starts at this velocity. Paper: 0.5.
     pub speed: f64,
-    /// Wind speed toward -x (m/s); negative opposes the current; 0 = no wind term at all.
+    /// Wind speed (m/s) along `wind_direction_deg`; negative blows the other way; 0 = no wind
+    /// term at all.
     pub wind_speed: f64,
+    /// The wind's direction (degrees, -180..180): the angle from the drift direction (-x)
+    /// toward +y, so 0 is along the drift (the air stress toward -x only), 90 across the channel
+    /// toward the wall at y = width. The wind vector is
+    /// U_a = wind_speed (-cos theta, sin theta).
+    pub wind_direction_deg: f64,
     /// Water drag coefficient c_w. Not in the paper; 0.0055 (MITgcm, ClimaSeaIce, neXtSIM; CICE 0.00536).
     pub water_drag: f64,
     /// Water density rho_w (kg/m^3); 1026 (MITgcm, CICE).
@@ -131,6 +138,7 @@ impl Default for Drift {
         Drift {
             speed: 0.5,
             wind_speed: 0.0,
+            wind_direction_deg: 0.0,
             water_drag: 0.0055,
             water_density: 1026.0,
             air_drag: 0.0012,
@@ -445,6 +453,7 @@ impl Scene {
         let r = &self.drift;
         non_negative("drift.speed", r.speed)?;
         finite("drift.wind_speed", r.wind_speed)?;
+        within("drift.wind_direction_deg", r.wind_direction_deg, -180.0, 180.0)?;
         non_negative("drift.water_drag", r.water_drag)?;
         positive("drift.water_density", r.water_density)?;
         non_negative("drift.air_drag", r.air_drag)?;
@@ -528,6 +537,23 @@ impl Scene {
             }
         }
         Ok(())
+    }
+
+    /// The air stress tau_a = c_a rho_a |U_a| U_a on the ice (N/m^2, Eq. 2.2), U_a the wind
+    /// vector of [`Drift::wind_direction_deg`]; `None` without wind (no air term at all). Along
+    /// the drift (direction 0) its y component is +0.0 whatever the wind's sign, and its x
+    /// component is c_a rho_a |U| U with U = -wind_speed, as before the direction existed.
+    pub fn air_stress(&self) -> Option<[f64; 2]> {
+        let d = &self.drift;
+        (d.wind_speed != 0.0 && d.air_drag > 0.0).then(|| {
+            let ua = -d.wind_speed;
+            let along = d.air_drag * d.air_density * ua.abs() * ua;
+            if d.wind_direction_deg == 0.0 {
+                return [along, 0.0];
+            }
+            let (sin, cos) = d.wind_direction_deg.to_radians().sin_cos();
+            [along * cos, -along * sin]
+        })
     }
 
     /// The ice cover's extent across the channel (m).

@@ -140,10 +140,7 @@ impl Simulation {
         let nodes = NodeData::new(&grid, &mask);
         let n = grid.nodes();
         let d = &scene.drift;
-        let air_stress = (d.wind_speed != 0.0 && d.air_drag > 0.0).then(|| {
-            let ua = -d.wind_speed;
-            [d.air_drag * d.air_density * ua.abs() * ua, 0.0]
-        });
+        let air_stress = scene.air_stress();
         let water_drag = d.water_drag * d.water_density;
         let forcing = Forcing { water: [-d.speed, 0.0], water_drag, air_stress };
         let mut particles = Particles::initial(scene);

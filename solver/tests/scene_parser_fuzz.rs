@@ -32,7 +32,7 @@ const KEYS: &[(&str, &[&str])] = &[
     ("structure", &["shape", "width", "center"]),
     ("[structure]", &["shape", "width", "center"]),
     ("ice", &["thickness", "concentration", "x_min", "x_max", "y_min", "y_max", "particles_per_cell", "density"]),
-    ("drift", &["speed", "wind_speed", "water_drag", "water_density", "air_drag", "air_density"]),
+    ("drift", &["speed", "wind_speed", "wind_direction_deg", "water_drag", "water_density", "air_drag", "air_density"]),
     ("rheology", &["friction_angle_deg", "p_star", "k", "e0", "tension_cutoff", "relaxation_time", "floe_length"]),
     ("time", &["dt", "duration"]),
     ("record", &["diagnostics", "fields_every"]),

@@ -280,6 +280,8 @@ fn duration_shorter_than_the_time_step_is_rejected() {
 fn other_out_of_range_values_are_rejected_naming_the_key() {
     assert_range_error("[drift]\nspeed = -0.5\n", "drift.speed", ">= 0");
     assert_range_error("[drift]\nwind_speed = nan\n", "drift.wind_speed", "finite");
+    assert_range_error("[drift]\nwind_direction_deg = 270.0\n", "drift.wind_direction_deg", "[-180, 180]");
+    assert_range_error("[drift]\nwind_direction_deg = nan\n", "drift.wind_direction_deg", "[-180, 180]");
     assert_range_error("[drift]\nwater_drag = -1.0\n", "drift.water_drag", ">= 0");
     assert_range_error("[rheology]\nk = -1.0\n", "rheology.k", ">= 0");
     assert_range_error("[solver]\nsor_omega = 2.0\n", "solver.sor_omega", "(0, 2)");

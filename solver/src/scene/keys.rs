@@ -195,7 +195,8 @@ pub const TABLES: &[TableDoc] = &[
         name: "drift",
         title: "what drives the ice",
         about: "A uniform water current toward -x, the ice starting at the same velocity, and an optional \
-                uniform wind; quadratic drag (Eq. 2.2, 2.3). Speeds are measured along the drift, toward -x.",
+                uniform wind; quadratic drag (Eq. 2.2, 2.3). Speeds are measured along the drift, toward -x; the \
+                wind may blow at an angle to it.",
         keys: &[
             key(
                 "speed",
@@ -207,7 +208,16 @@ pub const TABLES: &[TableDoc] = &[
                 "wind_speed",
                 "m/s",
                 Range::Finite,
-                "wind speed toward -x; negative opposes the current; 0 = no wind term",
+                "wind speed along wind_direction_deg (toward -x by default); negative blows the other way; \
+                 0 = no wind term",
+            ),
+            key(
+                "wind_direction_deg",
+                "degree",
+                Range::Closed(-180.0, 180.0),
+                "the wind's direction, the angle from the drift direction (-x) toward +y: 0 along the drift, \
+                 90 across the channel toward y = width; the wind is wind_speed (-cos, sin) of it and the air \
+                 stress c_a rho_a |U_a| U_a (Eq. 2.2)",
             ),
             key(
                 "water_drag",

@@ -30,14 +30,22 @@ macro_rules! golden_tests {
 golden_tests!(
     circle,
     circle_10m,
+    circle_long,
     dense_fast,
     diamond,
+    floe_length,
     kulluk,
+    no_shock_viscosity,
     octagon,
+    offcentre_10m,
+    particle_momentum,
+    pressure_step,
+    relaxation_time,
     rotated_square,
     square,
     two_structures,
     wind,
+    wind_angle,
     zhang_hibler
 );
 

@@ -55,3 +55,50 @@ fn a_perturbed_air_drag_fails_the_wind_claim() {
         assert_eq!(r.verdict, Verdict::Fail, "{what}: measured {:e}, bound {}", r.measured, r.expected.describe());
     }
 }
+
+fn angled() -> &'static icepic_harness::check::CheckResult {
+    static R: OnceLock<CheckResult> = OnceLock::new();
+    R.get_or_init(|| icepic_harness::checks::wind_angle::check(Level::Test).remove(0))
+}
+
+/// Under a wind at 30 deg to the channel the ice slips parallel to the air stress, both
+/// components as the closed form, at the nodes the walls do not reach (tolerance: the
+/// backward-Euler bound plus sqrt(2) times the residuals, derived in wind_angle.rs; the walls'
+/// reach is required below a tenth of it).
+#[test]
+fn wind_at_an_angle_drives_the_ice_parallel_to_the_air_stress_in_both_components() {
+    assert_pass(angled());
+}
+
+/// Planted defects from the test side that the claim along the channel cannot see: the solver
+/// is given the wind rotated by 3 deg (toward and away from +y), or the air stress's y component
+/// dropped (the wind along the channel at the speed whose stress is the nominal one's x
+/// component, sqrt(cos 30 deg) of it), while the claim keeps the nominal wind. The angled claim
+/// must fail each; the along-channel claim, given the same defect on its own scene (rotated from
+/// 0 deg, or a y component it never had), passes the rotation: that is why the angled claim
+/// exists.
+#[test]
+fn a_rotated_wind_or_a_dropped_cross_stress_fails_the_angled_claim() {
+    use icepic_harness::check::Verdict;
+    use icepic_harness::checks::{wind_angle, wind_drift};
+    use icepic_solver::Scene;
+    let nominal = wind_angle::scene(Level::Test);
+    for (what, edit) in [
+        ("wind rotated +3 deg", (|s: &mut Scene| s.drift.wind_direction_deg += 3.0) as fn(&mut Scene)),
+        ("wind rotated -3 deg", |s| s.drift.wind_direction_deg -= 3.0),
+        ("air stress's y component dropped", |s| {
+            s.drift.wind_speed *= s.drift.wind_direction_deg.to_radians().cos().sqrt();
+            s.drift.wind_direction_deg = 0.0;
+        }),
+    ] {
+        let mut perturbed = nominal.clone();
+        edit(&mut perturbed);
+        let r = wind_angle::claim(&perturbed, &nominal);
+        assert_eq!(r.verdict, Verdict::Fail, "{what}: measured {:e}, bound {}", r.measured, r.expected.describe());
+    }
+    let along = wind_drift::scene(Level::Test);
+    let mut rotated = along.clone();
+    rotated.drift.wind_direction_deg = 3.0;
+    let r = wind_drift::claim(&rotated, &along);
+    assert_eq!(r.verdict, Verdict::Pass, "the along-channel claim reads u only: measured {:e}", r.measured);
+}

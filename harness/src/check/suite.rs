@@ -5,7 +5,7 @@ use crate::check::runner::Level;
 use crate::check::CheckResult;
 use crate::checks::{
     free_drift, grid_convergence, jam_verification, mass_conservation, mirror_symmetry, momentum_budget, nodal_forces,
-    shear_layer, solver_convergence, stress_ratio, threshold_rate, wind_drift,
+    shear_layer, solver_convergence, stress_ratio, threshold_rate, wind_angle, wind_drift,
 };
 
 /// A check: its name and the function that runs it at a level.
@@ -29,10 +29,12 @@ pub const CHECKS: &[Check] = &[
     Check { name: "grid_convergence", run: grid_convergence::check },
 ];
 
-/// Free drift without wind ([`free_drift`]) and with it ([`wind_drift`]).
+/// Free drift without wind ([`free_drift`]), with it along the channel ([`wind_drift`]) and
+/// at an angle to it ([`wind_angle`]).
 fn free_drift_with_wind(level: Level) -> Vec<CheckResult> {
     let mut out = free_drift::check(level);
     out.extend(wind_drift::check(level));
+    out.extend(wind_angle::check(level));
     out
 }
 

@@ -15,4 +15,5 @@ pub mod shear_layer_reference;
 pub mod solver_convergence;
 pub mod stress_ratio;
 pub mod threshold_rate;
+pub mod wind_angle;
 pub mod wind_drift;

@@ -15,6 +15,18 @@
 //! k^2 W*^3; each converged step's final scaled residual adds at most itself (as in
 //! [`super::free_drift`]).
 //!
+//! **The measured nodes.** The channel is the free-drift channel lengthened to 600 m, and the
+//! claim reads the nodes of [`columns`], x = 40 m to the middle. The upstream edge of the sheet
+//! (at x = length at t = 0, moving downstream at about 0.5 m/s) leaves open-water nodes behind
+//! it whose mass is the floor `solver.min_thickness`, a sixteenth of the ice's h A: there k is
+//! sixteen times larger and the slip reaches w* sooner, and the particles near the edge, moving
+//! faster, carry the disturbance ahead of it, some 140 m over 200 s (measured on the 600 m
+//! channel: the nodes at x > 340 m leave the closed form by more than the interior's
+//! backward-Euler error). The downstream end disturbs its two columns (x <= 20 m). On the
+//! 400 m channel's middle half (x = 100-300 m), which this claim read at first, the standard
+//! level's 200 s failed it: 0.041 m/s against a bound of 4.2e-4 m/s, the slip leaving the closed
+//! form from about 80 s as the edge's disturbance reached x = 300 m.
+//!
 //! The solver runs `solver_scene`, the claim's reference uses `nominal`: they are the same
 //! scene, except in a planted-defect test, which gives the solver a perturbed forcing (the air
 //! drag scaled) and must see the claim fail.
@@ -31,14 +43,22 @@ const CHECK: &str = "free_drift";
 /// (0.62 Pa) moves the ice by a fifth of its steady slip within the quick level's 60 s.
 pub const WIND_SPEED: f64 = 20.0;
 
-/// The free-drift channel at `level` with [`WIND_SPEED`].
+/// The free-drift channel at `level`, 600 m long, with [`WIND_SPEED`].
 pub fn scene(level: Level) -> Scene {
     let mut s = super::free_drift::scene(level);
+    s.domain.length = 600.0;
+    s.ice.x_max = 600.0;
     s.drift.wind_speed = WIND_SPEED;
     if let Err(e) = s.validate() {
         panic!("harness scene: {e}");
     }
     s
+}
+
+/// The columns of nodes the claims read on a grid of `nx` cells along the channel: from the
+/// third (x = 2 dx) to the middle, clear of both ends' disturbances over 200 s (module docs).
+pub fn columns(nx: usize) -> std::ops::RangeInclusive<usize> {
+    2..=nx / 2
 }
 
 /// The air stress on the ice (N/m^2, along x), as the scene states it.
@@ -71,8 +91,6 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
         Err(e) => error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             let g = *sim.grid();
-            // The middle half in x: the ends lose ice.
-            let (i0, i1) = (g.nx / 4, 3 * g.nx / 4);
             let every = (solver_scene.steps() / 10).max(1);
             for n in 0..solver_scene.steps() {
                 let rec = match sim.step(&mut state) {
@@ -86,7 +104,7 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
                 sum_res += m.residual;
                 unconverged += usize::from(!m.converged);
                 let (mut su, mut count) = (0.0, 0.0);
-                for i in i0..=i1 {
+                for i in columns(g.nx) {
                     for j in 0..=g.ny {
                         su += state.u[g.node(i, j)];
                         count += 1.0;

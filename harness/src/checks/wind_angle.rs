@@ -13,8 +13,8 @@
 //! within the backward-Euler error bound of [`super::wind_drift`] (the exact and the discrete
 //! slips are both parallel to tau_a, so their difference is that of the lengths) plus sqrt(2)
 //! times the sum of the steps' final scaled residuals: a residual r bounds each component's
-//! error by r (the drag's Jacobian c_w rho_w (|w| I + w w^T / |w|) is symmetric with eigenvalues
-//! >= 0, so the step's system is at least as well scaled as a node's inertia and drag), hence
+//! error by r (the drag's Jacobian c_w rho_w (|w| I + w w^T / |w|) is symmetric with no negative
+//! eigenvalue, so the step's system is at least as well scaled as a node's inertia and drag), hence
 //! the vector's by sqrt(2) r, and the backward-Euler map is non-expansive in the Euclidean norm.
 //!
 //! **The measured nodes and the walls.** The side walls are full slip: v = 0 on them. The ice

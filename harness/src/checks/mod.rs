@@ -19,4 +19,5 @@ pub mod stress_ratio;
 pub mod tension_cutoff;
 pub mod threshold_rate;
 pub mod wall_reflection;
+pub mod wind_angle;
 pub mod wind_drift;

@@ -1,9 +1,12 @@
-//! Claims about the momentum advection terms of App. B in semi-Lagrangian form
-//! (`solver/src/momentum_advection.rs`).
+//! Claims about the momentum advection stage (`solver/src/momentum_advection.rs`): the terms
+//! of App. B in semi-Lagrangian form, and the force of the momentum the particles carry
+//! (`solver.momentum_transport = "particles"`).
 
 use icepic_solver::grid::Grid;
 use icepic_solver::momentum::NodeData;
-use icepic_solver::momentum_advection::MomentumAdvection;
+use icepic_solver::momentum_advection::{Carried, MomentumAdvection};
+use icepic_solver::particle_to_grid::IceFields;
+use icepic_solver::Transport;
 
 fn nodes(g: &Grid) -> NodeData {
     let mut nd = NodeData::new(g, &vec![false; g.nodes()]);
@@ -114,6 +117,102 @@ fn the_term_is_u_grad_u_in_both_components_of_a_diverging_flow() {
             let (gu, gv) = (adv.adv_u[n] / nd.mass[n], adv.adv_v[n] / nd.mass[n]);
             assert!((gu - eu).abs() <= 1e-12 * (s * s * x).max(1e-12), "u at ({x}, {y}), dt {dt}: {gu} vs {eu}");
             assert!((gv - ev).abs() <= 1e-12 * (s * s * y).max(1e-12), "v at ({x}, {y}), dt {dt}: {gv} vs {ev}");
+        }
+    }
+}
+
+/// The carried form (`Transport::Particles`) on a 6 x 4 grid of 10 m cells: ice in the first
+/// three columns of cells (h A = 0.5, 0.75 and 1 m), moving at u_c = 0.25 m/s in the first two
+/// and 0.5 m/s in the third (v_c = -0.125 m/s everywhere); open water beyond. The node's
+/// velocity u^n is a ramp, so u^n - u_c differs from node to node, and dt = 0.5 s, so that a
+/// dt that multiplies where it should divide shows.
+struct CarriedCase {
+    g: Grid,
+    nd: NodeData,
+    fields: IceFields,
+    mu: Vec<f64>,
+    mv: Vec<f64>,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    dt: f64,
+}
+
+fn carried_case() -> CarriedCase {
+    let g = Grid::new(6, 4, 10.0);
+    let nd = nodes(&g);
+    let mut fields = IceFields::zeros(&g);
+    let (mut mu, mut mv) = (vec![0.0; g.cells()], vec![0.0; g.cells()]);
+    for c in 0..g.cells() {
+        let (i, _) = g.cell_ij(c);
+        if i < 3 {
+            fields.concentration[c] = 0.5;
+            fields.thickness[c] = 1.0 + 0.5 * i as f64;
+            let h = fields.mean_thickness(c);
+            mu[c] = h * if i < 2 { 0.25 } else { 0.5 };
+            mv[c] = h * -0.125;
+        }
+    }
+    let u: Vec<f64> = (0..g.nodes()).map(|n| 0.03 * n as f64 - 0.4).collect();
+    let v: Vec<f64> = (0..g.nodes()).map(|n| 0.2 - 0.01 * n as f64).collect();
+    CarriedCase { g, nd, fields, mu, mv, u, v, dt: 0.5 }
+}
+
+impl CarriedCase {
+    fn run(&self) -> MomentumAdvection {
+        let mut adv = MomentumAdvection::zeros(self.g.nodes());
+        let carried = Carried { fields: &self.fields, mu: &self.mu, mv: &self.mv };
+        adv.update(Transport::Particles, &self.g, &self.nd, carried, (&self.u, &self.v), self.dt);
+        adv
+    }
+}
+
+/// Where ice is around a node the step starts from the mass-weighted velocity of that ice,
+/// u_c = sum h A u / sum h A over the node's cells, and the force is M (u^n - u_c) / dt (v fixed
+/// at the side walls: none there). Tolerance: round-off of sums of four terms of size 1.
+#[test]
+fn with_carried_momentum_the_force_is_the_node_mass_times_u_minus_the_carried_velocity_over_dt() {
+    let case = carried_case();
+    let CarriedCase { g, nd, fields, u, v, dt, .. } = &case;
+    let adv = case.run();
+    let mut with_ice = 0;
+    for n in 0..g.nodes() {
+        let (i, j) = g.node_ij(n);
+        let cells: Vec<usize> = g.cells_around(i, j).map(|(ci, cj)| g.cell(ci, cj)).collect();
+        let h: f64 = cells.iter().map(|&c| fields.mean_thickness(c)).sum();
+        if h == 0.0 {
+            continue;
+        }
+        with_ice += 1;
+        // Cells of columns 0-1 carry 0.25 m/s, column 2 0.5 m/s (open water carries nothing).
+        let carried_u = |c: usize| if g.cell_ij(c).0 < 2 { 0.25 } else { 0.5 };
+        let uc = cells.iter().map(|&c| fields.mean_thickness(c) * carried_u(c)).sum::<f64>() / h;
+        let vc = -0.125;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-14 * b.abs().max(1.0);
+        assert!(
+            close(adv.start_u[n], uc) && close(adv.start_v[n], vc),
+            "node ({i}, {j}): start ({}, {})",
+            adv.start_u[n],
+            adv.start_v[n]
+        );
+        let k = nd.mass[n] / dt;
+        assert!(close(adv.adv_u[n], k * (u[n] - uc)), "node ({i}, {j}): adv_u {}", adv.adv_u[n]);
+        let ev = if nd.fixed_v[n] { 0.0 } else { k * (v[n] - vc) };
+        assert!(close(adv.adv_v[n], ev), "node ({i}, {j}): adv_v {}", adv.adv_v[n]);
+    }
+    assert_eq!(with_ice, 4 * (g.ny + 1), "the nodes of columns 0-3 have ice around them");
+}
+
+/// A node with no ice in its cells has no carried velocity: it starts from its own u^n, and so
+/// gets no advection force (rather than the 0 / 0 of an empty mass-weighted mean).
+#[test]
+fn a_node_without_ice_around_it_starts_from_its_own_velocity_with_no_advection_force() {
+    let case = carried_case();
+    let adv = case.run();
+    let g = &case.g;
+    for n in 0..g.nodes() {
+        if g.node_ij(n).0 >= 4 {
+            assert_eq!((adv.start_u[n], adv.start_v[n]), (case.u[n], case.v[n]), "node {n}");
+            assert_eq!((adv.adv_u[n], adv.adv_v[n]), (0.0, 0.0), "node {n}");
         }
     }
 }

@@ -23,6 +23,7 @@
 //! largest difference over the steps within that bound.
 
 use icepic_solver::momentum::residual::ROUND_OFF_ALLOWANCE;
+use icepic_solver::momentum::NonlinearStop;
 use icepic_solver::shock_viscosity;
 use icepic_solver::stress_divergence::nodal_forces;
 use icepic_solver::{RunError, Scene, Simulation};
@@ -68,7 +69,12 @@ pub fn measure(scene: &Scene) -> Measured {
         let (u_old, v_old) = (state.u.clone(), state.v.clone());
         let rec = sim.step(&mut state)?;
         let m = &rec.diagnostics.momentum;
-        unconverged += usize::from(!m.converged);
+        // A step that stalled has reached what double precision resolves of its residual (at
+        // this check's 1e-9 m/s a near-rigid cell's round-off, some 1e-7 m/s, can exceed the
+        // convergence test's floor of ROUND_OFF_ALLOWANCE tolerances): its final residual
+        // enters its bound below, so only a step cut off by the iteration limit or gone
+        // non-finite is one the budget cannot speak for.
+        unconverged += usize::from(!m.converged && m.stop != NonlinearStop::Stalled);
         let dt = rec.diagnostics.dt;
         let (nd, adv) = (sim.nodes(), sim.advection());
         let f = sim.forcing();
@@ -145,7 +151,7 @@ pub fn claims(measured: &Measured) -> Vec<CheckResult> {
         Err(e) => format!("run stopped: {e}"),
         Ok(_) => "no step ran".into(),
     };
-    let converged = format!("{unconverged} step(s) ended above the solver tolerance");
+    let converged = format!("{unconverged} step(s) ended at the iteration limit or non-finite");
     let tolerance = "each node's equation holds to its scaled residual times a (M/dt + D), plus the round-off floor of the solver's convergence test";
     vec![
         CheckResult::new(

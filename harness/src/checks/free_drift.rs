@@ -25,8 +25,9 @@
 //! - `backward_euler`: against the exact backward-Euler recursion w_{n+1} + dt k w_{n+1}^2 = w_n
 //!   the difference is within sum r_n alone.
 
+use icepic_solver::momentum::MomentumReport;
 use icepic_solver::scene::Structures;
-use icepic_solver::{Scene, Simulation};
+use icepic_solver::{Scene, Simulation, State};
 
 use crate::check::runner::{self, Level};
 use crate::check::{CheckResult, Expected, Rounding, Table};
@@ -90,32 +91,20 @@ fn measure(solver_scene: &Scene, scene: &Scene) -> Measured {
         Table::new(&["step", "t_s", "w_m_s", "w_exact", "w_backward_euler", "residual_m_s", "iterations", "max_abs_v"]);
     let mut worst_exact: f64 = 0.0;
     let mut worst_be: f64 = 0.0;
-    let mut sum_res = 0.0;
-    let mut unconverged = 0usize;
-    let mut error = None;
+    let mut stepped = Stepped::default();
     let w0 = 0.0 - uw;
     let mut w_be = w0;
     let mut time = 0.0;
-    // A hand-written step loop, not `Simulation::run_with`: the ice starts at rest, not at the
-    // scene's initial state (moving with the current).
+    // The ice starts at rest, not at the scene's initial state (moving with the current): hence
+    // `step_drift`, not `Simulation::run_with`.
     match Simulation::new(solver_scene) {
-        Err(e) => error = Some(e.to_string()),
+        Err(e) => stepped.error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             state.u.iter_mut().for_each(|u| *u = 0.0);
             let g = *sim.grid();
             let (i0, i1) = (g.nx / 4, 3 * g.nx / 4);
             let every = (scene.steps() / 10).max(1);
-            for n in 0..scene.steps() {
-                let rec = match sim.step(&mut state) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        error = Some(e.to_string());
-                        break;
-                    }
-                };
-                let m = &rec.diagnostics.momentum;
-                sum_res += m.residual;
-                unconverged += usize::from(!m.converged);
+            stepped = step_drift(&mut sim, &mut state, scene.steps(), |n, state, m| {
                 let (mut su, mut count) = (0.0, 0.0);
                 for i in i0..=i1 {
                     for j in 0..=g.ny {
@@ -142,11 +131,48 @@ fn measure(solver_scene: &Scene, scene: &Scene) -> Measured {
                         max_v.into(),
                     ]);
                 }
+            });
+        }
+    }
+    let Stepped { sum_res, unconverged, error } = stepped;
+    let be_bound = time * dt * k * k * w0.abs().powi(3);
+    Measured { k, worst_exact, worst_be, be_bound, sum_res, unconverged, error, table: t }
+}
+
+/// What stepping a drift run gives each drift claim: the sum of the steps' final scaled
+/// residuals (m/s), the steps that ended above the tolerance, and the error that stopped it.
+#[derive(Debug, Default)]
+pub(super) struct Stepped {
+    pub sum_res: f64,
+    pub unconverged: usize,
+    pub error: Option<String>,
+}
+
+/// Take `steps` steps of `sim` from `state`, calling `observe(n, state, report)` after each
+/// accepted one, and stop at the first that fails. A step loop of its own rather than
+/// `Simulation::run_with`, so that a claim may start the ice from a state of its own.
+pub(super) fn step_drift(
+    sim: &mut Simulation,
+    state: &mut State,
+    steps: usize,
+    mut observe: impl FnMut(usize, &State, &MomentumReport),
+) -> Stepped {
+    let mut out = Stepped::default();
+    for n in 0..steps {
+        match sim.step(state) {
+            Ok(rec) => {
+                let m = &rec.diagnostics.momentum;
+                out.sum_res += m.residual;
+                out.unconverged += usize::from(!m.converged);
+                observe(n, state, m);
+            }
+            Err(e) => {
+                out.error = Some(e.to_string());
+                break;
             }
         }
     }
-    let be_bound = time * dt * k * k * w0.abs().powi(3);
-    Measured { k, worst_exact, worst_be, be_bound, sum_res, unconverged, error, table: t }
+    out
 }
 
 /// Why a claim cannot hold whatever its value: the run stopped, or a step did not converge.

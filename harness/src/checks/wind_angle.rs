@@ -43,7 +43,7 @@
 
 use icepic_solver::{Scene, Simulation};
 
-use super::free_drift::relaxation_constant;
+use super::free_drift::{relaxation_constant, step_drift, Stepped};
 use super::wind_drift;
 use crate::check::runner::Level;
 use crate::check::{CheckResult, Expected, Table};
@@ -113,27 +113,16 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
         "next_to_wall_row_error_m_s",
         "residual_m_s",
     ]);
-    let (mut worst, mut wall_influence, mut near_wall, mut sum_res, mut unconverged, mut time) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0, 0usize, 0.0);
-    let mut error = None;
+    let (mut worst, mut wall_influence, mut near_wall, mut time) = (0.0f64, 0.0f64, 0.0f64, 0.0);
+    let mut stepped = Stepped::default();
     match Simulation::new(solver_scene) {
-        Err(e) => error = Some(e.to_string()),
+        Err(e) => stepped.error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             let g = *sim.grid();
             let cols = wind_drift::columns(g.nx);
             let (j0, j1, jc) = (WALL_CLEARANCE, g.ny - WALL_CLEARANCE, g.ny / 2);
             let every = (solver_scene.steps() / 10).max(1);
-            for n in 0..solver_scene.steps() {
-                let rec = match sim.step(&mut state) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        error = Some(e.to_string());
-                        break;
-                    }
-                };
-                let m = &rec.diagnostics.momentum;
-                sum_res += m.residual;
-                unconverged += usize::from(!m.converged);
+            stepped = step_drift(&mut sim, &mut state, solver_scene.steps(), |n, state, m| {
                 time = state.time;
                 let s = (k * speed * time).tanh();
                 let exact = [ws[0] * s, ws[1] * s];
@@ -171,9 +160,10 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
                         m.residual.into(),
                     ]);
                 }
-            }
+            });
         }
     }
+    let Stepped { sum_res, unconverged, error } = stepped;
     let be_bound = time * dt * 2.0 / (3.0 * 3f64.sqrt()) * k * k * speed.powi(3);
     let bound = be_bound + 2f64.sqrt() * sum_res;
     let tau = air_stress(nominal);

@@ -33,7 +33,7 @@
 
 use icepic_solver::{Scene, Simulation};
 
-use super::free_drift::relaxation_constant;
+use super::free_drift::{relaxation_constant, step_drift, Stepped};
 use crate::check::runner::Level;
 use crate::check::{CheckResult, Expected, Table};
 
@@ -85,24 +85,14 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
     let uw = -nominal.drift.speed;
     let dt = solver_scene.time.dt;
     let mut t = Table::new(&["step", "t_s", "w_m_s", "w_exact", "residual_m_s", "iterations", "max_abs_v"]);
-    let (mut worst, mut sum_res, mut unconverged, mut time) = (0.0f64, 0.0, 0usize, 0.0);
-    let mut error = None;
+    let (mut worst, mut time) = (0.0f64, 0.0);
+    let mut stepped = Stepped::default();
     match Simulation::new(solver_scene) {
-        Err(e) => error = Some(e.to_string()),
+        Err(e) => stepped.error = Some(e.to_string()),
         Ok((mut sim, mut state)) => {
             let g = *sim.grid();
             let every = (solver_scene.steps() / 10).max(1);
-            for n in 0..solver_scene.steps() {
-                let rec = match sim.step(&mut state) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        error = Some(e.to_string());
-                        break;
-                    }
-                };
-                let m = &rec.diagnostics.momentum;
-                sum_res += m.residual;
-                unconverged += usize::from(!m.converged);
+            stepped = step_drift(&mut sim, &mut state, solver_scene.steps(), |n, state, m| {
                 let (mut su, mut count) = (0.0, 0.0);
                 for i in columns(g.nx) {
                     for j in 0..=g.ny {
@@ -126,9 +116,10 @@ pub fn claim(solver_scene: &Scene, nominal: &Scene) -> CheckResult {
                         max_v.into(),
                     ]);
                 }
-            }
+            });
         }
     }
+    let Stepped { sum_res, unconverged, error } = stepped;
     let be_bound = time * dt * 2.0 / (3.0 * 3f64.sqrt()) * k * k * ws.abs().powi(3);
     CheckResult::new(
         CHECK,

@@ -1,7 +1,7 @@
 //! The headline numbers that the README and the book quote live in one result file,
 //! docs/results/paper-resolution.toml, and are checked here against fresh runs at full size
 //! (130 x 50 cells of 10 m, 30 particles per cell, 300 s): the base case (the built-in scene,
-//! at the default 3 s step), the five rows of the paper's Table 1 (scene files at the paper's
+//! at the default 3 s step), the five rows of the paper's Table 1 (scene files at a
 //! 1 s step) and the time-step rows marked `checked` (the claim "2 s is within 0.2 % of 1 s,
 //! 5 s is not", and the splitting-error bound's row, within 1 % of 1 s in about half the
 //! steps). The book's tables are rendered from the same file (docs/src/generated/*.md), and a
@@ -134,8 +134,9 @@ fn scene_file(name: &str) -> Scene {
     Scene::from_toml(&std::fs::read_to_string(&path).unwrap()).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// The step of the paper's runs and of the scene files (s); the built-in default is 3 s.
-const PAPER_DT: f64 = 1.0;
+/// The step of the scene files of the paper's runs (s; the paper gives none), 1 s, the
+/// built-in default before it became 3 s.
+const SCENE_FILE_DT: f64 = 1.0;
 
 fn with_dt(dt: f64) -> Scene {
     let mut scene = Scene::default();
@@ -144,14 +145,14 @@ fn with_dt(dt: f64) -> Scene {
 }
 
 fn bounded_scene() -> Scene {
-    with_dt(PAPER_DT).with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.05"]).unwrap()
+    with_dt(SCENE_FILE_DT).with_overrides(&["time.dt_max=10", "time.max_pressure_change=0.05"]).unwrap()
 }
 
 /// The five full-size runs the tests in `cargo test` compare.
 struct Runs {
     /// The built-in default scene (the base case at the default 3 s step).
     base: RunOutput,
-    /// scenes/base.toml: the base case at the paper's 1 s step, the time-step table's reference.
+    /// scenes/base.toml: the base case at its 1 s step, the time-step table's reference.
     paper_step: RunOutput,
     two: RunOutput,
     five: RunOutput,
@@ -216,7 +217,7 @@ fn assert_table1_row(scene: &str, out: &RunOutput) {
 
 #[test]
 fn table_1_circle_is_the_base_case_and_matches_the_result_file() {
-    assert_eq!(scene_file("base"), with_dt(PAPER_DT), "scenes/base.toml is the built-in default at the paper's step");
+    assert_eq!(scene_file("base"), with_dt(SCENE_FILE_DT), "scenes/base.toml is the built-in default at a 1 s step");
     assert_table1_row("base", paper_step());
 }
 
@@ -278,7 +279,7 @@ fn relative(a: f64, b: f64) -> f64 {
 #[test]
 fn a_two_second_step_reproduces_the_one_second_force() {
     let reference = paper_step();
-    assert_time_step_row("10 m, dt 1 s (the paper's)", reference);
+    assert_time_step_row("10 m, dt 1 s (the scene files')", reference);
     let two = &all_runs().two;
     assert_time_step_row("10 m, dt 2 s", two);
     let peak = relative(two.summary.peak_fx_newtons, reference.summary.peak_fx_newtons);

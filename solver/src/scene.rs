@@ -196,7 +196,7 @@ impl Rheology {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// Time step (s). Not in the paper (1 s there). 3 s: on the base case at 10 m cells the
+    /// Time step (s). Not in the paper. 3 s (1 s before): on the base case at 10 m cells the
     /// fastest step within 1 % of the peak and 2 % L2 of the force history against a fixed
     /// 0.5 s, 60-particle, 1e-7 m/s reference (-0.83 %, 1.71 %; 4 s: 5.3 % L2; the book's
     /// Performance page). The force's limit is the transport Courant number V dt / dx (0.15

@@ -49,7 +49,7 @@ pub fn set(scene: &Scene, assignment: &str) -> Scene {
     scene.with_override(assignment).unwrap_or_else(|e| panic!("harness override {assignment}: {e}"))
 }
 
-/// The step (s) of every check's scene: the paper's 1 s, at which the checks' bounds and the
+/// The step (s) of every check's scene: 1 s (the paper gives none), at which the checks' bounds and the
 /// known failures' bands were measured. Fixed here, not taken from the scene default (a 3 s
 /// step, chosen for the base case's speed against its error: the book's Performance page), so
 /// that a change of the user's default does not move what the checks compare.

@@ -283,7 +283,7 @@ pub const TABLES: &[TableDoc] = &[
                 "dt",
                 "s",
                 Range::Positive,
-                "time step (not in the paper, which uses 1 s); with adaptive, the first step. The force \
+                "time step (not in the paper; 1 s before 3 s became the default); with adaptive, the first step. The force \
                  needs about 0.15 cell_size / speed at most (3 s on the base case; see the book's \
                  performance and convergence pages)",
             ),

@@ -7,6 +7,11 @@ use crate::grid::{slot, Grid, CENTRE};
 /// node's rows are its own, so the chunk sets only the grain).
 const NODE_CHUNK: usize = 256;
 
+/// Corner k of a cell sits at (DI[k], DJ[k]) from its lower-left node: the order of
+/// [`Grid::corners`], (0,0), (1,0), (0,1), (1,1).
+const DI: [i32; 4] = [0, 1, 0, 1];
+const DJ: [i32; 4] = [0, 0, 1, 1];
+
 /// A symmetric system on the node grid, stored by rows: for each dof, its couplings to the
 /// dofs of the 9 nodes of its neighbourhood.
 #[derive(Debug, Clone)]
@@ -134,9 +139,7 @@ impl SymmetricSystem {
     pub fn add_cell_pair(&mut self, corners: &[usize; 4], r: usize, c: usize, value: f64) {
         let d = self.dofs_per_node;
         debug_assert!(d >= 2);
-        // Slot of corner b seen from corner a, corners ordered (0,0), (1,0), (0,1), (1,1).
-        const DI: [i32; 4] = [0, 1, 0, 1];
-        const DJ: [i32; 4] = [0, 0, 1, 1];
+        // Slot of corner b seen from corner a.
         let (a, b) = (r % 4, c % 4);
         let (ra, cb) = (d * corners[a] + r / 4, d * corners[b] + c / 4);
         let forward = slot(DI[b] - DI[a], DJ[b] - DJ[a]);
@@ -160,9 +163,6 @@ impl SymmetricSystem {
         let d = self.dofs_per_node;
         let g = self.grid;
         assert!(d >= 2 && blocks.len() == g.cells(), "a block per cell of a system with u and v");
-        // Corner k of a cell sits at (DI[k], DJ[k]) from its lower-left node (Grid::corners).
-        const DI: [i32; 4] = [0, 1, 0, 1];
-        const DJ: [i32; 4] = [0, 0, 1, 1];
         // For each corner, the entries of the block in that corner's rows: (pair, row
         // component, neighbour slot, column component).
         let mut rows_of: [Vec<(usize, usize, usize, usize)>; 4] = Default::default();
